@@ -1,0 +1,82 @@
+cmake_minimum_required(VERSION 3.25)
+project(molten VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(MOLTEN_WITH_TBB "Parallel loops over oneTBB (serial fallback when OFF)" ON)
+option(MOLTEN_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
+option(MOLTEN_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+find_package(Threads REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PNG REQUIRED)
+if(MOLTEN_WITH_TBB)
+  find_package(TBB CONFIG REQUIRED)
+endif()
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+# One library per layer; dependencies point one way: core <- models <- scene/io/render <- pipeline.
+function(molten_layer name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;PRIVATE_DEPS" ${ARGN})
+  if(ARG_SOURCES)
+    add_library(${name} STATIC ${ARG_SOURCES})
+    target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)
+    target_link_libraries(${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  else()  # a layer with headers only (so far)
+    add_library(${name} INTERFACE)
+    target_include_directories(${name} INTERFACE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/include)
+    target_link_libraries(${name} INTERFACE ${ARG_DEPS})
+  endif()
+endfunction()
+
+file(GLOB CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
+molten_layer(molten_core SOURCES ${CORE_SOURCES} DEPS Threads::Threads)
+if(MOLTEN_WITH_TBB)
+  target_compile_definitions(molten_core PRIVATE MOLTEN_WITH_TBB)
+  target_link_libraries(molten_core PRIVATE TBB::tbb)
+endif()
+
+file(GLOB MATERIAL_SOURCES CONFIGURE_DEPENDS src/material/*.cpp)
+file(GLOB MODEL_SOURCES CONFIGURE_DEPENDS src/models/*.cpp)
+molten_layer(molten_models SOURCES ${MODEL_SOURCES} ${MATERIAL_SOURCES} DEPS molten_core)
+
+file(GLOB IO_SOURCES CONFIGURE_DEPENDS src/io/*.cpp)
+molten_layer(molten_io SOURCES ${IO_SOURCES} DEPS molten_core nlohmann_json::nlohmann_json PRIVATE_DEPS fmt::fmt)
+
+file(GLOB SCENE_SOURCES CONFIGURE_DEPENDS src/scene/*.cpp)
+molten_layer(molten_scene SOURCES ${SCENE_SOURCES} DEPS molten_models molten_io nlohmann_json::nlohmann_json
+             PRIVATE_DEPS fmt::fmt)
+
+file(GLOB RENDER_SOURCES CONFIGURE_DEPENDS src/render/*.cpp)
+molten_layer(molten_render SOURCES ${RENDER_SOURCES} DEPS molten_io PRIVATE_DEPS PNG::PNG fmt::fmt)
+
+file(GLOB PIPELINE_SOURCES CONFIGURE_DEPENDS src/pipeline/*.cpp)
+molten_layer(molten_pipeline SOURCES ${PIPELINE_SOURCES}
+             DEPS molten_scene molten_io molten_render PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)
+target_compile_definitions(molten_pipeline PRIVATE MOLTEN_VERSION="${PROJECT_VERSION}")
+
+add_executable(molten apps/molten/main.cpp)
+target_link_libraries(molten PRIVATE molten_pipeline CLI11::CLI11 fmt::fmt)
+
+if(MOLTEN_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(MOLTEN_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

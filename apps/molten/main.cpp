@@ -1,0 +1,117 @@
+// The molten command line: argument parsing plus library calls.
+#include <unistd.h>
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "pipeline/run.h"
+#include "scene/scene.h"
+
+namespace {
+
+std::atomic<bool> gStop{false};
+extern "C" void onSignal(int) { gStop.store(true); }
+
+std::string duration(double s) {
+  if (s < 60) return fmt::format("{:.0f}s", s);
+  return fmt::format("{}m{:02d}s", int(s) / 60, int(s) % 60);
+}
+
+int fail(const std::string& message) {
+  fmt::print(stderr, "molten: error: {}\n", message);
+  return 1;
+}
+
+int runCommand(const std::string& file, const std::vector<std::string>& sets,
+               molten::RunOptions options) {
+  auto scene = molten::loadScene(file, sets);
+  if (!scene) return fail(scene.error().message);
+  std::signal(SIGINT, onSignal);
+  std::signal(SIGTERM, onSignal);
+  options.stop = &gStop;
+  const bool tty = ::isatty(STDERR_FILENO);
+  const int frames = options.frames.value_or(scene->time.frames);
+  const int every = std::max(1, frames / 20);
+  auto progress = [&](const molten::RunProgress& p) {
+    if (!tty && p.frame % every != 0 && p.frame != p.frames) return;
+    fmt::print(stderr, "{}frame {:>4}/{}  particles {:>8}  {:>7.1f} steps/s  {:>6.1f} neighbours  elapsed {}  ETA {}{}",
+               tty ? "\r" : "", p.frame, p.frames, p.particles, p.stepsPerSecond, p.meanNeighbors,
+               duration(p.elapsedSeconds), duration(p.etaSeconds), tty ? "   " : "\n");
+  };
+  auto result = molten::runScene(scene.value(), options, progress);
+  if (tty) fmt::print(stderr, "\n");
+  if (!result) return fail(result.error().message);
+  const molten::RunSummary& s = result.value();
+  fmt::print("{}: {} frames, {} steps, {} particles in {:.2f} s -> {}\n", s.status, s.framesWritten,
+             s.steps, s.particles, s.wallSeconds, s.directory);
+  if (!s.film.empty()) fmt::print("film: {}\n", s.film);
+  if (s.status != "complete") {
+    fmt::print(stderr, "molten: {}\n", s.message);
+    return s.status == "interrupted" ? 130 : 3;
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"molten: viscous and lava particle fluids (Clavet 2005, seed field, SPH)"};
+  app.require_subcommand(1);
+
+  std::string file;
+  std::vector<std::string> sets;
+  std::string outDir;
+  int frames = 0, threads = 0;
+  bool preview = false;
+
+  CLI::App* run = app.add_subcommand("run", "simulate a scene file and write a cache of PLY frames");
+  run->add_option("scene", file, "scene file (JSON)")->required();
+  run->add_option("-o,--output", outDir, "output directory (default: the scene's output.directory)");
+  run->add_option("--frames", frames, "number of frames (default: the scene's time.frames)")->check(CLI::PositiveNumber);
+  run->add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  run->add_option("--set", sets, "override a scene key, e.g. --set model.radius=0.12 (repeatable)");
+  run->add_flag("--preview", preview, "render preview PNGs and a film into OUTPUT/preview");
+
+  CLI::App* validate = app.add_subcommand("validate", "check a scene file without running it");
+  validate->add_option("scene", file, "scene file (JSON)")->required();
+  validate->add_option("--set", sets, "override a scene key (repeatable)");
+
+  std::string cache;
+  CLI::App* info = app.add_subcommand("info", "describe a cache directory");
+  info->add_option("cache", cache, "cache directory")->required();
+
+  app.add_subcommand("keys", "print the reference of model keys (units, ranges, defaults)");
+
+  CLI11_PARSE(app, argc, argv);
+
+  if (run->parsed()) {
+    molten::RunOptions options;
+    if (!outDir.empty()) options.outputDirectory = outDir;
+    if (frames > 0) options.frames = frames;
+    options.threads = threads;
+    options.preview = preview;
+    return runCommand(file, sets, options);
+  }
+  if (validate->parsed()) {
+    auto scene = molten::loadScene(file, sets);
+    if (!scene) return fail(scene.error().message);
+    fmt::print("{}: valid ({}D, model {}, {} emitters, {} colliders, {} frames)\n", file,
+               scene->dimension, scene->model, scene->emitters.size(), scene->colliders.size(),
+               scene->time.frames);
+    return 0;
+  }
+  if (info->parsed()) {
+    auto text = molten::describeCache(cache);
+    if (!text) return fail(text.error().message);
+    fmt::print("{}", text.value());
+    return 0;
+  }
+  fmt::print("{}", molten::sceneKeyReference());
+  return 0;
+}

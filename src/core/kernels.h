@@ -1,0 +1,43 @@
+#pragma once
+// SPH smoothing kernels as small value types holding h (no statics).
+// Legend: q = r/h, W = kernel value, gradW = its gradient with respect to x_i for r = x_i - x_j.
+#include <numbers>
+
+#include "core/vec.h"
+
+namespace molten {
+
+/// Cubic spline kernel with support radius h (Monaghan 1992, in the support-radius form used by
+/// SPlisHSPlasH: W(q) = sigma (6(q^3 - q^2) + 1) for q <= 1/2, 2 sigma (1 - q)^3 for q <= 1).
+template <int D>
+struct CubicSplineKernel {
+  double h;
+
+  double normalisation() const {
+    if constexpr (D == 2) return 40.0 / (7.0 * std::numbers::pi * h * h);
+    else return 8.0 / (std::numbers::pi * h * h * h);
+  }
+  double W(double r) const {
+    const double q = r / h;
+    if (q >= 1.0) return 0.0;
+    const double s = normalisation();
+    if (q <= 0.5) return s * (6.0 * (q * q * q - q * q) + 1.0);
+    const double t = 1.0 - q;
+    return s * 2.0 * t * t * t;
+  }
+  /// Gradient of W at r_ij = x_i - x_j.
+  Vec<D> gradW(const Vec<D>& rij) const {
+    const double r = norm(rij);
+    const double q = r / h;
+    if (q >= 1.0 || r < 1e-12 * h) return Vec<D>{};
+    const double s = normalisation();
+    const double dWdq = q <= 0.5 ? s * (18.0 * q * q - 12.0 * q) : -6.0 * s * (1.0 - q) * (1.0 - q);
+    return rij * (dWdq / (h * r));
+  }
+};
+
+/// Clavet et al. 2005 weights (unnormalised, Alg. 2): density (1-q)^2 and near density (1-q)^3.
+inline double clavetDensityWeight(double q) { const double t = 1.0 - q; return t * t; }
+inline double clavetNearDensityWeight(double q) { const double t = 1.0 - q; return t * t * t; }
+
+}  // namespace molten

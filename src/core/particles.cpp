@@ -1,0 +1,153 @@
+#include "core/particles.h"
+
+#include <algorithm>
+#include <cstring>
+#include <numeric>
+
+namespace molten {
+
+std::ptrdiff_t SpringStore::find(std::uint32_t i, std::uint32_t j) const {
+  const std::uint64_t k = makeKey(i, j);
+  auto it = std::lower_bound(key.begin(), key.end(), k);
+  if (it == key.end() || *it != k) return -1;
+  return it - key.begin();
+}
+
+void SpringStore::remap(std::span<const std::uint32_t> newFromOld) {
+  constexpr std::uint32_t kRemoved = 0xffffffffu;
+  std::vector<std::pair<std::uint64_t, double>> kept;
+  kept.reserve(key.size());
+  for (std::size_t s = 0; s < key.size(); ++s) {
+    std::uint32_t a = newFromOld[first(key[s])], b = newFromOld[second(key[s])];
+    if (a == kRemoved || b == kRemoved) continue;
+    if (a > b) std::swap(a, b);
+    kept.emplace_back(makeKey(a, b), restLength[s]);
+  }
+  std::sort(kept.begin(), kept.end());
+  key.resize(kept.size());
+  restLength.resize(kept.size());
+  for (std::size_t s = 0; s < kept.size(); ++s) {
+    key[s] = kept[s].first;
+    restLength[s] = kept[s].second;
+  }
+}
+
+template <int D>
+std::uint32_t ParticleSet<D>::add(const Vec<D>& x, const Vec<D>& v, double mass) {
+  return addWithId(x, v, mass, nextId_);
+}
+
+template <int D>
+std::uint32_t ParticleSet<D>::addWithId(const Vec<D>& x, const Vec<D>& v, double mass,
+                                        std::uint32_t id) {
+  position_.push_back(x);
+  velocity_.push_back(v);
+  previous_.push_back(x);
+  mass_.push_back(mass);
+  age_.push_back(0.0f);
+  id_.push_back(id);
+  nextId_ = std::max(nextId_, id + 1);
+  for (Attribute& a : attributes_) a.values.push_back(a.defaultValue);
+  return static_cast<std::uint32_t>(position_.size() - 1);
+}
+
+template <int D>
+void ParticleSet<D>::reserve(std::size_t n) {
+  position_.reserve(n);
+  velocity_.reserve(n);
+  previous_.reserve(n);
+  mass_.reserve(n);
+  age_.reserve(n);
+  id_.reserve(n);
+  for (Attribute& a : attributes_) a.values.reserve(n);
+}
+
+template <int D>
+std::span<float> ParticleSet<D>::addAttribute(std::string_view name, float defaultValue) {
+  for (Attribute& a : attributes_)
+    if (a.name == name) return a.values;
+  attributes_.push_back(Attribute{std::string(name), std::vector<float>(size(), defaultValue),
+                                  defaultValue});
+  return attributes_.back().values;
+}
+
+template <int D>
+std::span<float> ParticleSet<D>::attribute(std::string_view name) {
+  for (Attribute& a : attributes_)
+    if (a.name == name) return a.values;
+  return {};
+}
+
+template <int D>
+std::span<const float> ParticleSet<D>::attribute(std::string_view name) const {
+  for (const Attribute& a : attributes_)
+    if (a.name == name) return a.values;
+  return {};
+}
+
+template <int D>
+template <class T>
+void ParticleSet<D>::gather(std::vector<T>& a, std::span<const std::uint32_t> order) {
+  std::vector<T> out(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) out[k] = a[order[k]];
+  a.swap(out);
+}
+
+template <int D>
+void ParticleSet<D>::permute(std::span<const std::uint32_t> order) {
+  gather(position_, order);
+  gather(velocity_, order);
+  gather(previous_, order);
+  gather(mass_, order);
+  gather(age_, order);
+  gather(id_, order);
+  for (Attribute& a : attributes_) gather(a.values, order);
+  if (springs_.size() > 0) {
+    std::vector<std::uint32_t> newFromOld(order.size());
+    for (std::size_t k = 0; k < order.size(); ++k) newFromOld[order[k]] = std::uint32_t(k);
+    springs_.remap(newFromOld);
+  }
+}
+
+template <int D>
+void ParticleSet<D>::removeIf(std::span<const std::uint8_t> remove) {
+  std::vector<std::uint32_t> order;
+  order.reserve(size());
+  std::vector<std::uint32_t> newFromOld(size(), kRemoved);
+  for (std::uint32_t i = 0; i < size(); ++i) {
+    if (remove[i]) continue;
+    newFromOld[i] = std::uint32_t(order.size());
+    order.push_back(i);
+  }
+  if (order.size() == size()) return;
+  gather(position_, order);
+  gather(velocity_, order);
+  gather(previous_, order);
+  gather(mass_, order);
+  gather(age_, order);
+  gather(id_, order);
+  for (Attribute& a : attributes_) gather(a.values, order);
+  if (springs_.size() > 0) springs_.remap(newFromOld);
+}
+
+template <int D>
+std::uint64_t stateHash(const ParticleSet<D>& particles) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&h](const void* data, std::size_t bytes) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (std::size_t k = 0; k < bytes; ++k) {
+      h ^= p[k];
+      h *= 1099511628211ull;
+    }
+  };
+  for (const Vec<D>& x : particles.positions()) mix(x.c, sizeof(x.c));
+  for (const Vec<D>& v : particles.velocities()) mix(v.c, sizeof(v.c));
+  return h;
+}
+
+template class ParticleSet<2>;
+template class ParticleSet<3>;
+template std::uint64_t stateHash(const ParticleSet<2>&);
+template std::uint64_t stateHash(const ParticleSet<3>&);
+
+}  // namespace molten

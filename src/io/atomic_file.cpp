@@ -1,0 +1,37 @@
+#include "io/atomic_file.h"
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+namespace molten {
+
+Status writeFileAtomic(const std::string& path, std::string_view bytes) {
+  const std::string tmp = fmt::format("{}.tmp{}", path, ::getpid());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return Error{fmt::format("{}: cannot write ({})", path, std::strerror(errno))};
+  std::size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t w = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      const int err = errno;
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      return Error{fmt::format("{}: write failed ({})", path, std::strerror(err))};
+    }
+    done += std::size_t(w);
+  }
+  if (::close(fd) != 0 || std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    return Error{fmt::format("{}: cannot finish write ({})", path, std::strerror(err))};
+  }
+  return okStatus();
+}
+
+}  // namespace molten

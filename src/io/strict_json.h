@@ -1,0 +1,136 @@
+#pragma once
+// Strict reading of JSON settings: every key is either consumed or an error; wrong types,
+// non-finite numbers and out-of-range values are errors naming the file and the key path.
+// Settings structs describe their keys once in a FieldSpec table, which drives parsing, range
+// validation and the generated key reference (`molten keys`).
+#include <array>
+#include <functional>
+#include <limits>
+#include <set>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace molten {
+
+/// Thrown inside parsers only; converted to Result/Error at the library boundary.
+struct SettingsError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct Range {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool loOpen = false, hiOpen = false;
+  bool contains(double v) const {
+    return (loOpen ? v > lo : v >= lo) && (hiOpen ? v < hi : v <= hi);
+  }
+  std::string describe() const;
+};
+inline constexpr Range kPositive{0.0, std::numeric_limits<double>::infinity(), true, false};
+inline constexpr Range kNonNegative{0.0, std::numeric_limits<double>::infinity(), false, false};
+inline constexpr Range kUnit{0.0, 1.0, false, false};
+inline constexpr Range kAny{};
+
+class ObjectReader {
+ public:
+  ObjectReader(const nlohmann::json& object, std::string file, std::string path);
+
+  bool has(const std::string& key) const;
+  double number(const std::string& key, Range range = kAny) const;
+  double number(const std::string& key, double fallback, Range range) const;
+  int integer(const std::string& key, Range range = kAny) const;
+  int integer(const std::string& key, int fallback, Range range) const;
+  bool boolean(const std::string& key, bool fallback) const;
+  std::string string(const std::string& key) const;
+  std::string string(const std::string& key, const std::string& fallback) const;
+  /// One of names (scene files use names, never integer codes).
+  std::string choice(const std::string& key, const std::vector<std::string>& names) const;
+  std::string choice(const std::string& key, const std::vector<std::string>& names,
+                     const std::string& fallback) const;
+  /// A numeric array of exactly `size` finite entries.
+  std::array<double, 3> vector(const std::string& key, int size) const;
+  std::array<double, 3> vector(const std::string& key, int size, std::array<double, 3> fallback) const;
+  ObjectReader object(const std::string& key) const;
+  std::vector<ObjectReader> objects(const std::string& key) const;  ///< array of objects
+  std::vector<std::string> strings(const std::string& key) const;
+  /// Errors for every key that was never read.
+  void finish() const;
+
+  [[noreturn]] void fail(const std::string& key, const std::string& problem) const;
+  std::string keyPath(const std::string& key) const;
+  const std::string& file() const { return file_; }
+  const std::string& path() const { return path_; }
+  const nlohmann::json& json() const { return *json_; }
+
+ private:
+  const nlohmann::json& at(const std::string& key) const;
+  const nlohmann::json* json_;
+  std::string file_, path_;
+  mutable std::set<std::string> used_;
+};
+
+/// A choice-valued field (an enum) of settings struct S.
+template <class S>
+struct ChoiceField {
+  std::vector<std::string> names;
+  std::function<void(S&, int)> set;
+  std::function<int(const S&)> get;
+};
+
+/// One key of a settings struct: the table drives parsing, validation and docs.
+template <class S>
+struct FieldSpec {
+  const char* key;
+  std::variant<double S::*, int S::*, bool S::*, ChoiceField<S>> target;
+  const char* unit;
+  Range range;
+  const char* doc;
+};
+
+template <class S>
+void readFields(const ObjectReader& reader, S& settings, std::span<const FieldSpec<S>> table) {
+  for (const FieldSpec<S>& f : table) {
+    if (!reader.has(f.key)) continue;
+    if (auto* d = std::get_if<double S::*>(&f.target)) settings.*(*d) = reader.number(f.key, f.range);
+    else if (auto* i = std::get_if<int S::*>(&f.target)) settings.*(*i) = reader.integer(f.key, f.range);
+    else if (auto* b = std::get_if<bool S::*>(&f.target)) settings.*(*b) = reader.boolean(f.key, false);
+    else if (auto* c = std::get_if<ChoiceField<S>>(&f.target)) {
+      const std::string v = reader.choice(f.key, c->names);
+      for (std::size_t k = 0; k < c->names.size(); ++k)
+        if (c->names[k] == v) c->set(settings, int(k));
+    }
+  }
+}
+
+/// Markdown table of the keys with units, ranges, defaults and meaning.
+template <class S>
+std::string describeFields(std::span<const FieldSpec<S>> table) {
+  const S defaults{};
+  std::string out = "| key | unit | range | default | meaning |\n|---|---|---|---|---|\n";
+  for (const FieldSpec<S>& f : table) {
+    std::string def;
+    if (auto* d = std::get_if<double S::*>(&f.target)) def = nlohmann::json(defaults.*(*d)).dump();
+    else if (auto* i = std::get_if<int S::*>(&f.target)) def = std::to_string(defaults.*(*i));
+    else if (auto* b = std::get_if<bool S::*>(&f.target)) def = defaults.*(*b) ? "true" : "false";
+    else if (auto* c = std::get_if<ChoiceField<S>>(&f.target)) {
+      def = "\"" + c->names[c->get(defaults)] + "\"";
+      std::string names;
+      for (const auto& n : c->names) names += (names.empty() ? "" : ", ") + n;
+      out += "| `" + std::string(f.key) + "` | | " + names + " | " + def + " | " + f.doc + " |\n";
+      continue;
+    }
+    out += "| `" + std::string(f.key) + "` | " + f.unit + " | " + f.range.describe() + " | " + def +
+           " | " + f.doc + " |\n";
+  }
+  return out;
+}
+
+/// Parses a JSON file; errors name the file and, for syntax errors, the byte offset.
+nlohmann::json readJsonFile(const std::string& file);
+
+}  // namespace molten

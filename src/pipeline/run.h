@@ -1,0 +1,54 @@
+#pragma once
+// Running a scene to a cache directory: frames as PLY, a manifest.json rewritten after every frame,
+// progress reports, cooperative stop (Ctrl-C) after the current frame.
+#include <atomic>
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "core/result.h"
+#include "scene/scene.h"
+
+namespace molten {
+
+struct RunOptions {
+  std::optional<std::string> outputDirectory;  ///< overrides output.directory
+  std::optional<int> frames;                   ///< overrides time.frames
+  int threads = 0;                             ///< 0: all hardware threads
+  bool preview = false;                        ///< force preview frames and film on
+  const std::atomic<bool>* stop = nullptr;     ///< set asynchronously to stop after a frame
+};
+
+struct RunProgress {
+  int frame = 0, frames = 0;
+  std::size_t particles = 0;
+  double stepsPerSecond = 0.0;
+  double elapsedSeconds = 0.0, etaSeconds = 0.0;
+  double meanNeighbors = 0.0, maxSpeed = 0.0;
+};
+
+struct RunSummary {
+  std::string directory;
+  int framesWritten = 0;
+  long steps = 0;
+  std::size_t particles = 0;
+  double wallSeconds = 0.0;
+  double particleStepsPerSecond = 0.0;
+  std::string status;  ///< "complete", "interrupted" or "diverged"
+  std::string message; ///< for interrupted/diverged runs: what happened and how to continue
+  std::string film;    ///< path of the preview film, if any
+};
+
+using ProgressSink = std::function<void(const RunProgress&)>;
+
+/// Runs the scene. Errors (unwritable output, encoder failure) come back as Error; a diverging
+/// or interrupted run is a RunSummary with its status, every frame already written kept.
+Result<RunSummary> runScene(const Scene& scene, const RunOptions& options, const ProgressSink& progress);
+
+/// Summary of a cache directory (manifest and first/last frame), for `molten info`.
+Result<std::string> describeCache(const std::string& directory);
+
+/// Name of frame k's file in a cache directory.
+std::string frameFileName(int frame);
+
+}  // namespace molten

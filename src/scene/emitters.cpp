@@ -1,0 +1,195 @@
+#include "scene/emitters.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <unordered_map>
+
+namespace molten {
+namespace {
+
+template <int D>
+Vec<D> toVec(const Vec3d& a) {
+  Vec<D> v;
+  for (int k = 0; k < D; ++k) v[k] = a[k];
+  return v;
+}
+
+/// Occupancy test against existing particles near a region (a small hash grid of cell = spacing).
+template <int D>
+class Occupancy {
+ public:
+  Occupancy(const ParticleSet<D>& p, const Vec<D>& centre, double reach, double spacing)
+      : x_(p.positions()), cell_(spacing), clearance2_(0.6 * 0.6 * spacing * spacing) {
+    for (std::uint32_t i = 0; i < x_.size(); ++i)
+      if (squaredNorm(x_[i] - centre) < reach * reach) cells_[key(x_[i])].push_back(i);
+  }
+  bool occupied(const Vec<D>& y) const {
+    long base[D];
+    for (int k = 0; k < D; ++k) base[k] = long(std::floor(y[k] / cell_));
+    const int span = D == 2 ? 9 : 27;
+    for (int n = 0; n < span; ++n) {
+      long c[D];
+      int rest = n;
+      for (int k = 0; k < D; ++k) { c[k] = base[k] + rest % 3 - 1; rest /= 3; }
+      auto it = cells_.find(pack(c));
+      if (it == cells_.end()) continue;
+      for (std::uint32_t i : it->second)
+        if (squaredNorm(x_[i] - y) < clearance2_) return true;
+    }
+    return false;
+  }
+  void insert(std::uint32_t i) { cells_[key(x_[i])].push_back(i); }
+  void rebind(std::span<const Vec<D>> x) { x_ = x; }
+
+ private:
+  std::uint64_t key(const Vec<D>& y) const {
+    long c[D];
+    for (int k = 0; k < D; ++k) c[k] = long(std::floor(y[k] / cell_));
+    return pack(c);
+  }
+  static std::uint64_t pack(const long* c) {
+    std::uint64_t h = 0;
+    for (int k = 0; k < D; ++k) h = h * 2097152ull + std::uint64_t(c[k] + 1048576) % 2097152ull;
+    return h;
+  }
+  std::span<const Vec<D>> x_;
+  double cell_, clearance2_;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;
+};
+
+/// Uniform in [-1, 1) from a fixed generator (the same sequence on every platform).
+inline double symmetricUnit(std::mt19937& rng) { return double(rng()) / 2147483648.0 - 1.0; }
+
+}  // namespace
+
+template <int D>
+Emitter<D>::Emitter(const EmitterDesc& desc, double density)
+    : desc_(desc), mass_(density * std::pow(desc.spacing, D)) {
+  if (desc_.kind != EmitterKind::Nozzle) return;
+  // Disc (3D) or segment (2D) of lattice offsets perpendicular to the emission direction.
+  const Vec<D> dir = toVec<D>(desc_.direction);
+  Vec<D> u{}, w{};
+  if constexpr (D == 2) {
+    u = Vec<D>{{-dir[1], dir[0]}};
+  } else {
+    const Vec3 d3 = toVec3(dir);
+    const Vec3 helper = std::abs(d3[2]) < 0.9 ? Vec3{{0, 0, 1}} : Vec3{{1, 0, 0}};
+    Vec3 a = cross(d3, helper);
+    a = a / norm(a);
+    const Vec3 b = cross(d3, a);
+    for (int k = 0; k < D; ++k) { u[k] = a[k]; w[k] = b[k]; }
+  }
+  const int reach = int(std::floor(desc_.radius / desc_.spacing));
+  for (int a = -reach; a <= reach; ++a)
+    for (int b = (D == 3 ? -reach : 0); b <= (D == 3 ? reach : 0); ++b) {
+      const double s = desc_.spacing;
+      if (double(a * a + b * b) * s * s > desc_.radius * desc_.radius) continue;
+      layer_.push_back(u * (a * s) + w * (b * s));
+    }
+}
+
+template <int D>
+double Emitter<D>::particleRate() const {
+  if (desc_.kind != EmitterKind::Nozzle) return 0.0;
+  return desc_.particleRate > 0.0 ? desc_.particleRate : desc_.flowRate / std::pow(desc_.spacing, D);
+}
+
+template <int D>
+std::vector<Vec<D>> Emitter<D>::candidateFill() const {
+  const double s = desc_.spacing;
+  Vec<D> lo, hi;
+  for (int k = 0; k < D; ++k) {
+    lo[k] = desc_.kind == EmitterKind::Box ? desc_.min[k] : desc_.center[k] - desc_.radius;
+    hi[k] = desc_.kind == EmitterKind::Box ? desc_.max[k] : desc_.center[k] + desc_.radius;
+  }
+  int count[D];
+  for (int k = 0; k < D; ++k) count[k] = std::max(0, int(std::floor((hi[k] - lo[k]) / s + 1e-9)));
+  std::mt19937 rng(desc_.seed);
+  std::vector<Vec<D>> out;
+  int at[D] = {};
+  for (int k = 0; k < D; ++k)
+    if (count[k] == 0) return out;
+  while (true) {
+    Vec<D> y;
+    for (int k = 0; k < D; ++k) y[k] = lo[k] + (at[k] + 0.5) * s;
+    const bool in = desc_.kind == EmitterKind::Box || squaredNorm(y - toVec<D>(desc_.center)) <= desc_.radius * desc_.radius;
+    Vec<D> jitter;
+    for (int k = 0; k < D; ++k) jitter[k] = desc_.jitter * s * symmetricUnit(rng);
+    if (in) out.push_back(y + jitter);
+    int k = 0;
+    while (k < D && ++at[k] >= count[k]) { at[k] = 0; ++k; }
+    if (k == D) break;
+  }
+  return out;
+}
+
+template <int D>
+std::size_t Emitter<D>::fill(ParticleSet<D>& particles) {
+  filled_ = true;
+  const std::vector<Vec<D>> points = candidateFill();
+  if (points.empty()) return 0;
+  Vec<D> centre{};
+  for (const Vec<D>& y : points) centre += y / double(points.size());
+  double reach = 0.0;
+  for (const Vec<D>& y : points) reach = std::max(reach, norm(y - centre));
+  Occupancy<D> occupancy(particles, centre, reach + 2.0 * desc_.spacing, desc_.spacing);
+  const bool checkOthers = !particles.empty();
+  particles.reserve(particles.size() + points.size());
+  std::size_t added = 0;
+  for (const Vec<D>& y : points) {
+    if (checkOthers && occupancy.occupied(y)) continue;
+    particles.add(y, toVec<D>(desc_.velocity), mass_);
+    ++added;
+  }
+  return added;
+}
+
+template <int D>
+std::size_t Emitter<D>::emitLayer(ParticleSet<D>& particles, std::size_t wanted) {
+  const Vec<D> c = toVec<D>(desc_.center), dir = toVec<D>(desc_.direction);
+  Occupancy<D> occupancy(particles, c, desc_.radius + 2.0 * desc_.spacing, desc_.spacing);
+  std::mt19937 rng(desc_.seed * 7919u + layerCounter_++);
+  std::size_t added = 0;
+  for (const Vec<D>& offset : layer_) {
+    if (added == wanted) break;
+    Vec<D> jitter;
+    for (int k = 0; k < D; ++k) jitter[k] = 0.05 * desc_.spacing * symmetricUnit(rng);
+    const Vec<D> y = c + offset + jitter;
+    if (occupancy.occupied(y)) continue;
+    const std::uint32_t i = particles.add(y, dir * desc_.speed, mass_);
+    occupancy.rebind(particles.positions());
+    occupancy.insert(i);
+    ++added;
+  }
+  return added;
+}
+
+template <int D>
+std::size_t Emitter<D>::emit(ParticleSet<D>& particles, double time, double dt) {
+  if (desc_.kind != EmitterKind::Nozzle) {
+    if (filled_) return 0;
+    const std::size_t n = fill(particles);
+    emitted_ += n;
+    return n;
+  }
+  const double active = std::max(0.0, std::min(time + dt, desc_.stop) - std::max(time, desc_.start));
+  if (active <= 0.0 || layer_.empty()) return 0;
+  // Owed particles accumulate at the rate; a layer goes out when a whole one is due. What the
+  // occupancy test refuses stays owed (capped at two layers so a blocked vent does not burst).
+  owed_ = std::min(owed_ + particleRate() * active, 2.0 * double(layer_.size()));
+  std::size_t total = 0;
+  while (owed_ >= double(layer_.size())) {
+    const std::size_t n = emitLayer(particles, layer_.size());
+    owed_ -= double(n);
+    total += n;
+    if (n < layer_.size()) break;
+  }
+  emitted_ += total;
+  return total;
+}
+
+template class Emitter<2>;
+template class Emitter<3>;
+
+}  // namespace molten

@@ -1,0 +1,40 @@
+#pragma once
+// Emitters: lattice fills of a box or sphere at t = 0, and nozzles/vents that emit disc layers of
+// particles at a rate. No emitter places a particle into occupied space.
+#include <vector>
+
+#include "core/particles.h"
+#include "scene/scene.h"
+
+namespace molten {
+
+template <int D>
+class Emitter {
+ public:
+  Emitter(const EmitterDesc& desc, double density);
+
+  /// Emits what is due in [time, time + dt). Returns the number of particles added.
+  std::size_t emit(ParticleSet<D>& particles, double time, double dt);
+  const EmitterDesc& desc() const { return desc_; }
+  std::size_t emitted() const { return emitted_; }
+  /// Particles per second this emitter asks for (0 for fills).
+  double particleRate() const;
+
+ private:
+  std::size_t fill(ParticleSet<D>& particles);
+  std::size_t emitLayer(ParticleSet<D>& particles, std::size_t wanted);
+  std::vector<Vec<D>> candidateFill() const;
+
+  EmitterDesc desc_;
+  double mass_;
+  bool filled_ = false;
+  double owed_ = 0.0;                // particles due but not yet placed
+  std::vector<Vec<D>> layer_;        // nozzle disc offsets (in world axes)
+  std::size_t emitted_ = 0;
+  unsigned layerCounter_ = 0;
+};
+
+extern template class Emitter<2>;
+extern template class Emitter<3>;
+
+}  // namespace molten

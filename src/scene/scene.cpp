@@ -1,0 +1,213 @@
+#include "scene/scene.h"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "io/strict_json.h"
+#include "scene/model_keys.h"
+
+namespace molten {
+namespace {
+
+Vec3d normalised(const ObjectReader& r, const std::string& key, Vec3d v, int dim) {
+  double len = 0.0;
+  for (int k = 0; k < dim; ++k) len += v[k] * v[k];
+  len = std::sqrt(len);
+  if (len < 1e-12) r.fail(key, "must not be the zero vector");
+  for (double& c : v) c /= len;
+  return v;
+}
+
+void parseTime(const ObjectReader& r, TimeSettings& t) {
+  t.fps = r.number("fps", t.fps, kPositive);
+  t.frames = r.integer("frames", Range{1, 1e7});
+  t.substeps = r.integer("substeps", t.substeps, Range{1, 100000});
+  r.finish();
+}
+
+EmitterDesc parseEmitter(const ObjectReader& r, const Scene& scene, std::size_t index) {
+  EmitterDesc e;
+  const int dim = scene.dimension;
+  e.name = r.string("name", fmt::format("emitter{}", index));
+  const std::string type = r.choice("type", {"box", "sphere", "nozzle"});
+  e.spacing = r.number("spacing", scene.particleSpacing, kPositive);
+  e.velocity = r.vector("velocity", dim, Vec3d{});
+  e.jitter = r.number("jitter", 0.0, Range{0.0, 0.5});
+  e.seed = unsigned(r.integer("seed", 1, Range{0, 2e9}));
+  if (type == "box") {
+    e.kind = EmitterKind::Box;
+    e.min = r.vector("min", dim);
+    e.max = r.vector("max", dim);
+    for (int k = 0; k < dim; ++k)
+      if (!(e.max[k] > e.min[k])) r.fail("max", fmt::format("must exceed min on axis {}", k));
+  } else if (type == "sphere") {
+    e.kind = EmitterKind::Sphere;
+    e.center = r.vector("center", dim);
+    e.radius = r.number("radius", kPositive);
+  } else {
+    e.kind = EmitterKind::Nozzle;
+    e.center = r.vector("center", dim);
+    e.radius = r.number("radius", kPositive);
+    e.direction = normalised(r, "direction", r.vector("direction", dim), dim);
+    e.speed = r.number("speed", kPositive);
+    const bool volume = r.has("flow_rate"), count = r.has("particle_rate");
+    if (volume == count) r.fail("flow_rate", "give exactly one of flow_rate (m^3/s) or particle_rate (1/s)");
+    if (volume) e.flowRate = r.number("flow_rate", kPositive);
+    else e.particleRate = r.number("particle_rate", kPositive);
+    e.start = r.number("start", 0.0, kNonNegative);
+    e.stop = r.number("stop", 1e30, kNonNegative);
+    if (e.stop <= e.start) r.fail("stop", "must be later than start");
+  }
+  r.finish();
+  return e;
+}
+
+ColliderDesc parseCollider(const ObjectReader& r, int dim, std::size_t index) {
+  ColliderDesc c;
+  c.name = r.string("name", fmt::format("collider{}", index));
+  const std::string type = r.choice("type", {"plane", "box", "sphere", "capsule"});
+  c.friction = r.number("friction", 0.0, kUnit);
+  c.stickiness = r.number("stickiness", 0.0, kNonNegative);
+  c.stickDistance = r.number("stick_distance", 0.0, kNonNegative);
+  if (c.stickiness > 0.0 && c.stickDistance <= 0.0)
+    r.fail("stick_distance", "must be > 0 when stickiness is set");
+  c.velocity = r.vector("velocity", dim, Vec3d{});
+  if (type == "plane") {
+    c.shape = ColliderShape::Plane;
+    c.point = r.vector("point", dim);
+    c.normal = normalised(r, "normal", r.vector("normal", dim), dim);
+  } else if (type == "box") {
+    c.shape = ColliderShape::Box;
+    c.point = r.vector("center", dim);
+    const Vec3d size = r.vector("size", dim);
+    for (int k = 0; k < dim; ++k) {
+      if (!(size[k] > 0.0)) r.fail("size", "every entry must be > 0");
+      c.halfExtents[k] = 0.5 * size[k];
+    }
+    c.inside = r.boolean("inside", false);
+  } else if (type == "sphere") {
+    c.shape = ColliderShape::Sphere;
+    c.point = r.vector("center", dim);
+    c.radius = r.number("radius", kPositive);
+    c.inside = r.boolean("inside", false);
+  } else {
+    c.shape = ColliderShape::Capsule;
+    c.point = r.vector("a", dim);
+    c.pointB = r.vector("b", dim);
+    c.radius = r.number("radius", kPositive);
+  }
+  r.finish();
+  return c;
+}
+
+void parseModel(const ObjectReader& r, Scene& scene) {
+  scene.model = r.choice("type", {"clavet"});
+  scene.modelJson = r.json();
+  if (scene.model == "clavet") {
+    ClavetSettings& s = scene.clavet;
+    readFields<ClavetSettings>(r, s, clavetKeys());
+    if (!r.has("rest_density"))
+      s.restDensity = latticeRestDensity(scene.dimension, scene.particleSpacing, s.radius);
+    if (!r.has("collision_margin")) s.collisionMargin = 0.5 * scene.particleSpacing;
+    if (s.radius < scene.particleSpacing)
+      r.fail("radius", fmt::format("must be at least particle_spacing ({}) or particles have no neighbours",
+                                   scene.particleSpacing));
+  }
+  r.finish();
+}
+
+void parseOutput(const ObjectReader& r, OutputSettings& o) {
+  o.directory = r.string("directory");
+  if (o.directory.empty()) r.fail("directory", "must not be empty");
+  o.format = r.choice("format", {"ply"}, "ply");
+  if (r.has("preview")) {
+    o.previewJson = r.object("preview").json();
+    o.preview = true;
+  }
+  r.finish();
+}
+
+}  // namespace
+
+Status applyOverride(nlohmann::json& root, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    return Error{fmt::format("--set {}: expected key.path=value", assignment)};
+  const std::string path = assignment.substr(0, eq), text = assignment.substr(eq + 1);
+  nlohmann::json value;
+  try {
+    value = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error&) {
+    value = text;  // a bare word is a string
+  }
+  nlohmann::json* node = &root;
+  std::size_t start = 0;
+  while (true) {
+    const auto dot = path.find('.', start);
+    const std::string key = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (key.empty()) return Error{fmt::format("--set {}: empty key in path", assignment)};
+    if (!node->is_object()) return Error{fmt::format("--set {}: '{}' is not inside an object", assignment, key)};
+    if (dot == std::string::npos) {
+      (*node)[key] = value;
+      return okStatus();
+    }
+    node = &(*node)[key];
+    if (node->is_null()) *node = nlohmann::json::object();
+    start = dot + 1;
+  }
+}
+
+Result<Scene> parseScene(const nlohmann::json& root, const std::string& file) {
+  try {
+    Scene scene;
+    scene.file = file;
+    scene.source = root;
+    const ObjectReader r(root, file, "");
+    scene.name = r.string("name", "scene");
+    scene.dimension = r.integer("dimension", 3, Range{2, 3});
+    parseTime(r.object("time"), scene.time);
+    const int dim = scene.dimension;
+    scene.gravity = r.vector("gravity", dim, dim == 2 ? Vec3d{0.0, -9.81, 0.0} : Vec3d{0.0, 0.0, -9.81});
+    scene.particleSpacing = r.number("particle_spacing", kPositive);
+    scene.density = r.number("density", scene.density, kPositive);
+    parseModel(r.object("model"), scene);
+    for (const ObjectReader& e : r.objects("emitters")) scene.emitters.push_back(parseEmitter(e, scene, scene.emitters.size()));
+    if (scene.emitters.empty()) r.fail("emitters", "at least one emitter is needed");
+    if (r.has("colliders"))
+      for (const ObjectReader& c : r.objects("colliders")) scene.colliders.push_back(parseCollider(c, dim, scene.colliders.size()));
+    if (r.has("domain")) {
+      const ObjectReader d = r.object("domain");
+      DomainDesc box{d.vector("min", dim), d.vector("max", dim)};
+      for (int k = 0; k < dim; ++k)
+        if (!(box.max[k] > box.min[k])) d.fail("max", fmt::format("must exceed min on axis {}", k));
+      d.finish();
+      scene.domain = box;
+    }
+    parseOutput(r.object("output"), scene.output);
+    r.finish();
+    return scene;
+  } catch (const SettingsError& e) {
+    return Error{e.what()};
+  } catch (const nlohmann::json::exception& e) {
+    return Error{fmt::format("{}: {}", file, e.what())};
+  }
+}
+
+Result<Scene> loadScene(const std::string& file, const std::vector<std::string>& overrides) {
+  nlohmann::json root;
+  try {
+    root = readJsonFile(file);
+  } catch (const SettingsError& e) {
+    return Error{e.what()};
+  }
+  for (const std::string& o : overrides)
+    if (Status s = applyOverride(root, o); !s) return Error{fmt::format("{}: {}", file, s.error().message)};
+  return parseScene(root, file);
+}
+
+std::string sceneKeyReference() {
+  return "## model (type \"clavet\")\n\n" + describeFields<ClavetSettings>(clavetKeys());
+}
+
+}  // namespace molten

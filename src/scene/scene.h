@@ -1,0 +1,90 @@
+#pragma once
+// A scene file, parsed and validated. Vectors are stored with three components; 2D scenes use the
+// first two (their files give exactly two). Nothing here runs a simulation.
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "core/result.h"
+#include "models/clavet.h"
+
+namespace molten {
+
+using Vec3d = std::array<double, 3>;
+
+struct TimeSettings {
+  double fps = 24.0;     ///< frames per second, > 0
+  int frames = 48;       ///< frames to simulate, >= 1
+  int substeps = 8;      ///< fixed steps per frame, >= 1
+};
+
+enum class EmitterKind { Box, Sphere, Nozzle };
+
+struct EmitterDesc {
+  std::string name;
+  EmitterKind kind = EmitterKind::Box;
+  Vec3d min{}, max{};            ///< box corners, m
+  Vec3d center{};                ///< sphere / nozzle centre, m
+  double radius = 0.0;           ///< sphere / nozzle radius, m
+  Vec3d velocity{};              ///< initial velocity (fills), m/s
+  double spacing = 0.0;          ///< lattice spacing, m (defaults to the scene's particle_spacing)
+  double jitter = 0.0;           ///< lattice jitter as a fraction of spacing, [0, 0.5]
+  unsigned seed = 1;             ///< jitter seed
+  Vec3d direction{0, 0, -1};     ///< nozzle emission direction (normalised on load)
+  double speed = 0.0;            ///< nozzle exit speed, m/s
+  double flowRate = 0.0;         ///< nozzle volume rate, m^3/s (or 0 and particleRate)
+  double particleRate = 0.0;     ///< nozzle particles per second
+  double start = 0.0, stop = 1e30;  ///< nozzle active interval, s
+};
+
+struct ColliderDesc {
+  std::string name;
+  ColliderShape shape = ColliderShape::Plane;
+  bool inside = false;
+  Vec3d point{}, normal{}, halfExtents{}, pointB{}, velocity{};
+  double radius = 0.0, friction = 0.0, stickiness = 0.0, stickDistance = 0.0;
+};
+
+struct DomainDesc {
+  Vec3d min{}, max{};  ///< particles leaving this box are removed (kill box), m
+};
+
+struct OutputSettings {
+  std::string directory;              ///< where frames go (relative to the working directory)
+  std::string format = "ply";
+  bool preview = false;               ///< render a preview PNG per frame and a film at the end
+  nlohmann::json previewJson;         ///< the raw "preview" section, parsed by the render layer
+};
+
+struct Scene {
+  std::string file;                   ///< the file it came from (for messages)
+  std::string name;
+  int dimension = 3;
+  TimeSettings time;
+  Vec3d gravity{0.0, 0.0, -9.81};
+  double particleSpacing = 0.05;      ///< m, > 0
+  double density = 1000.0;            ///< kg/m^3: particle mass = density * spacing^dimension
+  std::string model = "clavet";
+  ClavetSettings clavet;
+  nlohmann::json modelJson;           ///< the raw "model" section (for models parsed elsewhere)
+  std::vector<EmitterDesc> emitters;
+  std::vector<ColliderDesc> colliders;
+  std::optional<DomainDesc> domain;
+  OutputSettings output;
+  nlohmann::json source;              ///< the file's JSON after --set overrides (for the manifest)
+};
+
+/// Applies "a.b.c=value" overrides (value parsed as JSON, else taken as a string).
+Status applyOverride(nlohmann::json& root, const std::string& assignment);
+
+/// Loads, applies overrides and validates. Errors are one line naming the file and key path.
+Result<Scene> loadScene(const std::string& file, const std::vector<std::string>& overrides = {});
+Result<Scene> parseScene(const nlohmann::json& root, const std::string& file);
+
+/// Markdown reference of every scene key (generated from the same tables the parser uses).
+std::string sceneKeyReference();
+
+}  // namespace molten

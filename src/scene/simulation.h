@@ -1,0 +1,74 @@
+#pragma once
+// A running scene: the particle set, colliders, emitters and the model, advanced frame by frame.
+// A host can run several Simulations in one process (no globals).
+#include <memory>
+#include <variant>
+#include <vector>
+
+#include "core/collider.h"
+#include "core/neighbor_grid.h"
+#include "core/particles.h"
+#include "models/clavet.h"
+#include "scene/emitters.h"
+#include "scene/scene.h"
+
+namespace molten {
+
+struct FrameReport {
+  int frame = 0;              ///< the frame just completed (1-based)
+  int steps = 0;
+  std::size_t particles = 0;
+  std::size_t emitted = 0, removed = 0;
+  StepReport last;            ///< the last step's numerics
+  double maxSpeed = 0.0;      ///< over the frame's steps, m/s
+  double maxDensityError = 0.0;
+  bool finite = true;
+};
+
+template <int D>
+class Simulation {
+ public:
+  explicit Simulation(const Scene& scene);
+
+  /// Advances one frame (scene.time.substeps fixed steps).
+  FrameReport advanceFrame();
+  /// One step of dt seconds: emit, model step, age, remove what left the domain.
+  StepReport step(double dt);
+
+  ParticleSet<D>& particles() { return particles_; }
+  const ParticleSet<D>& particles() const { return particles_; }
+  const Scene& scene() const { return scene_; }
+  double time() const { return time_; }
+  int frame() const { return frame_; }
+  long steps() const { return steps_; }
+  std::span<const Collider<D>> colliders() const { return colliders_; }
+
+ private:
+  std::size_t removeOutsideDomain();
+  void spatialSort();
+
+  Scene scene_;
+  ParticleSet<D> particles_;
+  std::vector<Collider<D>> colliders_;
+  std::vector<Emitter<D>> emitters_;
+  std::variant<ClavetModel<D>> model_;
+  NeighborGrid<D> sortGrid_;
+  Vec<D> gravity_{};
+  double time_ = 0.0;
+  int frame_ = 0;
+  long steps_ = 0;
+  std::size_t emittedThisFrame_ = 0, removedThisFrame_ = 0;
+};
+
+extern template class Simulation<2>;
+extern template class Simulation<3>;
+
+/// Converts a scene vector to the simulation's dimension.
+template <int D>
+Vec<D> sceneVector(const Vec3d& a) {
+  Vec<D> v;
+  for (int k = 0; k < D; ++k) v[k] = a[k];
+  return v;
+}
+
+}  // namespace molten

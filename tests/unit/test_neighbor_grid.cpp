@@ -1,0 +1,71 @@
+// Grid neighbours equal brute force, in 2D and 3D, including points exactly on cell borders.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "core/neighbor_grid.h"
+
+namespace molten {
+namespace {
+
+template <int D>
+std::vector<Vec<D>> randomPoints(std::size_t n, double extent, unsigned seed, double snap) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-extent, extent);
+  std::vector<Vec<D>> x(n);
+  for (auto& p : x)
+    for (int k = 0; k < D; ++k) {
+      p[k] = u(rng);
+      if (snap > 0.0) p[k] = std::round(p[k] / snap) * snap;  // lands on cell borders and lattice
+    }
+  return x;
+}
+
+template <int D>
+void expectBruteForce(const std::vector<Vec<D>>& x, double h) {
+  NeighborGrid<D> grid;
+  grid.build(x, h);
+  std::size_t total = 0;
+  for (std::uint32_t i = 0; i < x.size(); ++i) {
+    std::vector<std::uint32_t> expected;
+    for (std::uint32_t j = 0; j < x.size(); ++j)
+      if (j != i && squaredNorm(x[j] - x[i]) < h * h) expected.push_back(j);
+    auto got = grid.neighbors(i);
+    std::vector<std::uint32_t> sorted(got.begin(), got.end());
+    std::sort(sorted.begin(), sorted.end());
+    ASSERT_EQ(sorted, expected) << "particle " << i;
+    total += expected.size();
+  }
+  EXPECT_EQ(grid.totalNeighbors(), total);
+  EXPECT_GT(total, x.size());  // the sets are dense enough to have neighbours
+}
+
+TEST(NeighborGrid, MatchesBruteForce3D) { expectBruteForce<3>(randomPoints<3>(3000, 1.0, 1, 0.0), 0.15); }
+TEST(NeighborGrid, MatchesBruteForce2D) { expectBruteForce<2>(randomPoints<2>(3000, 1.0, 2, 0.0), 0.08); }
+TEST(NeighborGrid, CellBorderPoints3D) { expectBruteForce<3>(randomPoints<3>(2500, 1.0, 3, 0.05), 0.1); }
+TEST(NeighborGrid, CellBorderPoints2D) { expectBruteForce<2>(randomPoints<2>(2500, 1.0, 4, 0.025), 0.05); }
+
+TEST(NeighborGrid, SortedOrderIsAPermutationGroupedByCell) {
+  auto x = randomPoints<3>(5000, 2.0, 5, 0.0);
+  NeighborGrid<3> grid;
+  grid.build(x, 0.2);
+  std::vector<std::uint32_t> order(grid.sortedOrder().begin(), grid.sortedOrder().end());
+  std::vector<std::uint32_t> sorted = order;
+  std::sort(sorted.begin(), sorted.end());
+  for (std::uint32_t i = 0; i < sorted.size(); ++i) ASSERT_EQ(sorted[i], i);
+  std::size_t inCells = 0;
+  for (int c = 0; c < NeighborGrid<3>::kColours; ++c)
+    for (std::uint32_t cell : grid.cellsOfColour(c)) inCells += grid.particlesInCell(cell).size();
+  EXPECT_EQ(inCells, x.size());
+}
+
+TEST(NeighborGrid, FarFlungPointsStayExact) {
+  // Two clusters very far apart: the grid grows its cells instead of allocating the empty space.
+  auto x = randomPoints<3>(1000, 0.5, 6, 0.0);
+  for (std::size_t i = 0; i < 500; ++i) x[i][0] += 1e6;
+  expectBruteForce<3>(x, 0.1);
+}
+
+}  // namespace
+}  // namespace molten
