@@ -8,7 +8,7 @@
 
 namespace molten {
 namespace {
-constexpr std::size_t kListBlock = 2048;
+constexpr std::size_t kCellChunk = 64;  // cells per parallel work item of the list build
 }
 
 template <int D>
@@ -51,7 +51,9 @@ void NeighborGrid<D>::binParticles(std::span<const Vec<D>> x) {
   // Dense cells over the bounding box; a sparse, far-flung set gets larger cells (still >= radius,
   // so the +-1 cell search stays exact) rather than an unbounded cell array.
   const double maxCells = std::max<double>(8.0 * double(n), 4096.0);
-  cellSize_ = radius_;
+  // A hair larger than the radius: with cells of exactly h, rounding in (x - origin)/h can put a
+  // pair just under h apart two cells apart (caught by the cell-border tests).
+  cellSize_ = radius_ * (1.0 + 1e-9);
   for (int attempt = 0; attempt < 64; ++attempt) {
     double cells = 1.0;
     for (int k = 0; k < D; ++k) cells *= std::floor((hi[k] - lo[k]) / cellSize_) + 1.0;
@@ -77,8 +79,10 @@ void NeighborGrid<D>::binParticles(std::span<const Vec<D>> x) {
   std::vector<std::uint32_t> fill(cellStart_.begin(), cellStart_.end() - 1);
   for (std::size_t i = 0; i < n; ++i) sorted_[fill[cellOf_[i]]++] = std::uint32_t(i);
   for (auto& list : colourCells_) list.clear();
+  occupied_.clear();
   for (std::size_t c = 0; c < cellCount; ++c) {
     if (cellStart_[c] == cellStart_[c + 1]) continue;
+    occupied_.push_back(std::uint32_t(c));
     std::size_t rest = c;
     int colour = 0, scale = 1;
     for (int k = 0; k < D; ++k) {
@@ -92,44 +96,102 @@ void NeighborGrid<D>::binParticles(std::span<const Vec<D>> x) {
 
 template <int D>
 void NeighborGrid<D>::buildLists(std::span<const Vec<D>> x) {
+  // Per cell: gather the candidates of the 3^D surrounding cells once into contiguous arrays, then
+  // test every particle of the cell against them (a tight loop the compiler vectorises). Lists go
+  // to per-chunk buffers and are then copied into one CSR array in particle order.
   const std::size_t n = x.size();
   const double r2 = radius_ * radius_;
-  const std::size_t blocks = (n + kListBlock - 1) / kListBlock;
-  blockLists_.resize(blocks);
+  const std::size_t cells = occupied_.size();
+  const std::size_t chunks = (cells + kCellChunk - 1) / kCellChunk;
+  blockLists_.resize(chunks);
+  listStart_.resize(n);
+  listChunk_.resize(n);
   offset_.assign(n + 1, 0);
-  parallelFor(0, blocks, [&](std::size_t b) {
-    std::vector<std::uint32_t>& out = blockLists_[b];
+  parallelFor(0, chunks, [&](std::size_t chunk) {
+    std::vector<std::uint32_t>& out = blockLists_[chunk];
     out.clear();
-    const std::size_t end = std::min(n, (b + 1) * kListBlock);
-    for (std::size_t i = b * kListBlock; i < end; ++i) {
-      int lo[D], hi[D];
-      for (int k = 0; k < D; ++k) {
-        const int c = cellCoord(x[i][k], k);
-        lo[k] = std::max(c - 1, 0);
-        hi[k] = std::min(c + 1, dims_[k] - 1);
-      }
-      const std::size_t before = out.size();
-      int at[D];
-      for (int k = 0; k < D; ++k) at[k] = lo[k];
-      while (true) {
-        std::size_t cell = 0;
-        for (int k = D - 1; k >= 0; --k) cell = cell * std::size_t(dims_[k]) + std::size_t(at[k]);
-        for (std::uint32_t s = cellStart_[cell]; s < cellStart_[cell + 1]; ++s) {
-          const std::uint32_t j = sorted_[s];
-          if (j != i && squaredNorm(x[j] - x[i]) < r2) out.push_back(j);
+    std::vector<std::uint32_t> candidate;
+    std::vector<double> cx[D];
+    std::vector<double> d2;
+    const std::size_t end = std::min(cells, (chunk + 1) * kCellChunk);
+    for (std::size_t c = chunk * kCellChunk; c < end; ++c) {
+      const std::uint32_t cell = occupied_[c];
+      gatherCandidates(x, cell, candidate, cx);
+      const std::size_t m = candidate.size();
+      d2.resize(m);
+      for (std::uint32_t i : particlesInCell(cell)) {
+        squaredDistances(cx, x[i], m, d2.data());
+        // Branch-free compaction: write every candidate, advance only past the accepted ones.
+        const std::size_t start = out.size();
+        out.resize(start + m);
+        std::uint32_t* dst = out.data() + start;
+        std::size_t kept = 0;
+        for (std::size_t k = 0; k < m; ++k) {
+          dst[kept] = candidate[k];
+          kept += std::size_t(d2[k] < r2) & std::size_t(candidate[k] != i);
         }
-        int k = 0;
-        while (k < D && ++at[k] > hi[k]) { at[k] = lo[k]; ++k; }
-        if (k == D) break;
+        out.resize(start + kept);
+        listStart_[i] = std::uint32_t(start);
+        listChunk_[i] = std::uint32_t(chunk);
+        offset_[i + 1] = std::uint32_t(kept);
       }
-      offset_[i + 1] = std::uint32_t(out.size() - before);
     }
   }, 1);
   for (std::size_t i = 0; i < n; ++i) offset_[i + 1] += offset_[i];
   index_.resize(offset_[n]);
-  parallelFor(0, blocks, [&](std::size_t b) {
-    std::copy(blockLists_[b].begin(), blockLists_[b].end(), index_.begin() + offset_[b * kListBlock]);
-  }, 1);
+  parallelFor(0, n, [&](std::size_t i) {
+    const std::uint32_t* src = blockLists_[listChunk_[i]].data() + listStart_[i];
+    std::copy(src, src + (offset_[i + 1] - offset_[i]), index_.begin() + offset_[i]);
+  }, 4096);
+}
+
+/// d2[k] = |c_k - y|^2 over structure-of-arrays candidates (a loop the compiler vectorises).
+template <int D>
+inline void squaredDistances(const std::vector<double> (&cx)[D], const Vec<D>& y, std::size_t m,
+                             double* __restrict d2) {
+  const double* __restrict a = cx[0].data();
+  const double* __restrict b = cx[1].data();
+  if constexpr (D == 3) {
+    const double* __restrict c = cx[2].data();
+    for (std::size_t k = 0; k < m; ++k) {
+      const double e0 = a[k] - y[0], e1 = b[k] - y[1], e2 = c[k] - y[2];
+      d2[k] = e0 * e0 + e1 * e1 + e2 * e2;
+    }
+  } else {
+    for (std::size_t k = 0; k < m; ++k) {
+      const double e0 = a[k] - y[0], e1 = b[k] - y[1];
+      d2[k] = e0 * e0 + e1 * e1;
+    }
+  }
+}
+
+template <int D>
+void NeighborGrid<D>::gatherCandidates(std::span<const Vec<D>> x, std::uint32_t cell,
+                                       std::vector<std::uint32_t>& candidate,
+                                       std::vector<double> (&cx)[D]) const {
+  candidate.clear();
+  for (auto& c : cx) c.clear();
+  int at[D], lo[D], hi[D];
+  std::size_t rest = cell;
+  for (int k = 0; k < D; ++k) {
+    const int c = int(rest % std::size_t(dims_[k]));
+    rest /= std::size_t(dims_[k]);
+    lo[k] = std::max(c - 1, 0);
+    hi[k] = std::min(c + 1, dims_[k] - 1);
+    at[k] = lo[k];
+  }
+  while (true) {
+    std::size_t id = 0;
+    for (int k = D - 1; k >= 0; --k) id = id * std::size_t(dims_[k]) + std::size_t(at[k]);
+    for (std::uint32_t s = cellStart_[id]; s < cellStart_[id + 1]; ++s) {
+      const std::uint32_t j = sorted_[s];
+      candidate.push_back(j);
+      for (int k = 0; k < D; ++k) cx[k].push_back(x[j][k]);
+    }
+    int k = 0;
+    while (k < D && ++at[k] > hi[k]) { at[k] = lo[k]; ++k; }
+    if (k == D) break;
+  }
 }
 
 template class NeighborGrid<2>;

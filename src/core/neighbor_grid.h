@@ -40,6 +40,8 @@ class NeighborGrid {
   void binParticles(std::span<const Vec<D>> x);
   void buildLists(std::span<const Vec<D>> x);
   int cellCoord(double value, int axis) const;
+  void gatherCandidates(std::span<const Vec<D>> x, std::uint32_t cell, std::vector<std::uint32_t>& candidate,
+                        std::vector<double> (&cx)[D]) const;
 
   double radius_ = 0.0, cellSize_ = 0.0;
   Vec<D> origin_{};
@@ -48,9 +50,11 @@ class NeighborGrid {
   std::vector<std::uint32_t> cellStart_;   // CSR over cells into sorted_
   std::vector<std::uint32_t> sorted_;
   std::vector<std::uint32_t> colourCells_[kColours];
+  std::vector<std::uint32_t> occupied_;    // non-empty cells, ascending
   std::vector<std::uint32_t> offset_;      // CSR over particles into index_
   std::vector<std::uint32_t> index_;
-  std::vector<std::vector<std::uint32_t>> blockLists_;  // per-block scratch for the list build
+  std::vector<std::vector<std::uint32_t>> blockLists_;  // per-chunk scratch for the list build
+  std::vector<std::uint32_t> listStart_, listChunk_;   // where each particle's list sits in it
 };
 
 extern template class NeighborGrid<2>;

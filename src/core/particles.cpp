@@ -40,6 +40,7 @@ std::uint32_t ParticleSet<D>::add(const Vec<D>& x, const Vec<D>& v, double mass)
 template <int D>
 std::uint32_t ParticleSet<D>::addWithId(const Vec<D>& x, const Vec<D>& v, double mass,
                                         std::uint32_t id) {
+  ++layoutVersion_;
   position_.push_back(x);
   velocity_.push_back(v);
   previous_.push_back(x);
@@ -95,6 +96,7 @@ void ParticleSet<D>::gather(std::vector<T>& a, std::span<const std::uint32_t> or
 
 template <int D>
 void ParticleSet<D>::permute(std::span<const std::uint32_t> order) {
+  ++layoutVersion_;
   gather(position_, order);
   gather(velocity_, order);
   gather(previous_, order);
@@ -120,6 +122,7 @@ void ParticleSet<D>::removeIf(std::span<const std::uint8_t> remove) {
     order.push_back(i);
   }
   if (order.size() == size()) return;
+  ++layoutVersion_;
   gather(position_, order);
   gather(velocity_, order);
   gather(previous_, order);

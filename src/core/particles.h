@@ -77,6 +77,9 @@ class ParticleSet {
   void removeIf(std::span<const std::uint8_t> remove);
 
   std::uint32_t nextId() const { return nextId_; }
+  /// Changes whenever particles are added, removed or reordered: index-based caches (neighbour
+  /// lists) built at another version are stale.
+  std::uint64_t layoutVersion() const { return layoutVersion_; }
   /// Restores a particle with a given id (for caches and checkpoints).
   std::uint32_t addWithId(const Vec<D>& x, const Vec<D>& v, double mass, std::uint32_t id);
 
@@ -91,6 +94,7 @@ class ParticleSet {
   std::vector<Attribute> attributes_;
   SpringStore springs_;
   std::uint32_t nextId_ = 0;
+  std::uint64_t layoutVersion_ = 0;
 };
 
 extern template class ParticleSet<2>;

@@ -26,7 +26,8 @@ void sweepInPlace(const NeighborGrid<D>& grid, ClavetExecution mode, std::size_t
   }
 }
 
-/// Share of a pair correction taken by particle a (mass-weighted so momentum is unchanged).
+/// Share of a pair correction taken by particle a (mass-weighted so momentum is unchanged):
+/// a moves by m_b/(m_a+m_b) of it, b by the rest.
 inline double share(double ma, double mb) { return mb / (ma + mb); }
 
 }  // namespace
@@ -49,15 +50,17 @@ void applyViscosity(ParticleSet<D>& p, const NeighborGrid<D>& grid, const Clavet
     for (std::uint32_t j : grid.neighbors(i)) {
       if (j < i) continue;  // each pair once
       const Vec<D> rij = x[j] - x[i];
-      const double r = norm(rij);
-      if (r >= h || r <= 0.0) continue;
+      const double r2 = squaredNorm(rij);
+      if (r2 >= h * h || r2 <= 0.0) continue;
+      const double r = std::sqrt(r2);
       const Vec<D> n = rij / r;
       const double u = dot(v[i] - v[j], n);
       const double impulse = viscosityImpulse(u, r / h, s.linearViscosity, s.quadraticViscosity, dt);
       if (impulse == 0.0) continue;
       const Vec<D> I = n * impulse;
-      v[i] -= I * share(m[i], m[j]);
-      v[j] += I * share(m[j], m[i]);
+      const double wi = share(m[i], m[j]);
+      v[i] -= I * wi;
+      v[j] += I * (1.0 - wi);
     }
   });
 }
@@ -79,60 +82,82 @@ template <int D>
 void doubleDensityRelaxation(ParticleSet<D>& p, const NeighborGrid<D>& grid, const ClavetSettings& s,
                              double dt) {
   auto x = p.positions();
+  const auto prev = p.previousPositions();
   auto m = p.masses();
   const double h = s.radius, dt2 = dt * dt;
   sweepInPlace(grid, s.execution, p.size(), [&](std::uint32_t i) {
-    const auto nbrs = grid.neighbors(i);
+    // q of each neighbour, kept for the displacement loop: within particle i's visit only x_j of
+    // the neighbour being displaced changes, so q_ij is the same in both loops of Alg. 2.
+    thread_local std::vector<std::pair<std::uint32_t, double>> close;
+    close.clear();
     double rho = 0.0, rhoNear = 0.0;
-    for (std::uint32_t j : nbrs) {
-      const double q = norm(x[j] - x[i]) / h;
-      if (q >= 1.0) continue;
+    for (std::uint32_t j : grid.neighbors(i)) {
+      const double r2 = squaredNorm(x[j] - x[i]);
+      if (r2 >= h * h || r2 <= 0.0) continue;
+      const double r = std::sqrt(r2);
+      const double q = r / h;
+      close.emplace_back(j, r);
       rho += clavetDensityWeight(q);
       rhoNear += clavetNearDensityWeight(q);
     }
     const double P = s.stiffness * (rho - s.restDensity);
     const double Pnear = s.nearStiffness * rhoNear;
     Vec<D> dx{};
-    for (std::uint32_t j : nbrs) {
-      const Vec<D> rij = x[j] - x[i];
-      const double r = norm(rij);
+    for (const auto& [j, r] : close) {
       const double q = r / h;
-      if (q >= 1.0 || r <= 0.0) continue;
-      const Vec<D> Dij = rij * (dt2 * (P * (1.0 - q) + Pnear * (1.0 - q) * (1.0 - q)) / r);
-      x[j] += Dij * share(m[j], m[i]);
-      dx -= Dij * share(m[i], m[j]);
+      const Vec<D> Dij = pairDirection(prev[i], prev[j], x[j] - x[i], r) *
+                         (dt2 * (P * (1.0 - q) + Pnear * (1.0 - q) * (1.0 - q)));
+      const double wi = share(m[i], m[j]);
+      x[j] += Dij * (1.0 - wi);
+      dx -= Dij * wi;
     }
     x[i] += dx;
   });
 }
 
+// Sec. 6, in position form: zero restitution with friction. A particle inside a body is projected
+// to its surface (this removes the approaching normal motion: it arrives and stops); friction then
+// removes mu of its tangential displacement relative to the body (mu = 0 slip, 1 no-slip).
+// Applying the paper's impulse -(vn + mu vt) dt to the position instead would leave the particle
+// where it started along the normal: a gap of up to |v| dt above the surface after every impact.
 template <int D>
 void resolveCollisions(ParticleSet<D>& p, std::span<const Collider<D>> colliders, double margin, double dt) {
   if (colliders.empty()) return;
+  constexpr int kProjectionPasses = 4;  // corners and creases need one pass per face
+  constexpr std::size_t kMaxContacts = 8;
   auto x = p.positions();
   auto prev = p.previousPositions();
   parallelFor(0, p.size(), [&](std::size_t i) {
-    for (const Collider<D>& body : colliders) {
-      const double d = body.distance(x[i]) - margin;
-      if (d >= 0.0 && (body.stickiness <= 0.0 || d >= body.stickDistance)) continue;
-      const Vec<D> N = body.outwardNormal(x[i]);
-      if (d < 0.0) {
-        // Sec. 6: zero restitution with friction, relative to the body: remove vn + mu vt of an
-        // approaching particle, then project it out of the body.
-        const Vec<D> rel = (x[i] - prev[i]) / dt - body.velocity;
-        const double vn = dot(rel, N);
-        if (vn < 0.0) {
-          const Vec<D> normalPart = N * vn;
-          const Vec<D> tangentPart = rel - normalPart;
-          x[i] -= (normalPart + tangentPart * body.friction) * dt;
+    std::size_t contact[kMaxContacts];
+    Vec<D> contactNormal[kMaxContacts];
+    std::size_t contacts = 0;
+    for (int pass = 0; pass < kProjectionPasses; ++pass) {
+      bool inside = false;
+      for (std::size_t b = 0; b < colliders.size(); ++b) {
+        const double d = colliders[b].distance(x[i]) - margin;
+        if (d >= 0.0) continue;
+        const Vec<D> N = colliders[b].outwardNormal(x[i]);
+        x[i] -= N * d;
+        inside = true;
+        if (contacts < kMaxContacts) {
+          contact[contacts] = b;
+          contactNormal[contacts++] = N;
         }
-        const double depth = body.distance(x[i]) - margin;
-        if (depth < 0.0) x[i] -= N * depth;
-      } else if (body.stickiness > 0.0) {
-        // Sec. 6 stickiness: I = -dt k_stick d (1 - d/d_stick) N, towards the surface.
-        const double impulse = dt * body.stickiness * d * (1.0 - d / body.stickDistance);
-        x[i] -= N * (impulse * dt);
       }
+      if (!inside) break;
+    }
+    for (std::size_t c = 0; c < contacts; ++c) {
+      const Collider<D>& body = colliders[contact[c]];
+      const Vec<D> step = x[i] - prev[i] - body.velocity * dt;
+      x[i] -= (step - contactNormal[c] * dot(step, contactNormal[c])) * body.friction;
+    }
+    for (const Collider<D>& body : colliders) {
+      if (body.stickiness <= 0.0) continue;
+      // Stickiness: I = -dt k_stick d (1 - d/d_stick) N, towards the surface.
+      const double d = body.distance(x[i]) - margin;
+      if (d <= 0.0 || d >= body.stickDistance) continue;
+      const double impulse = dt * body.stickiness * d * (1.0 - d / body.stickDistance);
+      x[i] -= body.outwardNormal(x[i]) * (impulse * dt);
     }
   }, 1024);
 }
@@ -146,15 +171,37 @@ void velocitiesFromPositions(ParticleSet<D>& p, double dt) {
   parallelFor(0, p.size(), [&](std::size_t i) { v[i] = (x[i] - prev[i]) / dt; }, 4096);
 }
 
+// Verlet lists: the grid lists all pairs closer than h (1 + skin) at build time. While no particle
+// has moved more than skin h / 2 since, every pair closer than h now is in them (sub-steps filter
+// q < 1 exactly), so the lists are reused; otherwise, or after any add/remove/reorder, rebuild.
+template <int D>
+void ClavetModel<D>::updateNeighbors(const ParticleSet<D>& particles) {
+  const double h = settings_.radius, skin = settings_.neighborSkin * h;
+  const auto x = particles.positions();
+  bool stale = particles.layoutVersion() != builtVersion_ || builtAt_.size() != x.size();
+  if (!stale) {
+    const double limit2 = 0.25 * skin * skin;
+    const double moved = parallelSum<double>(x.size(), 0.0, [&](std::size_t i) {
+      return squaredNorm(x[i] - builtAt_[i]) > limit2 ? 1.0 : 0.0;
+    });
+    stale = moved > 0.0;
+  }
+  if (!stale) return;
+  grid_.build(x, h + skin);
+  builtAt_.assign(x.begin(), x.end());
+  builtVersion_ = particles.layoutVersion();
+  ++builds_;
+}
+
 template <int D>
 StepReport ClavetModel<D>::step(ParticleSet<D>& particles, std::span<const Collider<D>> colliders,
                                 const Vec<D>& gravity, double dt) {
   const ClavetSettings& s = settings_;
   applyExternalForces<D>(particles.velocities(), gravity, dt);
-  grid_.build(particles.positions(), s.radius);
+  updateNeighbors(particles);
   applyViscosity(particles, grid_, s, dt);
   predictPositions(particles, dt);
-  grid_.build(particles.positions(), s.radius);  // Alg. 1: neighbours of the predicted positions
+  updateNeighbors(particles);  // Alg. 1: neighbours of the predicted positions
   if (s.springs) {
     adjustSprings(particles, grid_, s, dt);
     applySpringDisplacements(particles, s, dt, springDisplacement_);

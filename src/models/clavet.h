@@ -31,6 +31,7 @@ struct ClavetSettings {
   double plasticity = 0.3;          ///< alpha, 1/s, >= 0: rest-length relaxation rate
   SpringRestLength springRestLength = SpringRestLength::Radius;
   double collisionMargin = 0.0;     ///< m, >= 0: particle radius kept off collider surfaces
+  double neighborSkin = 0.15;       ///< fraction of h, [0, 1]: Verlet-list margin (speed only)
   ClavetExecution execution = ClavetExecution::Parallel;
 };
 
@@ -46,10 +47,17 @@ class ClavetModel {
   const ClavetSettings& settings() const { return settings_; }
   ClavetSettings& settings() { return settings_; }
   const NeighborGrid<D>& grid() const { return grid_; }
+  /// Neighbour-list builds so far (the lists are reused while they stay exact).
+  long neighborBuilds() const { return builds_; }
 
  private:
+  void updateNeighbors(const ParticleSet<D>& particles);
+
   ClavetSettings settings_;
   NeighborGrid<D> grid_;
+  std::vector<Vec<D>> builtAt_;          // positions at the last list build
+  std::uint64_t builtVersion_ = ~0ull;   // particle layout at the last list build
+  long builds_ = 0;
   std::vector<Vec<D>> springDisplacement_;  // per-step scratch (Jacobi springs)
 };
 
@@ -69,6 +77,18 @@ void doubleDensityRelaxation(ParticleSet<D>& p, const NeighborGrid<D>& grid, con
 template <int D>
 void resolveCollisions(ParticleSet<D>& p, std::span<const Collider<D>> colliders, double margin, double dt);
 template <int D> void velocitiesFromPositions(ParticleSet<D>& p, double dt);
+
+/// Unit direction of a pair position correction: the line of centres at the start of the step
+/// (x_prev). The paper uses the predicted positions; with those, L = Σ m x×v drifts by Σ m Δx×v
+/// per step (2-5 % over 1000 steps of a spinning blob). Along x_j,prev - x_i,prev it is conserved
+/// exactly, because x_{n+1}×v_{n+1} = x_n×v_{n+1} for every particle. Falls back to the current
+/// line for coincident start positions.
+template <int D>
+inline Vec<D> pairDirection(const Vec<D>& prevI, const Vec<D>& prevJ, const Vec<D>& rij, double r) {
+  const Vec<D> d = prevJ - prevI;
+  const double len = norm(d);
+  return len > 1e-9 * r ? d / len : rij / r;
+}
 
 /// Viscosity impulse magnitude of Alg. 5, clamped so it never reverses the approach (|I| <= u).
 inline double viscosityImpulse(double u, double q, double sigma, double beta, double dt) {

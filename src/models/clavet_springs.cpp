@@ -83,6 +83,7 @@ void applySpringDisplacements(ParticleSet<D>& p, const ClavetSettings& s, double
   const SpringStore& springs = p.springs();
   if (springs.size() == 0 || s.springStiffness == 0.0) return;
   auto x = p.positions();
+  const auto prev = p.previousPositions();
   const auto m = p.masses();
   const double h = s.radius, dt2 = dt * dt;
   auto displacement = [&](std::size_t k) {
@@ -90,7 +91,7 @@ void applySpringDisplacements(ParticleSet<D>& p, const ClavetSettings& s, double
     const Vec<D> rij = x[j] - x[i];
     const double r = norm(rij), L = springs.restLength[k];
     if (r <= 0.0) return Vec<D>{};
-    return rij * (dt2 * s.springStiffness * (1.0 - L / h) * (L - r) / r);
+    return pairDirection(prev[i], prev[j], rij, r) * (dt2 * s.springStiffness * (1.0 - L / h) * (L - r));
   };
   if (s.execution == ClavetExecution::Serial) {
     for (std::size_t k = 0; k < springs.size(); ++k) {

@@ -23,6 +23,8 @@ const std::vector<FieldSpec<ClavetSettings>>& clavetKeys() {
        "", kAny, "rest length of a new spring: h (the paper) or the current distance"},
       {"collision_margin", &S::collisionMargin, "m", kNonNegative,
        "distance kept from collider surfaces; omitted: half the particle spacing"},
+      {"neighbor_skin", &S::neighborSkin, "1", kUnit,
+       "Verlet margin of the neighbour lists as a fraction of h (performance only, results exact)"},
       {"execution",
        ChoiceField<S>{{"parallel", "serial"},
                       [](S& s, int v) { s.execution = ClavetExecution(v); },

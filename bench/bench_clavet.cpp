@@ -1,0 +1,115 @@
+// Clavet 2005 step throughput on the 3D goo dam break, and the neighbour-sweep roofline.
+// Reports particle-steps per second (items_per_second) at 10k, 100k and 1M particles, 1 and 2 threads.
+//   ./build/bench/bench_clavet --benchmark_counters_tabular=true
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+#include "core/kernels.h"
+#include "core/parallel.h"
+#include "models/clavet.h"
+
+namespace molten {
+namespace {
+
+struct DamBreak {
+  ParticleSet<3> particles;
+  Collider<3> tank;
+  ClavetSettings settings;
+};
+
+/// A block of n particles (spacing 0.05 m, h = 2 spacings, ~25-35 neighbours) in a tank twice
+/// its length, released and run for a few steps so the flow is under way.
+DamBreak makeDamBreak(std::size_t n) {
+  DamBreak d;
+  const double s = 0.05;
+  const int side = int(std::cbrt(double(n) / 2.0));
+  const int nx = side, ny = side, nz = int(n / std::size_t(nx * ny));
+  for (int a = 0; a < nx; ++a)
+    for (int b = 0; b < ny; ++b)
+      for (int c = 0; c < nz; ++c)
+        d.particles.add(Vec3{{(a + 0.5) * s, (b + 0.5) * s, (c + 0.5) * s}}, Vec3{}, 1.0);
+  d.tank.shape = ColliderShape::Box;
+  d.tank.inside = true;
+  d.tank.halfExtents = Vec3{{nx * s, 0.5 * ny * s, nz * s}};
+  d.tank.point = d.tank.halfExtents;
+  d.tank.friction = 0.2;
+  d.settings.radius = 2.0 * s;
+  d.settings.restDensity = latticeRestDensity(3, s, d.settings.radius);
+  d.settings.collisionMargin = 0.5 * s;
+  d.settings.linearViscosity = 2.0;
+  // Cell order, as Simulation keeps it (it re-sorts every few steps).
+  NeighborGrid<3> sorter;
+  sorter.build(d.particles.positions(), d.settings.radius, false);
+  const auto order = sorter.sortedOrder();
+  d.particles.permute(std::vector<std::uint32_t>(order.begin(), order.end()));
+  return d;
+}
+
+void BM_ClavetDamBreak(benchmark::State& state) {
+  const std::size_t n = std::size_t(state.range(0));
+  ThreadLimit limit(int(state.range(1)));
+  DamBreak d = makeDamBreak(n);
+  ClavetModel<3> model(d.settings);
+  const Vec3 g{{0, 0, -9.81}};
+  const double dt = 1.0 / 240.0;
+  for (int k = 0; k < 3; ++k) model.step(d.particles, std::span<const Collider<3>>(&d.tank, 1), g, dt);
+  double neighbours = 0.0;
+  for (auto _ : state) {
+    const StepReport r = model.step(d.particles, std::span<const Collider<3>>(&d.tank, 1), g, dt);
+    neighbours = r.meanNeighbors;
+  }
+  state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(d.particles.size()));
+  state.counters["particles"] = double(d.particles.size());
+  state.counters["neighbours"] = neighbours;
+}
+
+/// Roofline: the cheapest useful pass, summing one kernel over every neighbour of every particle
+/// from prebuilt lists. A full Clavet step does ~4 such sweeps plus two list builds.
+void BM_NeighbourSweep(benchmark::State& state) {
+  const std::size_t n = std::size_t(state.range(0));
+  ThreadLimit limit(int(state.range(1)));
+  DamBreak d = makeDamBreak(n);
+  NeighborGrid<3> grid;
+  grid.build(d.particles.positions(), d.settings.radius);
+  const auto x = d.particles.positions();
+  const double h = d.settings.radius;
+  std::vector<double> out(n);
+  for (auto _ : state) {
+    parallelFor(0, x.size(), [&](std::size_t i) {
+      double sum = 0.0;
+      for (std::uint32_t j : grid.neighbors(std::uint32_t(i))) {
+        const double q = norm(x[j] - x[i]) / h;
+        if (q < 1.0) sum += clavetDensityWeight(q);
+      }
+      out[i] = sum;
+    }, 512);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(x.size()));
+  state.counters["neighbours"] = double(grid.totalNeighbors()) / double(x.size());
+}
+
+void BM_NeighbourGridBuild(benchmark::State& state) {
+  const std::size_t n = std::size_t(state.range(0));
+  ThreadLimit limit(int(state.range(1)));
+  DamBreak d = makeDamBreak(n);
+  NeighborGrid<3> grid;
+  for (auto _ : state) grid.build(d.particles.positions(), d.settings.radius);
+  state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(n));
+}
+
+void sizes(benchmark::internal::Benchmark* b) {
+  for (int threads : {1, 2})
+    for (int n : {10000, 100000, 1000000}) b->Args({n, threads});
+  b->ArgNames({"n", "threads"})->Unit(benchmark::kMillisecond)->UseRealTime();
+}
+
+BENCHMARK(BM_ClavetDamBreak)->Apply(sizes);
+BENCHMARK(BM_NeighbourSweep)->Apply(sizes);
+BENCHMARK(BM_NeighbourGridBuild)->Apply(sizes);
+
+}  // namespace
+}  // namespace molten
+
+BENCHMARK_MAIN();

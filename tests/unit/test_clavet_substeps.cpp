@@ -1,0 +1,125 @@
+// Clavet 2005 sub-steps against their formulas (issue 2, must-show 3).
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "models/clavet.h"
+
+namespace molten {
+namespace {
+
+TEST(ClavetViscosity, ImpulseFollowsAlgorithm5BelowTheClamp) {
+  // I = dt (1-q)(sigma u + beta u^2): dt = 0.01, q = 0.5, sigma = 2, beta = 1, u = 0.3.
+  EXPECT_DOUBLE_EQ(viscosityImpulse(0.3, 0.5, 2.0, 1.0, 0.01), 0.01 * 0.5 * (2.0 * 0.3 + 0.09));
+  EXPECT_EQ(viscosityImpulse(-0.3, 0.5, 2.0, 1.0, 0.01), 0.0);  // separating pairs are left alone
+}
+
+TEST(ClavetViscosity, ImpulseNeverReversesAnApproach) {
+  // Two particles rushing together with an absurd viscosity: after the impulse they may at most
+  // stop approaching along their line of centres, never bounce apart.
+  for (double sigma : {1.0, 1e3, 1e8}) {
+    ParticleSet<3> p;
+    p.add(Vec3{{0, 0, 0}}, Vec3{{5, 1, 0}}, 1.0);
+    p.add(Vec3{{0.05, 0, 0}}, Vec3{{-5, 0, 2}}, 3.0);
+    NeighborGrid<3> grid;
+    grid.build(p.positions(), 0.1);
+    ClavetSettings s;
+    s.radius = 0.1;
+    s.linearViscosity = sigma;
+    s.quadraticViscosity = sigma;
+    const double before = p.velocities()[0][0] - p.velocities()[1][0];
+    applyViscosity(p, grid, s, 1.0 / 60.0);
+    const double after = p.velocities()[0][0] - p.velocities()[1][0];  // u along n = +x
+    EXPECT_GE(after, -1e-12) << "sigma " << sigma;
+    EXPECT_LT(after, before);
+    // Momentum along x unchanged by the pair impulse (masses 1 and 3).
+    EXPECT_NEAR(p.velocities()[0][0] * 1.0 + p.velocities()[1][0] * 3.0, 5.0 - 15.0, 1e-12);
+    // Tangential components untouched (the impulse is radial).
+    EXPECT_DOUBLE_EQ(p.velocities()[0][1], 1.0);
+    EXPECT_DOUBLE_EQ(p.velocities()[1][2], 2.0);
+  }
+}
+
+TEST(ClavetPlasticity, StretchedSpringRestLengthMovesByTheFormula) {
+  // Alg. 4: L += dt alpha (r - L - gamma L) when r > L + gamma L.
+  const double h = 0.1, dt = 0.01, alpha = 0.3, gamma = 0.1;
+  ParticleSet<3> p;
+  p.add(Vec3{{0, 0, 0}}, Vec3{}, 1.0);
+  p.add(Vec3{{0.09, 0, 0}}, Vec3{}, 1.0);
+  p.springs().key = {SpringStore::makeKey(0, 1)};
+  p.springs().restLength = {0.07};
+  NeighborGrid<3> grid;
+  grid.build(p.positions(), h);
+  ClavetSettings s;
+  s.radius = h;
+  s.plasticity = alpha;
+  s.yieldRatio = gamma;
+  adjustSprings(p, grid, s, dt);
+  ASSERT_EQ(p.springs().size(), 1u);
+  EXPECT_NEAR(p.springs().restLength[0], 0.07 + dt * alpha * (0.09 - 0.07 - gamma * 0.07), 1e-15);
+  // Compressed: L -= dt alpha (L - gamma L - r).
+  p.positions()[1] = Vec3{{0.05, 0, 0}};
+  const double L = p.springs().restLength[0];
+  adjustSprings(p, grid, s, dt);
+  EXPECT_NEAR(p.springs().restLength[0], L - dt * alpha * (L - gamma * L - 0.05), 1e-15);
+  // Within the tolerable deformation nothing changes.
+  EXPECT_DOUBLE_EQ(plasticRestLength(0.08, 0.083, gamma, alpha, dt), 0.08);
+}
+
+TEST(ClavetPlasticity, NewSpringsStartAtRadiusAndLongOnesAreRemoved) {
+  ParticleSet<2> p;
+  p.add(Vec2{{0, 0}}, Vec2{}, 1.0);
+  p.add(Vec2{{0.06, 0}}, Vec2{}, 1.0);
+  p.add(Vec2{{0.5, 0}}, Vec2{}, 1.0);  // far from both: no spring
+  NeighborGrid<2> grid;
+  grid.build(p.positions(), 0.1);
+  ClavetSettings s;
+  s.radius = 0.1;
+  adjustSprings(p, grid, s, 0.01);
+  ASSERT_EQ(p.springs().size(), 1u);
+  EXPECT_EQ(p.springs().key[0], SpringStore::makeKey(0, 1));
+  // Added with L = h, then compressed beyond gamma h: relaxed towards r in the same step.
+  EXPECT_NEAR(p.springs().restLength[0], 0.1 - 0.01 * s.plasticity * (0.1 - s.yieldRatio * 0.1 - 0.06), 1e-15);
+  p.springs().restLength[0] = 0.1000001;  // longer than h: removed at the end of Alg. 4
+  adjustSprings(p, grid, s, 0.0);
+  EXPECT_EQ(p.springs().size(), 0u);
+}
+
+TEST(ClavetRelaxation, PairDisplacementsAreEqualAndOpposite) {
+  // Alg. 2 on two particles closer than rest: they move apart symmetrically.
+  ParticleSet<2> p;
+  p.add(Vec2{{0, 0}}, Vec2{}, 1.0);
+  p.add(Vec2{{0.03, 0.01}}, Vec2{}, 1.0);
+  NeighborGrid<2> grid;
+  grid.build(p.positions(), 0.1);
+  ClavetSettings s;
+  s.radius = 0.1;
+  s.restDensity = 0.1;
+  const Vec2 c0 = (p.positions()[0] + p.positions()[1]) * 0.5;
+  doubleDensityRelaxation(p, grid, s, 0.01);
+  const Vec2 c1 = (p.positions()[0] + p.positions()[1]) * 0.5;
+  EXPECT_NEAR(norm(c1 - c0), 0.0, 1e-16);
+  EXPECT_GT(norm(p.positions()[1] - p.positions()[0]), norm(Vec2{{0.03, 0.01}}));
+}
+
+TEST(ClavetCollision, ParticlesEndOutsideWithFriction) {
+  // Sec. 6 with mu = 1: an approaching particle loses its whole relative velocity.
+  ParticleSet<3> p;
+  p.add(Vec3{{0, 0, 0.01}}, Vec3{}, 1.0);
+  p.previousPositions()[0] = Vec3{{-0.02, 0, 0.03}};
+  p.positions()[0] = Vec3{{0.0, 0, -0.01}};  // moved into the floor
+  Collider<3> floor;
+  floor.normal = Vec3{{0, 0, 1}};
+  floor.friction = 1.0;
+  const double dt = 0.01;
+  resolveCollisions<3>(p, std::span<const Collider<3>>(&floor, 1), 0.0, dt);
+  EXPECT_NEAR(p.positions()[0][2], 0.0, 1e-15);
+  EXPECT_NEAR(p.positions()[0][0], -0.02, 1e-15);  // no tangential motion left
+  floor.friction = 0.0;
+  p.positions()[0] = Vec3{{0.0, 0, -0.01}};
+  resolveCollisions<3>(p, std::span<const Collider<3>>(&floor, 1), 0.0, dt);
+  EXPECT_NEAR(p.positions()[0][0], 0.0, 1e-15);  // slip keeps the tangential motion
+}
+
+}  // namespace
+}  // namespace molten
