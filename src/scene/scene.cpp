@@ -6,6 +6,7 @@
 
 #include "io/strict_json.h"
 #include "scene/model_keys.h"
+#include "scene/seed_field_keys.h"
 
 namespace molten {
 namespace {
@@ -102,7 +103,7 @@ ColliderDesc parseCollider(const ObjectReader& r, int dim, std::size_t index) {
 }
 
 void parseModel(const ObjectReader& r, Scene& scene) {
-  scene.model = r.choice("type", {"clavet"});
+  scene.model = r.choice("type", {"clavet", "seed_field"});
   scene.modelJson = r.json();
   if (scene.model == "clavet") {
     ClavetSettings& s = scene.clavet;
@@ -113,6 +114,8 @@ void parseModel(const ObjectReader& r, Scene& scene) {
     if (s.radius < scene.particleSpacing)
       r.fail("radius", fmt::format("must be at least particle_spacing ({}) or particles have no neighbours",
                                    scene.particleSpacing));
+  } else if (scene.model == "seed_field") {
+    readSeedFieldModel(r, scene.time, scene.particleSpacing, scene.seedField);
   }
   r.finish();
 }
@@ -207,7 +210,8 @@ Result<Scene> loadScene(const std::string& file, const std::vector<std::string>&
 }
 
 std::string sceneKeyReference() {
-  return "## model (type \"clavet\")\n\n" + describeFields<ClavetSettings>(clavetKeys());
+  return "## model (type \"clavet\")\n\n" + describeFields<ClavetSettings>(clavetKeys()) +
+         "\n## model (type \"seed_field\")\n\n" + describeFields<SeedFieldSettings>(seedFieldKeys());
 }
 
 }  // namespace molten

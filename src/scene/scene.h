@@ -10,6 +10,7 @@
 
 #include "core/result.h"
 #include "models/clavet.h"
+#include "models/seed_field.h"
 
 namespace molten {
 
@@ -69,6 +70,7 @@ struct Scene {
   double density = 1000.0;            ///< kg/m^3: particle mass = density * spacing^dimension
   std::string model = "clavet";
   ClavetSettings clavet;
+  SeedFieldSettings seedField;        ///< model "seed_field" (scene/seed_field_keys.h)
   nlohmann::json modelJson;           ///< the raw "model" section (for models parsed elsewhere)
   std::vector<EmitterDesc> emitters;
   std::vector<ColliderDesc> colliders;

@@ -23,11 +23,17 @@ Collider<D> makeCollider(const ColliderDesc& d) {
   c.stickDistance = d.stickDistance;
   return c;
 }
+
+template <int D>
+std::variant<ClavetModel<D>, SeedFieldHost<D>> makeModel(const Scene& scene) {
+  if (scene.model == "seed_field") return SeedFieldHost<D>(scene.seedField);
+  return ClavetModel<D>(scene.clavet);
+}
 }  // namespace
 
 template <int D>
 Simulation<D>::Simulation(const Scene& scene)
-    : scene_(scene), model_(ClavetModel<D>(scene.clavet)), gravity_(sceneVector<D>(scene.gravity)) {
+    : scene_(scene), model_(makeModel<D>(scene)), gravity_(sceneVector<D>(scene.gravity)) {
   for (const ColliderDesc& c : scene_.colliders) colliders_.push_back(makeCollider<D>(c));
   for (const EmitterDesc& e : scene_.emitters) emitters_.emplace_back(e, scene_.density);
 }

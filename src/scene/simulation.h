@@ -9,6 +9,7 @@
 #include "core/neighbor_grid.h"
 #include "core/particles.h"
 #include "models/clavet.h"
+#include "models/seed_field_host.h"
 #include "scene/emitters.h"
 #include "scene/scene.h"
 
@@ -51,7 +52,7 @@ class Simulation {
   ParticleSet<D> particles_;
   std::vector<Collider<D>> colliders_;
   std::vector<Emitter<D>> emitters_;
-  std::variant<ClavetModel<D>> model_;
+  std::variant<ClavetModel<D>, SeedFieldHost<D>> model_;
   NeighborGrid<D> sortGrid_;
   Vec<D> gravity_{};
   double time_ = 0.0;
