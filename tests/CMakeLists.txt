@@ -23,3 +23,11 @@ target_link_libraries(test_field_c PRIVATE molten_models m)
 add_test(NAME field_c_api COMMAND test_field_c)
 set_tests_properties(field_c_api PROPERTIES LABELS unit)
 # --- end seed field C ABI ---
+
+# Whole-program checks through the CLI, with an independent (Python, stdlib) PLY reader.
+find_program(SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+add_test(NAME regression.scenes_write_readable_caches
+         COMMAND ${SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/regression/check_scenes.py $<TARGET_FILE:molten> ${PROJECT_SOURCE_DIR}/scenes)
+add_test(NAME regression.bad_input_is_reported
+         COMMAND ${SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/regression/check_bad_input.py $<TARGET_FILE:molten> ${PROJECT_SOURCE_DIR}/scenes)
+set_tests_properties(regression.scenes_write_readable_caches regression.bad_input_is_reported PROPERTIES LABELS regression)

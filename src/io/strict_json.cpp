@@ -162,6 +162,8 @@ nlohmann::json readJsonFile(const std::string& file) {
     const std::size_t at = std::min<std::size_t>(e.byte, text.size());
     const long line = 1 + std::count(text.begin(), text.begin() + long(at), '\n');
     throw SettingsError(fmt::format("{}:{}: invalid JSON ({})", file, line, e.what()));
+  } catch (const nlohmann::json::exception& e) {  // e.g. a number that overflows a double
+    throw SettingsError(fmt::format("{}: invalid JSON ({})", file, e.what()));
   }
 }
 

@@ -141,8 +141,8 @@ Status applyOverride(nlohmann::json& root, const std::string& assignment) {
   nlohmann::json value;
   try {
     value = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error&) {
-    value = text;  // a bare word is a string
+  } catch (const nlohmann::json::exception&) {
+    value = text;  // a bare word (or an unparseable number) is a string
   }
   nlohmann::json* node = &root;
   std::size_t start = 0;

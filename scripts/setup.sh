@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# One-command set-up on a fresh Debian 12: installs Debian's packages, configures and builds
+# molten (Release) into ./build. Safe to re-run. Needs root (or sudo) for apt-get.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PACKAGES=(
+  build-essential cmake pkg-config ccache python3
+  libtbb-dev nlohmann-json3-dev libcli11-dev libfmt-dev libpng-dev
+  libgtest-dev libbenchmark-dev
+  ffmpeg
+)
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing ${missing[*]}"
+  $SUDO apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+cmake --build build -j"$(nproc)"
+echo "setup: built ./build/molten"

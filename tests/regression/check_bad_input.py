@@ -1,0 +1,93 @@
+#!/usr/bin/env python3
+"""Bad scenes and bad output paths: each gives a one-line error naming the key or path, a nonzero
+exit code, and no output directory. Also: Ctrl-C stops after a frame with every frame intact.
+Usage: check_bad_input.py MOLTEN_BINARY SCENES_DIR"""
+import copy, json, os, signal, subprocess, sys, tempfile, time
+
+sys.path.insert(0, os.path.dirname(__file__))
+from plyread import read_ply
+
+molten, scenes = sys.argv[1], sys.argv[2]
+base = json.load(open(os.path.join(scenes, "goo_dam_break.json")))
+results = {"passed": 0, "failed": 0}
+
+
+def report(ok, what, detail=""):
+    results["passed" if ok else "failed"] += 1
+    print(("ok   " if ok else "FAIL ") + what + ("" if ok else f": {detail}"))
+
+
+def edited(change):
+    scene = copy.deepcopy(base)
+    change(scene)
+    return scene
+
+
+def expect_error(what, args, needles, out_dir):
+    run = subprocess.run([molten] + args, capture_output=True, text=True, timeout=120)
+    lines = [l for l in run.stderr.splitlines() if l.strip()]
+    ok = (run.returncode != 0 and len(lines) == 1 and all(n in lines[0] for n in needles)
+          and not os.path.exists(out_dir))
+    report(ok, f"{what}: {lines[0] if lines else '(no message)'}",
+           f"exit {run.returncode}, stderr {run.stderr!r}, output exists {os.path.exists(out_dir)}")
+
+
+with tempfile.TemporaryDirectory() as tmp:
+    out = os.path.join(tmp, "never")
+    cases = [
+        ("missing key", lambda s: s.pop("time"), ["time", "missing"]),
+        ("unknown key", lambda s: s["model"].update(radiuss=0.1), ["model.radiuss", "unknown key"]),
+        ("wrong type", lambda s: s.update(particle_spacing="0.05"), ["particle_spacing", "expected a number"]),
+        ("overflowing number", lambda s: s["model"].update(stiffness=float("inf")), ["number overflow", "1e999"]),
+        ("negative h", lambda s: s["model"].update(radius=-0.1), ["model.radius", "> 0"]),
+        ("bad name", lambda s: s["model"].update(execution="fast"), ["model.execution", "\"fast\""]),
+        ("nested path", lambda s: s["emitters"][0].update(jitter=0.9), ["emitters[0].jitter", "<= 0.5"]),
+    ]
+    for what, change, needles in cases:
+        path = os.path.join(tmp, what.replace(" ", "_") + ".json")
+        text = json.dumps(edited(change)).replace("Infinity", "1e999")  # JSON has no inf literal
+        open(path, "w").write(text)
+        expect_error(what, ["run", path, "-o", out], [path] + needles, out)
+    nan_path = os.path.join(tmp, "nan.json")
+    open(nan_path, "w").write(json.dumps(base, indent=2).replace('"radius": 0.1', '"radius": NaN'))
+    expect_error("NaN literal", ["run", nan_path, "-o", out], [nan_path, "invalid JSON"], out)
+    expect_error("NaN by --set", ["run", os.path.join(scenes, "goo_dam_break.json"), "-o", out, "--set",
+                                  "model.radius=NaN"], ["model.radius", "expected a number"], out)
+    expect_error("overflow by --set", ["run", os.path.join(scenes, "goo_dam_break.json"), "-o", out, "--set",
+                                       "model.stiffness=1e999"], ["model.stiffness", "expected a number"], out)
+    expect_error("unreadable file", ["run", os.path.join(tmp, "missing.json"), "-o", out],
+                 ["missing.json", "cannot open"], out)
+    expect_error("directory as scene", ["run", tmp, "-o", out], [tmp], out)
+    blocker = os.path.join(tmp, "a_file")
+    open(blocker, "w").write("x")
+    expect_error("unwritable output", ["run", os.path.join(scenes, "goo_dam_break.json"), "-o",
+                                       os.path.join(blocker, "out")], [blocker, "cannot create"],
+                 os.path.join(blocker, "out"))
+    expect_error("validate reports too", ["validate", nan_path], [nan_path], out)
+
+    # Ctrl-C: SIGINT during a run stops after the current frame; all written frames are intact.
+    cache = os.path.join(tmp, "interrupted")
+    proc = subprocess.Popen([molten, "run", os.path.join(scenes, "goo_dam_break.json"), "-o", cache,
+                             "--frames", "400", "--threads", "1"], stderr=subprocess.PIPE, text=True)
+    manifest_path = os.path.join(cache, "manifest.json")
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        try:
+            if json.load(open(manifest_path)).get("frames_written", 0) >= 2:
+                break
+        except (OSError, ValueError):
+            pass
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    manifest = json.load(open(manifest_path))
+    written = manifest["frames_written"]
+    intact = all(read_ply(os.path.join(cache, e["file"]))[1] == e["particles"] for e in manifest["frames"])
+    leftovers = [f for f in os.listdir(cache) if ".tmp" in f]
+    report(proc.returncode == 130 and manifest["status"] == "interrupted" and 2 <= written < 400
+           and len(manifest["frames"]) == written and intact and not leftovers and "interrupted after frame" in err,
+           f"Ctrl-C after {written} frames: exit {proc.returncode}, status {manifest['status']}",
+           f"stderr {err!r}, leftovers {leftovers}")
+
+print(f"{results['passed']} passed, {results['failed']} failed")
+sys.exit(1 if results["failed"] else 0)
