@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "pipeline/render_cache.h"
 #include "pipeline/run.h"
 #include "scene/scene.h"
 
@@ -86,6 +87,20 @@ int main(int argc, char** argv) {
   CLI::App* info = app.add_subcommand("info", "describe a cache directory");
   info->add_option("cache", cache, "cache directory")->required();
 
+  // render: preview PNGs (and a film) from a cache
+  std::string renderOut, attribute, film, frameSpan;
+  int width = 0, height = 0;
+  CLI::App* render = app.add_subcommand("render", "render preview PNGs (and optionally a film) from a cache directory");
+  render->add_option("cache", cache, "cache directory (manifest.json and frame_NNNN.ply)")->required();
+  render->add_option("-o,--output", renderOut, "directory for the PNGs (default: CACHE/preview)");
+  render->add_option("--attribute", attribute, "colour by: age, temperature or speed (default: age)");
+  render->add_option("--width", width, "image width in pixels (default 640)")->check(CLI::PositiveNumber);
+  render->add_option("--height", height, "image height in pixels (default 360)")->check(CLI::PositiveNumber);
+  render->add_option("--film", film, "also encode this MP4 (H.264, the cache's fps; needs ffmpeg)");
+  render->add_option("--frames", frameSpan, "frames A:B, A:, :B or A (default: all written)");
+  render->add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  // end render
+
   app.add_subcommand("keys", "print the reference of model keys (units, ranges, defaults)");
 
   CLI11_PARSE(app, argc, argv);
@@ -112,6 +127,22 @@ int main(int argc, char** argv) {
     fmt::print("{}", text.value());
     return 0;
   }
+  if (render->parsed()) {  // render handler
+    molten::RenderOptions options;
+    options.cache = cache;
+    options.threads = threads;
+    if (!renderOut.empty()) options.outputDirectory = renderOut;
+    if (!attribute.empty()) options.overrides.attribute = attribute;
+    if (width > 0) options.overrides.width = width;
+    if (height > 0) options.overrides.height = height;
+    if (!film.empty()) options.film = film;
+    if (!frameSpan.empty()) options.frames = frameSpan;
+    auto done = molten::renderCache(options);
+    if (!done) return fail(done.error().message);
+    fmt::print("rendered frames {}..{} -> {}\n", done->firstFrame, done->lastFrame, done->directory);
+    if (!done->film.empty()) fmt::print("film: {}\n", done->film);
+    return 0;
+  }  // end render handler
   fmt::print("{}", molten::sceneKeyReference());
   return 0;
 }

@@ -2,6 +2,7 @@
 // The one parallel seam: every loop over particles, cells or pixels goes through parallelFor.
 // Work is split into fixed blocks that do not depend on the thread count, so reductions that sum
 // per-block partials in block order are deterministic at any number of threads.
+#include <algorithm>
 #include <cstddef>
 #include <functional>
 #include <memory>
@@ -36,6 +37,23 @@ T parallelSum(std::size_t n, T zero, F&& term) {
   T total = zero;
   for (const T& p : partial) total += p;
   return total;
+}
+
+/// Deterministic maximum of term(i) over [0, n) (max is order-independent; blocks as parallelSum).
+template <class F>
+double parallelMax(std::size_t n, double lowest, F&& term) {
+  constexpr std::size_t kBlock = 4096;
+  const std::size_t blocks = (n + kBlock - 1) / kBlock;
+  std::vector<double> partial(blocks, lowest);
+  parallelFor(0, blocks, [&](std::size_t b) {
+    double m = lowest;
+    const std::size_t e = std::min(n, (b + 1) * kBlock);
+    for (std::size_t i = b * kBlock; i < e; ++i) m = std::max(m, term(i));
+    partial[b] = m;
+  }, 1);
+  double top = lowest;
+  for (double p : partial) top = std::max(top, p);
+  return top;
 }
 
 /// Limits the worker threads while alive (0 = all hardware threads). One per run, not global state

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/kernels.h"
 #include "core/parallel.h"
@@ -214,15 +215,14 @@ StepReport ClavetModel<D>::step(ParticleSet<D>& particles, std::span<const Colli
   report.dt = dt;
   report.particles = particles.size();
   report.meanNeighbors = particles.empty() ? 0.0 : double(grid_.totalNeighbors()) / double(particles.size());
-  auto v = particles.velocities();
-  auto x = particles.positions();
-  double top = 0.0;
-  bool finite = true;
-  for (std::size_t i = 0; i < particles.size(); ++i) {
+  const auto v = particles.velocities();
+  const auto x = particles.positions();
+  // NaN compares false everywhere, so a non-finite particle is mapped to +inf explicitly.
+  const double top = parallelMax(particles.size(), 0.0, [&](std::size_t i) {
     const double s2 = squaredNorm(v[i]);
-    finite = finite && std::isfinite(s2) && isFinite(x[i]);
-    top = std::max(top, s2);
-  }
+    return std::isfinite(s2) && isFinite(x[i]) ? s2 : std::numeric_limits<double>::infinity();
+  });
+  const bool finite = std::isfinite(top);
   report.maxSpeed = std::sqrt(top);
   report.finite = finite;
   return report;

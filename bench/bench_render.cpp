@@ -1,0 +1,70 @@
+// Preview renderer throughput: 100k particles (a jittered block) at 1280x720, auto-framed 3/4 view
+// with the ground plane, at 1 and 2 threads. Goal: <= 1 s per frame on 2 cores, PNG encoding included.
+//   ./build/bench/bench_render
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+#include "core/parallel.h"
+#include "io/ply.h"
+#include "render/preview.h"
+
+namespace {
+
+molten::ParticleFrame jitteredBlock(int nx, int ny, int nz, double spacing) {
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<float> jitter(-0.3f * float(spacing), 0.3f * float(spacing));
+  molten::ParticleFrame f;
+  f.count = std::size_t(nx) * std::size_t(ny) * std::size_t(nz);
+  for (const char* name : {"x", "y", "z", "vx", "vy", "vz", "age"}) f.columns.push_back({name, false, {}, {}});
+  for (auto& c : f.columns) c.values.reserve(f.count);
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const int idx[3] = {i, j, k};
+        for (int a = 0; a < 3; ++a) f.columns[std::size_t(a)].values.push_back(float((idx[a] + 0.5) * spacing) + jitter(rng));
+        for (int a = 3; a < 6; ++a) f.columns[std::size_t(a)].values.push_back(jitter(rng));
+        f.columns[6].values.push_back(float(i) / float(nx));  // an age ramp along x
+      }
+  return f;
+}
+
+const molten::ParticleFrame& block() {
+  static const molten::ParticleFrame frame = jitteredBlock(50, 50, 40, 0.02);
+  return frame;
+}
+
+molten::PreviewSettings hd() {
+  molten::PreviewSettings s;
+  s.width = 1280;
+  s.height = 720;
+  return s;
+}
+
+void BM_RenderFrame(benchmark::State& state) {
+  const molten::ThreadLimit threads(int(state.range(0)));
+  const molten::PreviewContext context{3, 0.02, std::nullopt, std::nullopt};
+  for (auto _ : state) {
+    auto image = molten::renderPreview(block(), hd(), context);
+    benchmark::DoNotOptimize(image.value().rgb.data());
+  }
+  state.counters["particles"] = double(block().count);
+  state.SetItemsProcessed(state.iterations() * std::int64_t(block().count));
+}
+BENCHMARK(BM_RenderFrame)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_RenderAndEncodeFrame(benchmark::State& state) {
+  const molten::ThreadLimit threads(int(state.range(0)));
+  const molten::PreviewContext context{3, 0.02, std::nullopt, std::nullopt};
+  for (auto _ : state) {
+    auto image = molten::renderPreview(block(), hd(), context);
+    auto png = molten::encodePng(image.value());
+    benchmark::DoNotOptimize(png.value().data());
+  }
+  state.counters["particles"] = double(block().count);
+}
+BENCHMARK(BM_RenderAndEncodeFrame)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

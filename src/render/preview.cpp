@@ -1,0 +1,235 @@
+#include "render/preview.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "core/parallel.h"
+
+namespace molten {
+namespace {
+
+constexpr int kBandRows = 8;             ///< rows per independently rasterised band
+constexpr float kAmbient = 0.22f;        ///< fraction of the albedo lit without the key light
+constexpr Rgb kSkyTop{0.010f, 0.012f, 0.020f};     ///< linear background at the top edge
+constexpr Rgb kSkyBottom{0.060f, 0.066f, 0.082f};  ///< ... and at the bottom edge
+constexpr float kGroundLight = 0.085f, kGroundDark = 0.068f;  ///< checker albedos (subtle)
+
+/// The key light sits above and left of the camera (camera space: x right, y up, z forward), so
+/// any view, framed or given, shows lit tops and a readable terminator.
+Vec3 keyLight() {
+  const Vec3 l{{-0.45, 0.70, -0.55}};
+  return l / norm(l);
+}
+
+Rgb scale(const Rgb& c, float s) { return {c.r * s, c.g * s, c.b * s}; }
+Rgb mix(const Rgb& a, const Rgb& b, float s) {
+  return {a.r + (b.r - a.r) * s, a.g + (b.g - a.g) * s, a.b + (b.b - a.b) * s};
+}
+float lambert(const Vec3& normal, const Vec3& light) {
+  return kAmbient + (1.0f - kAmbient) * float(std::max(0.0, dot(normal, light)));
+}
+
+struct Sprite {
+  Vec3 center;  ///< camera space
+  Rgb colour;
+  PixelRect rect;
+};
+
+/// Linear colour and depth (along the view axis) per pixel; bands write disjoint rows.
+struct Target {
+  int width, height;
+  std::vector<Rgb> colour;
+  std::vector<float> depth;
+  std::size_t at(int x, int y) const { return std::size_t(y) * std::size_t(width) + std::size_t(x); }
+};
+
+Rgb background(const Target& t, int y) { return mix(kSkyTop, kSkyBottom, (y + 0.5f) / float(t.height)); }
+
+void drawBackgroundRow(Target& t, const RenderView& view, int y) {
+  const Rgb sky = background(t, y);
+  const Camera& cam = view.camera;
+  const Vec3 groundNormal = cam.directionToCamera(Vec3{{0.0, 0.0, 1.0}});
+  const float groundLit = lambert(groundNormal, keyLight());
+  const bool ground = view.ground && cam.eye()[2] > view.groundHeight;
+  for (int x = 0; x < t.width; ++x) {
+    const std::size_t k = t.at(x, y);
+    t.colour[k] = sky;
+    t.depth[k] = std::numeric_limits<float>::infinity();
+    if (!ground) continue;
+    const Ray ray = cam.pixelRay(x + 0.5, y + 0.5);
+    const Vec3 o = cam.pointToWorld(ray.origin), d = cam.directionToWorld(ray.direction);
+    if (d[2] >= 0.0) continue;
+    const double depth = (view.groundHeight - o[2]) / d[2];
+    const Vec3 hit = o + depth * d;
+    const bool odd = (long(std::floor(hit[0] / view.groundCell)) + long(std::floor(hit[1] / view.groundCell))) & 1;
+    const Rgb lit = scale(Rgb{1.0f, 1.0f, 1.0f}, (odd ? kGroundDark : kGroundLight) * groundLit);
+    // Exponential fog hides the checker's aliasing towards the horizon.
+    t.colour[k] = mix(sky, lit, float(std::exp(-depth * norm(d) / view.fogDistance)));
+    t.depth[k] = float(depth);
+  }
+}
+
+/// Exact ray-sphere hits for the sprite's pixels in rows [y0, y1]; nearer hits win.
+void drawSprite(Target& t, const Camera& cam, const Sprite& s, double radius, int y0, int y1) {
+  const Vec3 light = keyLight();
+  const double r2 = radius * radius;
+  for (int y = std::max(y0, s.rect.y0); y <= std::min(y1, s.rect.y1); ++y)
+    for (int x = s.rect.x0; x <= s.rect.x1; ++x) {
+      // |o + t d - c|^2 = r^2 with d = (u, v, 1): a t^2 - 2 b t + (|c - o|^2 - r^2) = 0.
+      const Ray ray = cam.pixelRay(x + 0.5, y + 0.5);
+      const Vec3 oc = s.center - ray.origin;
+      const double a = dot(ray.direction, ray.direction), b = dot(oc, ray.direction);
+      const double disc = b * b - a * (dot(oc, oc) - r2);
+      if (disc < 0.0) continue;
+      const double depth = (b - std::sqrt(disc)) / a;
+      const std::size_t k = t.at(x, y);
+      if (depth <= 0.0 || depth >= t.depth[k]) continue;
+      const Vec3 normal = (ray.origin + depth * ray.direction - s.center) / radius;
+      t.depth[k] = float(depth);
+      t.colour[k] = scale(s.colour, lambert(normal, light));
+    }
+}
+
+/// Counting sort of sprite indices into row bands, in index order within each band.
+void binSprites(const std::vector<Sprite>& sprites, int bands, std::vector<std::uint32_t>& start,
+                std::vector<std::uint32_t>& items) {
+  start.assign(std::size_t(bands) + 1, 0);
+  for (const Sprite& s : sprites)
+    if (!s.rect.empty())
+      for (int b = s.rect.y0 / kBandRows; b <= s.rect.y1 / kBandRows; ++b) ++start[std::size_t(b) + 1];
+  for (int b = 0; b < bands; ++b) start[std::size_t(b) + 1] += start[std::size_t(b)];
+  items.resize(start.back());
+  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+  for (std::uint32_t i = 0; i < sprites.size(); ++i)
+    if (!sprites[i].rect.empty())
+      for (int b = sprites[i].rect.y0 / kBandRows; b <= sprites[i].rect.y1 / kBandRows; ++b)
+        items[fill[std::size_t(b)]++] = i;
+}
+
+Image toSrgb8(const Target& t) {
+  std::array<std::uint8_t, 4096> lut{};
+  for (std::size_t k = 0; k < lut.size(); ++k)
+    lut[k] = std::uint8_t(std::lround(255.0 * srgbFromLinear(double(k) / double(lut.size() - 1))));
+  const auto encode = [&lut](float v) {
+    return lut[std::size_t(std::clamp(v, 0.0f, 1.0f) * float(lut.size() - 1) + 0.5f)];
+  };
+  Image img{t.width, t.height, std::vector<std::uint8_t>(3 * t.colour.size())};
+  parallelFor(0, t.colour.size(), [&](std::size_t k) {
+    img.rgb[3 * k] = encode(t.colour[k].r);
+    img.rgb[3 * k + 1] = encode(t.colour[k].g);
+    img.rgb[3 * k + 2] = encode(t.colour[k].b);
+  }, 4096);
+  return img;
+}
+
+/// A round step (1, 2 or 5 times a power of ten) near x, for the checker size.
+double niceStep(double x) {
+  const double p = std::pow(10.0, std::floor(std::log10(x)));
+  const double m = x / p;
+  return p * (m < 1.5 ? 1.0 : m < 3.5 ? 2.0 : m < 7.5 ? 5.0 : 10.0);
+}
+
+}  // namespace
+
+Image renderSprites(const SpriteBatch& batch, const RenderView& view) {
+  const Camera& cam = view.camera;
+  Target t{cam.width(), cam.height(), std::vector<Rgb>(std::size_t(cam.width()) * std::size_t(cam.height())),
+           std::vector<float>(std::size_t(cam.width()) * std::size_t(cam.height()))};
+  std::vector<Sprite> sprites(batch.x.size());
+  parallelFor(0, sprites.size(), [&](std::size_t i) {
+    const Vec3 c = cam.toCamera(Vec3{{batch.x[i], batch.y[i], batch.z[i]}});
+    sprites[i] = {c, batch.colour[i], cam.sphereRect(c, batch.radius)};
+  }, 1024);
+  const int bands = (t.height + kBandRows - 1) / kBandRows;
+  std::vector<std::uint32_t> start, items;
+  binSprites(sprites, bands, start, items);
+  parallelFor(0, std::size_t(bands), [&](std::size_t b) {
+    const int y0 = int(b) * kBandRows, y1 = std::min(y0 + kBandRows, t.height) - 1;
+    for (int y = y0; y <= y1; ++y) drawBackgroundRow(t, view, y);
+    for (std::uint32_t k = start[b]; k < start[b + 1]; ++k) drawSprite(t, cam, sprites[items[k]], batch.radius, y0, y1);
+  }, 1);
+  return toSrgb8(t);
+}
+
+Result<Bounds> frameBounds(const ParticleFrame& frame) {
+  if (frame.count == 0) return Bounds{Vec3{{-0.5, -0.5, 0.0}}, Vec3{{0.5, 0.5, 1.0}}};
+  const PlyColumn* cols[3] = {frame.column("x"), frame.column("y"), frame.column("z")};
+  if (!cols[0] || !cols[1]) return Error{"the frame has no x and y columns"};
+  Bounds b;
+  for (int k = 0; k < 3; ++k) {
+    if (!cols[k]) continue;  // 2D caches may omit z: it is 0
+    const ValueRange r = valueRange(cols[k]->values);
+    b.min[k] = r.min;
+    b.max[k] = r.max;
+  }
+  return b;
+}
+
+Result<std::vector<float>> attributeValues(const ParticleFrame& frame, ColorAttribute attribute) {
+  const auto missing = [&](const std::string& name) {
+    std::string names;
+    for (const PlyColumn& c : frame.columns) names += " " + c.name;
+    return Error{fmt::format("the frame has no \"{}\" column (columns:{})", name, names)};
+  };
+  if (attribute != ColorAttribute::Speed) {
+    const std::string name(colorAttributeName(attribute));
+    const PlyColumn* c = frame.column(name);
+    if (!c || c->integer) return missing(name);
+    return c->values;
+  }
+  const PlyColumn *vx = frame.column("vx"), *vy = frame.column("vy"), *vz = frame.column("vz");
+  if (!vx || !vy) return missing(vx ? "vy" : "vx");
+  std::vector<float> speed(frame.count);
+  for (std::size_t i = 0; i < frame.count; ++i) {
+    const float z = vz ? vz->values[i] : 0.0f;
+    speed[i] = std::sqrt(vx->values[i] * vx->values[i] + vy->values[i] * vy->values[i] + z * z);
+  }
+  return speed;
+}
+
+ValueRange colourRange(const PreviewSettings& settings, std::span<const float> values) {
+  if (settings.range) return *settings.range;
+  if (settings.attribute == ColorAttribute::Temperature) return kIncandescenceSpan;
+  return valueRange(values);
+}
+
+RenderView makeView(const PreviewSettings& settings, const Bounds& framing, int dimension, double radius,
+                    std::optional<double> groundHeight) {
+  // Spheres reach `radius` past their centres; a lone particle still gets a few diameters of view.
+  const Vec3 r{{radius, radius, radius}};
+  const Bounds box = padded(Bounds{framing.min - r, framing.max + r}, 0.0, 4.0 * radius);
+  if (dimension == 2) return {frameBoxTopView(box, settings.width, settings.height)};
+  const CameraSettings cs = settings.camera.value_or(frameBox(box, settings.width, settings.height));
+  const Vec3 e = box.extent();
+  const double size = std::max({e[0], e[1], e[2]});
+  const double reach = norm(cs.position - box.center()) + size;
+  // The ground never cuts through the material: scenes whose floor lies below z = 0 get it lower.
+  const double height = groundHeight.value_or(std::min(0.0, box.min[2]));
+  return {Camera::perspective(cs, settings.width, settings.height), settings.ground, height, niceStep(size / 8.0),
+          3.0 * reach};
+}
+
+Result<Image> renderPreview(const ParticleFrame& frame, const PreviewSettings& settings, const PreviewContext& context) {
+  auto values = attributeValues(frame, settings.attribute);
+  if (!values) return values.error();
+  Bounds framing;
+  if (context.framing) framing = *context.framing;
+  else if (auto b = frameBounds(frame)) framing = b.value();
+  else return b.error();
+  const double radius = settings.radius > 0.0 ? settings.radius : 0.5 * context.particleSpacing;
+  const ColorMap map(settings.attribute, colourRange(settings, values.value()));
+  std::vector<Rgb> colours(frame.count);
+  parallelFor(0, frame.count, [&](std::size_t i) { colours[i] = map(values.value()[i]); }, 4096);
+  const PlyColumn *x = frame.column("x"), *y = frame.column("y"), *z = frame.column("z");
+  if (!x || !y) return Error{"the frame has no x and y columns"};
+  const std::vector<float> zeros(z ? 0 : frame.count, 0.0f);
+  const SpriteBatch batch{x->values, y->values, z ? std::span<const float>(z->values) : std::span<const float>(zeros),
+                          colours, radius};
+  return renderSprites(batch, makeView(settings, framing, context.dimension, radius, context.groundHeight));
+}
+
+}  // namespace molten

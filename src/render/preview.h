@@ -1,0 +1,58 @@
+#pragma once
+// The built-in preview renderer: particles as Lambert-shaded spheres (exact ray-sphere hits in a
+// depth buffer), an optional checkered ground plane at z = 0 and a background gradient.
+// Rows are split into bands rasterised independently through parallelFor; each band draws its
+// particles in index order, so the image is the same at any thread count.
+#include <optional>
+#include <span>
+
+#include "core/result.h"
+#include "io/ply.h"
+#include "render/camera.h"
+#include "render/colormap.h"
+#include "render/image.h"
+#include "render/preview_settings.h"
+
+namespace molten {
+
+/// What the renderer draws with, beyond the particles themselves.
+struct RenderView {
+  Camera camera;
+  bool ground = false;           ///< the horizontal ground plane (3D)
+  double groundHeight = 0.0;     ///< m, z of the ground plane
+  double groundCell = 0.1;       ///< m, checker square size
+  double fogDistance = 1e30;     ///< m; the ground fades into the background over this distance
+};
+
+/// Particles ready to draw: world positions (m) and linear colours.
+struct SpriteBatch {
+  std::span<const float> x, y, z;
+  std::span<const Rgb> colour;
+  double radius = 0.025;  ///< m
+};
+
+Image renderSprites(const SpriteBatch& batch, const RenderView& view);
+
+/// What a frame alone does not say: the scene's dimension and spacing, and (for films) a fixed
+/// framing box.
+struct PreviewContext {
+  int dimension = 3;
+  double particleSpacing = 0.05;  ///< m
+  std::optional<Bounds> framing;  ///< omitted: the frame's own bounding box
+  std::optional<double> groundHeight;  ///< m; omitted: z = 0, lowered to pass under the framing box
+};
+
+/// Bounding box of the frame's x, y, z columns (a unit box at the origin when empty).
+Result<Bounds> frameBounds(const ParticleFrame& frame);
+/// The attribute per particle ("speed" from vx, vy, vz); an error names the missing column.
+Result<std::vector<float>> attributeValues(const ParticleFrame& frame, ColorAttribute attribute);
+/// The range a frame's colours use: the settings' range, else the data's (see ValueRange).
+ValueRange colourRange(const PreviewSettings& settings, std::span<const float> values);
+RenderView makeView(const PreviewSettings& settings, const Bounds& framing, int dimension, double radius,
+                    std::optional<double> groundHeight = std::nullopt);
+
+/// One frame, start to finish: attribute, colours, camera, pixels.
+Result<Image> renderPreview(const ParticleFrame& frame, const PreviewSettings& settings,
+                            const PreviewContext& context);
+
+}  // namespace molten
