@@ -78,6 +78,10 @@ int main(int argc, char** argv) {
   run->add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
   run->add_option("--set", sets, "override a scene key, e.g. --set model.radius=0.12 (repeatable)");
   run->add_flag("--preview", preview, "render preview PNGs and a film into OUTPUT/preview");
+  bool resume = false, resumeChanged = false;
+  run->add_flag("--resume", resume, "continue an interrupted or diverged run from its last checkpoint");
+  run->add_flag("--resume-changed", resumeChanged,
+                "like --resume, but allow a changed scene (e.g. more substeps after a divergence)");
 
   CLI::App* validate = app.add_subcommand("validate", "check a scene file without running it");
   validate->add_option("scene", file, "scene file (JSON)")->required();
@@ -111,6 +115,8 @@ int main(int argc, char** argv) {
     if (frames > 0) options.frames = frames;
     options.threads = threads;
     options.preview = preview;
+    options.resume = resume || resumeChanged;
+    options.resumeChanged = resumeChanged;
     return runCommand(file, sets, options);
   }
   if (validate->parsed()) {

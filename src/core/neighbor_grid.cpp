@@ -26,8 +26,11 @@ void NeighborGrid<D>::build(std::span<const Vec<D>> x, double radius, bool withL
   binParticles(x);
   if (withLists) buildLists(x);
   else {
-    offset_.assign(x.size() + 1, 0);
-    index_.clear();
+    chunkLists_.assign(1, {});
+    listStart_.assign(x.size(), 0);
+    listChunk_.assign(x.size(), 0);
+    listCount_.assign(x.size(), 0);
+    totalNeighbors_ = 0;
   }
 }
 
@@ -97,18 +100,18 @@ void NeighborGrid<D>::binParticles(std::span<const Vec<D>> x) {
 template <int D>
 void NeighborGrid<D>::buildLists(std::span<const Vec<D>> x) {
   // Per cell: gather the candidates of the 3^D surrounding cells once into contiguous arrays, then
-  // test every particle of the cell against them (a tight loop the compiler vectorises). Lists go
-  // to per-chunk buffers and are then copied into one CSR array in particle order.
+  // test every particle of the cell against them (a tight loop the compiler vectorises). Lists stay
+  // in per-chunk arrays (no second copy: at 1M particles the lists are the largest allocation).
   const std::size_t n = x.size();
   const double r2 = radius_ * radius_;
   const std::size_t cells = occupied_.size();
   const std::size_t chunks = (cells + kCellChunk - 1) / kCellChunk;
-  blockLists_.resize(chunks);
-  listStart_.resize(n);
-  listChunk_.resize(n);
-  offset_.assign(n + 1, 0);
+  chunkLists_.resize(std::max<std::size_t>(chunks, 1));
+  listStart_.assign(n, 0);
+  listChunk_.assign(n, 0);
+  listCount_.assign(n, 0);
   parallelFor(0, chunks, [&](std::size_t chunk) {
-    std::vector<std::uint32_t>& out = blockLists_[chunk];
+    std::vector<std::uint32_t>& out = chunkLists_[chunk];
     out.clear();
     std::vector<std::uint32_t> candidate;
     std::vector<double> cx[D];
@@ -133,16 +136,12 @@ void NeighborGrid<D>::buildLists(std::span<const Vec<D>> x) {
         out.resize(start + kept);
         listStart_[i] = std::uint32_t(start);
         listChunk_[i] = std::uint32_t(chunk);
-        offset_[i + 1] = std::uint32_t(kept);
+        listCount_[i] = std::uint32_t(kept);
       }
     }
   }, 1);
-  for (std::size_t i = 0; i < n; ++i) offset_[i + 1] += offset_[i];
-  index_.resize(offset_[n]);
-  parallelFor(0, n, [&](std::size_t i) {
-    const std::uint32_t* src = blockLists_[listChunk_[i]].data() + listStart_[i];
-    std::copy(src, src + (offset_[i + 1] - offset_[i]), index_.begin() + offset_[i]);
-  }, 4096);
+  totalNeighbors_ = 0;
+  for (std::size_t c = 0; c < chunks; ++c) totalNeighbors_ += chunkLists_[c].size();
 }
 
 /// d2[k] = |c_k - y|^2 over structure-of-arrays candidates (a loop the compiler vectorises).

@@ -21,10 +21,10 @@ class NeighborGrid {
   void build(std::span<const Vec<D>> x, double radius, bool withLists = true);
 
   std::span<const std::uint32_t> neighbors(std::uint32_t i) const {
-    return {index_.data() + offset_[i], offset_[i + 1] - offset_[i]};
+    return {chunkLists_[listChunk_[i]].data() + listStart_[i], listCount_[i]};
   }
-  std::size_t particleCount() const { return offset_.empty() ? 0 : offset_.size() - 1; }
-  std::size_t totalNeighbors() const { return index_.size(); }
+  std::size_t particleCount() const { return listCount_.size(); }
+  std::size_t totalNeighbors() const { return totalNeighbors_; }
   /// Particle indices in cell order (the spatial-sort permutation, stable within a cell).
   std::span<const std::uint32_t> sortedOrder() const { return sorted_; }
   /// Non-empty cells of one colour, as cell numbers.
@@ -51,10 +51,11 @@ class NeighborGrid {
   std::vector<std::uint32_t> sorted_;
   std::vector<std::uint32_t> colourCells_[kColours];
   std::vector<std::uint32_t> occupied_;    // non-empty cells, ascending
-  std::vector<std::uint32_t> offset_;      // CSR over particles into index_
-  std::vector<std::uint32_t> index_;
-  std::vector<std::vector<std::uint32_t>> blockLists_;  // per-chunk scratch for the list build
-  std::vector<std::uint32_t> listStart_, listChunk_;   // where each particle's list sits in it
+  // Neighbour lists live in per-chunk arrays (one chunk = a run of cells built by one task);
+  // particle i's list is listCount_[i] entries at listStart_[i] of chunk listChunk_[i].
+  std::vector<std::vector<std::uint32_t>> chunkLists_;
+  std::vector<std::uint32_t> listStart_, listChunk_, listCount_;
+  std::size_t totalNeighbors_ = 0;
 };
 
 extern template class NeighborGrid<2>;

@@ -2,6 +2,7 @@
 // ParticleSet: the one owner of per-particle state, stored as separate arrays (SoA).
 // Every reorder (spatial sort) and removal happens here, for every array at once, including the
 // extra scalar attributes that models add (temperature, viscosity, ...) and the spring pair store.
+#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -77,6 +78,8 @@ class ParticleSet {
   void removeIf(std::span<const std::uint8_t> remove);
 
   std::uint32_t nextId() const { return nextId_; }
+  /// Ids below next are taken (checkpoints restore the counter past removed particles).
+  void reserveIds(std::uint32_t next) { nextId_ = std::max(nextId_, next); }
   /// Changes whenever particles are added, removed or reordered: index-based caches (neighbour
   /// lists) built at another version are stale.
   std::uint64_t layoutVersion() const { return layoutVersion_; }

@@ -198,6 +198,7 @@ template <int D>
 StepReport ClavetModel<D>::step(ParticleSet<D>& particles, std::span<const Collider<D>> colliders,
                                 const Vec<D>& gravity, double dt) {
   const ClavetSettings& s = settings_;
+  const long buildsBefore = builds_;
   applyExternalForces<D>(particles.velocities(), gravity, dt);
   updateNeighbors(particles);
   applyViscosity(particles, grid_, s, dt);
@@ -222,8 +223,10 @@ StepReport ClavetModel<D>::step(ParticleSet<D>& particles, std::span<const Colli
     const double s2 = squaredNorm(v[i]);
     return std::isfinite(s2) && isFinite(x[i]) ? s2 : std::numeric_limits<double>::infinity();
   });
-  const bool finite = std::isfinite(top);
+  // A particle that jumps more than 10 interaction radii in one step is a blow-up, not a flow.
+  const bool finite = std::isfinite(top) && std::sqrt(top) * dt < 10.0 * s.radius;
   report.maxSpeed = std::sqrt(top);
+  report.neighborBuilds = int(builds_ - buildsBefore);
   report.finite = finite;
   return report;
 }

@@ -49,6 +49,9 @@ class ClavetModel {
   const NeighborGrid<D>& grid() const { return grid_; }
   /// Neighbour-list builds so far (the lists are reused while they stay exact).
   long neighborBuilds() const { return builds_; }
+  /// Forces a rebuild at the next step. Called at frame starts, so that a run resumed from a
+  /// checkpoint follows bit for bit the path of an uninterrupted one (list order matters).
+  void invalidateNeighbors() { builtVersion_ = ~0ull; }
 
  private:
   void updateNeighbors(const ParticleSet<D>& particles);

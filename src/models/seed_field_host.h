@@ -27,6 +27,8 @@ class SeedFieldHost {
   const SeedFieldSettings& settings() const { return field_.settings(); }
   /// Seconds simulated by this host (frame = floor(time * fps) is passed to the field).
   double time() const { return time_; }
+  /// Continues from a checkpoint taken at time t.
+  void restoreTime(double t) { time_ = t; }
   /// The last step's forces, N, one per particle (for tests and diagnostics).
   std::span<const Vec<D>> forces() const { return force_; }
 

@@ -13,7 +13,8 @@ struct StepReport {
   double meanDensityError = 0.0;
   int pressureIterations = 0;
   int viscosityIterations = 0;
-  bool finite = true;              ///< false: a NaN/Inf appeared; the run must stop
+  int neighborBuilds = 0;          ///< neighbour-list builds this step (0 when the lists were reused)
+  bool finite = true;              ///< false: a NaN/Inf appeared or the step blew up; the run must stop
 };
 
 }  // namespace molten

@@ -14,6 +14,8 @@ class PreviewSession {
  public:
   virtual ~PreviewSession() = default;
   virtual Status addFrame(int frame, const ParticleFrame& particles) = 0;
+  /// A resumed run: frames 1..frames were rendered by an earlier session and belong in the film.
+  virtual void continueAfter(int frames) = 0;
   /// Encodes the film; returns its path.
   virtual Result<std::string> finish(double fps) = 0;
 };

@@ -68,6 +68,12 @@ class FramePreviewSession final : public PreviewSession {
     return okStatus();
   }
 
+  void continueAfter(int frames) override {
+    if (frames <= 0) return;
+    first_ = 1;
+    count_ = frames;
+  }
+
   Result<std::string> finish(double fps) override {
     if (!settings_.film || count_ == 0) return std::string();
     return encodeFilm({frameDirectory_, first_, count_, fps, settings_.width, settings_.height,

@@ -2,6 +2,8 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <system_error>
 
 #include <fmt/format.h>
@@ -44,75 +46,137 @@ struct Manifest {
   Status write() const { return writeFileAtomic(path, json.dump(2) + "\n"); }
 };
 
+constexpr const char* kCheckpoint = "checkpoint.bin";
+
+nlohmann::json newManifest(const Scene& scene, int dimension, int frames) {
+  nlohmann::json m = nlohmann::json::object();
+  m["molten_version"] = MOLTEN_VERSION;
+  m["scene_file"] = scene.file;
+  m["scene"] = scene.source;
+  m["dimension"] = dimension;
+  m["fps"] = scene.time.fps;
+  m["frames_planned"] = frames;
+  m["frames"] = nlohmann::json::array();
+  m["frames_written"] = 0;
+  m["status"] = "running";
+  return m;
+}
+
+/// Restores the simulation and manifest of an earlier run in dir; returns the frames it had.
+template <int D>
+Result<int> resumeRun(const Scene& scene, const RunOptions& options, const std::string& dir,
+                      Simulation<D>& sim, Manifest& manifest) {
+  try {
+    manifest.json = readJsonFile(manifest.path);
+  } catch (const SettingsError& e) {
+    return Error{fmt::format("--resume: {}", e.what())};
+  }
+  if (manifest.json.value("scene", nlohmann::json()) != scene.source && !options.resumeChanged)
+    return Error{fmt::format("--resume: the scene differs from the one that wrote {}; add --resume-changed to "
+                             "continue with the new settings anyway", dir)};
+  const std::string path = (fs::path(dir) / kCheckpoint).string();
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Error{fmt::format("{}: no checkpoint to resume from", path)};
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (Status s = sim.loadCheckpoint(bytes, path); !s) return s.error();
+  const int done = sim.frame();
+  auto& list = manifest.json["frames"];
+  while (!list.empty() && list.back().value("frame", 0) > done) list.erase(list.size() - 1);
+  manifest.json["frames_written"] = done;
+  manifest.json["status"] = "running";
+  manifest.json["resumed_at"] = done;
+  manifest.json["scene"] = scene.source;
+  return done;
+}
+
+/// Writes frame f (PLY, preview, checkpoint, manifest entry). The checkpoint goes last, so it never
+/// runs ahead of the frames on disk.
+template <int D>
+Status writeFrame(const Simulation<D>& sim, const FrameReport& report, int f, double wall,
+                  const std::string& dir, PreviewSession* preview, Manifest& manifest) {
+  ParticleFrame frame = frameFromParticles(sim.particles());
+  frame.comments.push_back(fmt::format("frame {}", f));
+  frame.comments.push_back(fmt::format("time {}", sim.time()));
+  if (Status s = writePly((fs::path(dir) / frameFileName(f)).string(), frame); !s) return s;
+  if (preview)
+    if (Status s = preview->addFrame(f, frame); !s) return s;
+  if (Status s = writeFileAtomic((fs::path(dir) / kCheckpoint).string(), sim.saveCheckpoint()); !s) return s;
+  manifest.json["frames"].push_back({{"frame", f}, {"file", frameFileName(f)}, {"time", sim.time()},
+                                     {"particles", report.particles}, {"steps", report.steps},
+                                     {"wall_s", wall}, {"max_speed", report.maxSpeed},
+                                     {"mean_neighbors", report.last.meanNeighbors},
+                                     {"max_density_error", report.maxDensityError},
+                                     {"neighbor_builds", report.neighborBuilds}});
+  manifest.json["frames_written"] = f;
+  return manifest.write();
+}
+
+RunProgress progressAt(int f, int first, int frames, long steps, Clock::time_point started,
+                       const FrameReport& report) {
+  RunProgress p;
+  p.frame = f;
+  p.frames = frames;
+  p.particles = report.particles;
+  p.elapsedSeconds = seconds(started, Clock::now());
+  p.stepsPerSecond = double(steps) / std::max(p.elapsedSeconds, 1e-9);
+  p.etaSeconds = p.elapsedSeconds / (f - first + 1) * (frames - f);
+  p.meanNeighbors = report.last.meanNeighbors;
+  p.maxSpeed = report.maxSpeed;
+  return p;
+}
+
+std::string resumeHint(const Scene& scene, const std::string& dir) {
+  return fmt::format("molten run {} -o {} --resume", scene.file, dir);
+}
+
 template <int D>
 Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, const ProgressSink& progress) {
   const std::string dir = options.outputDirectory.value_or(scene.output.directory);
   const int frames = options.frames.value_or(scene.time.frames);
   const auto started = Clock::now();
   Simulation<D> sim(scene);
+  Manifest manifest{newManifest(scene, D, frames), (fs::path(dir) / "manifest.json").string()};
+  int first = 1;
+  if (options.resume) {
+    auto done = resumeRun(scene, options, dir, sim, manifest);
+    if (!done) return done.error();
+    first = done.value() + 1;
+    manifest.json["frames_planned"] = frames;
+  }
   std::unique_ptr<PreviewSession> preview;
   if (scene.output.preview || options.preview) {
     auto made = makePreviewSession(scene, dir);
     if (!made) return made.error();
     preview = std::move(made.value());
+    preview->continueAfter(first - 1);
   }
-  Manifest manifest{nlohmann::json::object(), (fs::path(dir) / "manifest.json").string()};
-  manifest.json["molten_version"] = MOLTEN_VERSION;
-  manifest.json["scene_file"] = scene.file;
-  manifest.json["scene"] = scene.source;
-  manifest.json["dimension"] = D;
-  manifest.json["fps"] = scene.time.fps;
-  manifest.json["frames_planned"] = frames;
-  manifest.json["frames"] = nlohmann::json::array();
-  manifest.json["status"] = "running";
   if (Status s = manifest.write(); !s) return s.error();
 
   RunSummary summary;
   summary.directory = dir;
-  for (int f = 1; f <= frames; ++f) {
+  summary.framesWritten = first - 1;
+  const long stepsBefore = sim.steps();
+  summary.steps = stepsBefore;
+  for (int f = first; f <= frames; ++f) {
     const auto frameStart = Clock::now();
     const FrameReport report = sim.advanceFrame();
     if (!report.finite) {
       summary.status = "diverged";
       summary.message = fmt::format(
           "the simulation diverged (non-finite values) during frame {}; frames 1..{} in {} are intact. "
-          "Lower the time step (time.substeps) or the stiffness and run again.",
-          f, f - 1, dir);
+          "Lower the time step (time.substeps) or the stiffness, then continue from frame {} with `{} "
+          "--resume-changed`, or run again.", f, f - 1, dir, f - 1, resumeHint(scene, dir));
       break;
     }
-    ParticleFrame frame = frameFromParticles(sim.particles());
-    frame.comments.push_back(fmt::format("frame {}", f));
-    frame.comments.push_back(fmt::format("time {}", sim.time()));
-    if (Status s = writePly((fs::path(dir) / frameFileName(f)).string(), frame); !s) return s.error();
-    if (preview)
-      if (Status s = preview->addFrame(f, frame); !s) return s.error();
-    const double wall = seconds(frameStart, Clock::now());
-    manifest.json["frames"].push_back({{"frame", f}, {"file", frameFileName(f)}, {"time", sim.time()},
-                                       {"particles", report.particles}, {"steps", report.steps},
-                                       {"wall_s", wall}, {"max_speed", report.maxSpeed},
-                                       {"mean_neighbors", report.last.meanNeighbors},
-                                       {"max_density_error", report.maxDensityError}});
+    if (Status s = writeFrame(sim, report, f, seconds(frameStart, Clock::now()), dir, preview.get(), manifest); !s)
+      return s.error();
     summary.framesWritten = f;
     summary.steps = sim.steps();
-    manifest.json["frames_written"] = f;
-    if (Status s = manifest.write(); !s) return s.error();
-    if (progress) {
-      RunProgress p;
-      p.frame = f;
-      p.frames = frames;
-      p.particles = report.particles;
-      p.elapsedSeconds = seconds(started, Clock::now());
-      p.stepsPerSecond = double(sim.steps()) / std::max(p.elapsedSeconds, 1e-9);
-      p.etaSeconds = p.elapsedSeconds / f * (frames - f);
-      p.meanNeighbors = report.last.meanNeighbors;
-      p.maxSpeed = report.maxSpeed;
-      progress(p);
-    }
+    if (progress) progress(progressAt(f, first, frames, sim.steps() - stepsBefore, started, report));
     if (options.stop && options.stop->load() && f < frames) {
       summary.status = "interrupted";
-      summary.message = fmt::format(
-          "interrupted after frame {}; frames 1..{} in {} are complete. Run again to recompute, or "
-          "render what is there with `molten render {}`.", f, f, dir, dir);
+      summary.message = fmt::format("interrupted after frame {}; frames 1..{} in {} are complete. Continue with `{}`.",
+                                    f, f, dir, resumeHint(scene, dir));
       break;
     }
   }
@@ -127,8 +191,9 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
   }
   manifest.json["status"] = summary.status;
   if (!summary.message.empty()) manifest.json["message"] = summary.message;
-  manifest.json["timings"] = {{"wall_s", summary.wallSeconds}, {"steps", summary.steps},
-                              {"steps_per_s", summary.steps / std::max(summary.wallSeconds, 1e-9)}};
+  else manifest.json.erase("message");
+  manifest.json["timings"] = {{"wall_s", summary.wallSeconds}, {"steps", summary.steps - stepsBefore},
+                              {"steps_per_s", (summary.steps - stepsBefore) / std::max(summary.wallSeconds, 1e-9)}};
   if (Status s = manifest.write(); !s) return s.error();
   return summary;
 }

@@ -16,6 +16,8 @@ struct RunOptions {
   std::optional<int> frames;                   ///< overrides time.frames
   int threads = 0;                             ///< 0: all hardware threads
   bool preview = false;                        ///< force preview frames and film on
+  bool resume = false;                         ///< continue a cache from its checkpoint
+  bool resumeChanged = false;                  ///< allow resuming with a changed scene (e.g. substeps)
   const std::atomic<bool>* stop = nullptr;     ///< set asynchronously to stop after a frame
 };
 

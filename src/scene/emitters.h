@@ -20,6 +20,21 @@ class Emitter {
   /// Particles per second this emitter asks for (0 for fills).
   double particleRate() const;
 
+  /// What a checkpoint must keep to continue emitting exactly.
+  struct State {
+    bool filled = false;
+    double owed = 0.0;
+    std::uint64_t emitted = 0;
+    std::uint32_t layerCounter = 0;
+  };
+  State state() const { return {filled_, owed_, emitted_, layerCounter_}; }
+  void restore(const State& s) {
+    filled_ = s.filled;
+    owed_ = s.owed;
+    emitted_ = std::size_t(s.emitted);
+    layerCounter_ = s.layerCounter;
+  }
+
  private:
   std::size_t fill(ParticleSet<D>& particles);
   std::size_t emitLayer(ParticleSet<D>& particles, std::size_t wanted);

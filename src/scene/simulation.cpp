@@ -83,12 +83,16 @@ template <int D>
 FrameReport Simulation<D>::advanceFrame() {
   FrameReport f;
   emittedThisFrame_ = removedThisFrame_ = 0;
+  std::visit([](auto& model) {
+    if constexpr (requires { model.invalidateNeighbors(); }) model.invalidateNeighbors();
+  }, model_);
   const double dt = 1.0 / (scene_.time.fps * scene_.time.substeps);
   for (int s = 0; s < scene_.time.substeps; ++s) {
     f.last = step(dt);
     ++f.steps;
     f.maxSpeed = std::max(f.maxSpeed, f.last.maxSpeed);
     f.maxDensityError = std::max(f.maxDensityError, f.last.maxDensityError);
+    f.neighborBuilds += f.last.neighborBuilds;
     if (!f.last.finite) {
       f.finite = false;
       break;

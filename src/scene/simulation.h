@@ -2,6 +2,8 @@
 // A running scene: the particle set, colliders, emitters and the model, advanced frame by frame.
 // A host can run several Simulations in one process (no globals).
 #include <memory>
+#include <string>
+#include <string_view>
 #include <variant>
 #include <vector>
 
@@ -23,6 +25,7 @@ struct FrameReport {
   StepReport last;            ///< the last step's numerics
   double maxSpeed = 0.0;      ///< over the frame's steps, m/s
   double maxDensityError = 0.0;
+  int neighborBuilds = 0;     ///< over the frame's steps
   bool finite = true;
 };
 
@@ -43,6 +46,11 @@ class Simulation {
   int frame() const { return frame_; }
   long steps() const { return steps_; }
   std::span<const Collider<D>> colliders() const { return colliders_; }
+
+  /// Full state as bytes (particles, springs, emitters, colliders, clock): `--resume` continues
+  /// from it exactly. Implemented in checkpoint.cpp.
+  std::string saveCheckpoint() const;
+  Status loadCheckpoint(std::string_view bytes, const std::string& what);
 
  private:
   std::size_t removeOutsideDomain();

@@ -85,9 +85,45 @@ with tempfile.TemporaryDirectory() as tmp:
     intact = all(read_ply(os.path.join(cache, e["file"]))[1] == e["particles"] for e in manifest["frames"])
     leftovers = [f for f in os.listdir(cache) if ".tmp" in f]
     report(proc.returncode == 130 and manifest["status"] == "interrupted" and 2 <= written < 400
-           and len(manifest["frames"]) == written and intact and not leftovers and "interrupted after frame" in err,
+           and len(manifest["frames"]) == written and intact and not leftovers and "interrupted after frame" in err
+           and "--resume" in err,
            f"Ctrl-C after {written} frames: exit {proc.returncode}, status {manifest['status']}",
            f"stderr {err!r}, leftovers {leftovers}")
+
+    # --resume continues from the checkpoint: the result is bit for bit the uninterrupted run's.
+    target = written + 2
+    resumed = subprocess.run([molten, "run", os.path.join(scenes, "goo_dam_break.json"), "-o", cache,
+                              "--frames", str(target), "--resume"], capture_output=True, text=True)
+    straight = os.path.join(tmp, "straight")
+    subprocess.run([molten, "run", os.path.join(scenes, "goo_dam_break.json"), "-o", straight, "--frames",
+                    str(target)], capture_output=True, check=True)
+    last = f"frame_{target:04d}.ply"
+    same = (resumed.returncode == 0 and
+            open(os.path.join(cache, last), "rb").read() == open(os.path.join(straight, last), "rb").read())
+    report(same, f"--resume after the interrupt reproduces frame {target} exactly", resumed.stderr)
+    scene = os.path.join(scenes, "lava_blob_incline.json")  # springs: the pair store is checkpointed too
+    half, full = os.path.join(tmp, "half"), os.path.join(tmp, "full")
+    subprocess.run([molten, "run", scene, "-o", half, "--frames", "3", "--threads", "1"], capture_output=True, check=True)
+    again = subprocess.run([molten, "run", scene, "-o", half, "--frames", "6", "--resume"], capture_output=True, text=True)
+    subprocess.run([molten, "run", scene, "-o", full, "--frames", "6"], capture_output=True, check=True)
+    same = again.returncode == 0 and (open(os.path.join(half, "frame_0006.ply"), "rb").read() ==
+                                      open(os.path.join(full, "frame_0006.ply"), "rb").read())
+    report(same, "--resume with springs (1 thread, then 2) reproduces frame 6 exactly", again.stderr)
+    changed = subprocess.run([molten, "run", scene, "-o", half, "--frames", "8", "--resume", "--set",
+                              "model.linear_viscosity=9"], capture_output=True, text=True)
+    report(changed.returncode != 0 and "--resume-changed" in changed.stderr,
+           "--resume refuses a changed scene and names --resume-changed", changed.stderr)
+
+    # A diverging run stops with exit code 3, keeps what it wrote, and says how to continue.
+    boom = os.path.join(tmp, "boom")
+    run = subprocess.run([molten, "run", os.path.join(scenes, "goo_dam_break.json"), "-o", boom, "--frames", "40",
+                          "--set", "model.stiffness=1e7", "--set", "model.near_stiffness=1e7"],
+                         capture_output=True, text=True)
+    manifest = json.load(open(os.path.join(boom, "manifest.json")))
+    report(run.returncode == 3 and manifest["status"] == "diverged" and "--resume-changed" in run.stderr
+           and manifest["frames_written"] < 40
+           and all(os.path.exists(os.path.join(boom, e["file"])) for e in manifest["frames"]),
+           f"divergence stops the run after {manifest['frames_written']} frames", run.stderr)
 
 print(f"{results['passed']} passed, {results['failed']} failed")
 sys.exit(1 if results["failed"] else 0)

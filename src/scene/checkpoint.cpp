@@ -1,0 +1,169 @@
+// Simulation checkpoints: the whole state in a small binary format (little-endian, versioned),
+// written after every frame so that an interrupted or diverged run can continue (`--resume`).
+#include <cstring>
+#include <type_traits>
+
+#include <fmt/format.h>
+
+#include "scene/simulation.h"
+
+namespace molten {
+namespace {
+
+constexpr char kMagic[8] = {'M', 'O', 'L', 'T', 'C', 'K', 'P', 'T'};
+constexpr std::uint32_t kVersion = 1;
+
+class Writer {
+ public:
+  template <class T>
+  void pod(const T& v) {
+    static_assert(std::is_trivially_copyable_v<T>);
+    out.append(reinterpret_cast<const char*>(&v), sizeof(T));
+  }
+  template <class T>
+  void array(std::span<const T> v) {
+    pod<std::uint64_t>(v.size());
+    out.append(reinterpret_cast<const char*>(v.data()), v.size_bytes());
+  }
+  void text(const std::string& s) { array<char>({s.data(), s.size()}); }
+  std::string out;
+};
+
+class Reader {
+ public:
+  explicit Reader(std::string_view in) : in_(in) {}
+  template <class T>
+  bool pod(T& v) {
+    if (in_.size() - at_ < sizeof(T)) return false;
+    std::memcpy(&v, in_.data() + at_, sizeof(T));
+    at_ += sizeof(T);
+    return true;
+  }
+  template <class T>
+  bool array(std::vector<T>& v) {
+    std::uint64_t n = 0;
+    if (!pod(n) || n > (in_.size() - at_) / std::max<std::size_t>(sizeof(T), 1)) return false;
+    v.resize(n);
+    std::memcpy(v.data(), in_.data() + at_, n * sizeof(T));
+    at_ += n * sizeof(T);
+    return true;
+  }
+  bool done() const { return at_ == in_.size(); }
+
+ private:
+  std::string_view in_;
+  std::size_t at_ = 0;
+};
+
+}  // namespace
+
+template <int D>
+std::string Simulation<D>::saveCheckpoint() const {
+  Writer w;
+  w.out.append(kMagic, sizeof(kMagic));
+  w.pod(kVersion);
+  w.pod<std::uint32_t>(D);
+  w.pod(time_);
+  w.pod<std::int32_t>(frame_);
+  w.pod<std::int64_t>(steps_);
+  const ParticleSet<D>& p = particles_;
+  w.array(p.positions());
+  w.array(p.velocities());
+  w.array(p.previousPositions());
+  w.array(p.masses());
+  w.array(p.ages());
+  w.array(p.ids());
+  w.pod<std::uint32_t>(p.nextId());
+  w.pod<std::uint64_t>(p.attributes().size());
+  for (const Attribute& a : p.attributes()) {
+    w.text(a.name);
+    w.pod(a.defaultValue);
+    w.array(std::span<const float>(a.values));
+  }
+  w.array(std::span<const std::uint64_t>(p.springs().key));
+  w.array(std::span<const double>(p.springs().restLength));
+  w.pod<std::uint64_t>(emitters_.size());
+  for (const Emitter<D>& e : emitters_) w.pod(e.state());
+  w.pod<std::uint64_t>(colliders_.size());
+  for (const Collider<D>& c : colliders_) {
+    w.pod(c.point);
+    w.pod(c.pointB);
+  }
+  return std::move(w.out);
+}
+
+template <int D>
+Status Simulation<D>::loadCheckpoint(std::string_view bytes, const std::string& what) {
+  auto bad = [&](const char* why) { return Error{fmt::format("{}: not a usable checkpoint ({})", what, why)}; };
+  if (bytes.size() < sizeof(kMagic) || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0) return bad("bad magic");
+  Reader r(bytes.substr(sizeof(kMagic)));
+  std::uint32_t version = 0, dim = 0, nextId = 0;
+  std::int32_t frame = 0;
+  std::int64_t steps = 0;
+  double time = 0.0;
+  if (!r.pod(version) || version != kVersion) return bad("unknown version");
+  if (!r.pod(dim) || dim != D) return bad("dimension differs from the scene");
+  if (!r.pod(time) || !r.pod(frame) || !r.pod(steps)) return bad("truncated");
+  std::vector<Vec<D>> x, v, prev;
+  std::vector<double> mass;
+  std::vector<float> age;
+  std::vector<std::uint32_t> id;
+  if (!r.array(x) || !r.array(v) || !r.array(prev) || !r.array(mass) || !r.array(age) || !r.array(id) ||
+      !r.pod(nextId))
+    return bad("truncated particle data");
+  const std::size_t n = x.size();
+  if (v.size() != n || prev.size() != n || mass.size() != n || age.size() != n || id.size() != n)
+    return bad("inconsistent particle arrays");
+  ParticleSet<D> p;
+  p.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) p.addWithId(x[i], v[i], mass[i], id[i]);
+  for (std::size_t i = 0; i < n; ++i) {
+    p.previousPositions()[i] = prev[i];
+    p.ages()[i] = age[i];
+  }
+  std::uint64_t attributes = 0;
+  if (!r.pod(attributes)) return bad("truncated attributes");
+  for (std::uint64_t k = 0; k < attributes; ++k) {
+    std::vector<char> name;
+    float def = 0.0f;
+    std::vector<float> values;
+    if (!r.array(name) || !r.pod(def) || !r.array(values) || values.size() != n) return bad("bad attribute");
+    auto dst = p.addAttribute(std::string(name.begin(), name.end()), def);
+    std::copy(values.begin(), values.end(), dst.begin());
+  }
+  if (!r.array(p.springs().key) || !r.array(p.springs().restLength) ||
+      p.springs().key.size() != p.springs().restLength.size())
+    return bad("bad springs");
+  std::uint64_t emitters = 0, colliders = 0;
+  if (!r.pod(emitters) || emitters != emitters_.size()) return bad("emitters differ from the scene");
+  std::vector<typename Emitter<D>::State> states(emitters);
+  for (auto& s : states)
+    if (!r.pod(s)) return bad("truncated emitters");
+  if (!r.pod(colliders) || colliders != colliders_.size()) return bad("colliders differ from the scene");
+  std::vector<std::pair<Vec<D>, Vec<D>>> placed(colliders);
+  for (auto& c : placed)
+    if (!r.pod(c.first) || !r.pod(c.second)) return bad("truncated colliders");
+  if (!r.done()) return bad("trailing bytes");
+  // Everything parsed: commit.
+  p.reserveIds(nextId);  // ids of removed particles are never handed out again
+  particles_ = std::move(p);
+  for (std::size_t k = 0; k < emitters_.size(); ++k) emitters_[k].restore(states[k]);
+  for (std::size_t k = 0; k < colliders_.size(); ++k) {
+    colliders_[k].point = placed[k].first;
+    colliders_[k].pointB = placed[k].second;
+  }
+  time_ = time;
+  frame_ = frame;
+  steps_ = steps;
+  std::visit([&](auto& model) {
+    if constexpr (requires { model.restoreTime(time); }) model.restoreTime(time);
+  }, model_);
+  return okStatus();
+}
+
+template std::string Simulation<2>::saveCheckpoint() const;
+template std::string Simulation<3>::saveCheckpoint() const;
+template Status Simulation<2>::loadCheckpoint(std::string_view, const std::string&);
+template Status Simulation<3>::loadCheckpoint(std::string_view, const std::string&);
+
+}  // namespace molten
