@@ -12,6 +12,10 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 option(MOLTEN_WITH_TBB "Parallel loops over oneTBB (serial fallback when OFF)" ON)
 option(MOLTEN_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(MOLTEN_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
+# --- python/blender (issue 8) ---
+option(MOLTEN_WITH_PYTHON "Build the molten Python module (pybind11, for /usr/bin/python3 and Blender)" ON)
+option(MOLTEN_BLENDER_TESTS "Test the Blender add-on headless (needs the blender package)" ON)
+# --- end python/blender ---
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -80,3 +84,9 @@ endif()
 if(MOLTEN_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+# --- python/blender (issue 8) ---
+if(MOLTEN_WITH_PYTHON)
+  add_subdirectory(python)
+  add_subdirectory(blender)
+endif()
+# --- end python/blender ---

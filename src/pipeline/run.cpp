@@ -125,6 +125,7 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
     if (!film) return film.error();
     summary.film = film.value();
   }
+  manifest.json["state_hash"] = fmt::format("{:016x}", stateHash(sim.particles()));  // molten::stateHash, for hosts
   manifest.json["status"] = summary.status;
   if (!summary.message.empty()) manifest.json["message"] = summary.message;
   manifest.json["timings"] = {{"wall_s", summary.wallSeconds}, {"steps", summary.steps},

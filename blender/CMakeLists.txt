@@ -1,0 +1,26 @@
+# The Blender add-on (blender/molten_blender) packaged as an installable zip with the Python module
+# inside, and its headless test in Blender 3.4 (Cycles CPU render of a 20-frame bake).
+if(NOT TARGET molten_python)
+  return()
+endif()
+set(MOLTEN_ADDON_ZIP ${PROJECT_BINARY_DIR}/molten_blender.zip)
+add_custom_target(blender_addon ALL
+  COMMAND ${PROJECT_SOURCE_DIR}/scripts/package_blender_addon.sh $<TARGET_FILE:molten_python> ${MOLTEN_ADDON_ZIP}
+  DEPENDS molten_python
+  COMMENT "Packaging the Blender add-on into ${MOLTEN_ADDON_ZIP}")
+
+if(MOLTEN_BUILD_TESTS AND MOLTEN_BLENDER_TESTS)
+  find_program(BLENDER_EXECUTABLE blender)
+  if(BLENDER_EXECUTABLE)
+    add_test(NAME blender.addon_bake_render
+             COMMAND ${BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 1
+                     --python ${PROJECT_SOURCE_DIR}/tests/blender/test_addon.py -- ${MOLTEN_ADDON_ZIP}
+                     ${CMAKE_CURRENT_BINARY_DIR}/addon_test)
+  else()
+    # CI installs Blender (scripts/setup.sh); a build without it fails here rather than skipping.
+    add_test(NAME blender.addon_bake_render COMMAND ${CMAKE_COMMAND} -E echo
+             "blender not found: run scripts/setup.sh or configure with -DMOLTEN_BLENDER_TESTS=OFF")
+    set_tests_properties(blender.addon_bake_render PROPERTIES WILL_FAIL ON)
+  endif()
+  set_tests_properties(blender.addon_bake_render PROPERTIES LABELS blender TIMEOUT 300)
+endif()

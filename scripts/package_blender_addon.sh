@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Packages the Blender add-on (blender/molten_blender) with the built Python module inside into an
+# installable zip (Blender: Edit > Preferences > Add-ons > Install...).
+# Usage: scripts/package_blender_addon.sh [MODULE.so] [OUT.zip]
+#   defaults: build/python/molten*.so and build/molten_blender.zip
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+module="${1:-$(ls "$root"/build/python/molten*.so 2>/dev/null | head -n1)}"
+out="${2:-$root/build/molten_blender.zip}"
+if [ -z "$module" ] || [ ! -f "$module" ]; then
+  echo "package_blender_addon: no built module (build the molten_python target first)" >&2
+  exit 1
+fi
+stage="$(mktemp -d)"
+trap 'rm -rf "$stage"' EXIT
+mkdir -p "$stage/molten_blender"
+cp "$root"/blender/molten_blender/*.py "$stage/molten_blender/"
+cp "$module" "$stage/molten_blender/"
+mkdir -p "$(dirname "$out")"
+rm -f "$out"
+# Python's zipfile (stdlib) rather than the zip tool, which Debian does not install by default.
+(cd "$stage" && /usr/bin/python3 -m zipfile -c "$out" molten_blender)
+echo "package_blender_addon: $out"

@@ -1,0 +1,64 @@
+"""Scenes from Python: the same validation as the CLI, and stepping from Python reproduces `molten run`
+bit for bit (the run manifest records molten::stateHash of the final double-precision state)."""
+import json
+import os
+import subprocess
+
+import molten
+import pytest
+
+CASES = [("lava_blob_incline.json", 6), ("seed_lava.json", 12)]
+
+
+@pytest.mark.parametrize("name,frames", CASES)
+def test_python_stepping_matches_molten_run(scenes_dir, molten_binary, tmp_path, name, frames):
+    path = os.path.join(scenes_dir, name)
+    out = tmp_path / "cli"
+    run = subprocess.run([molten_binary, "run", path, "-o", str(out), "--frames", str(frames), "--threads", "2"],
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    manifest = json.loads((out / "manifest.json").read_text())
+    sim = molten.Simulation(molten.load_scene(path))
+    for _ in range(frames):
+        report = sim.advance_frame()
+    assert report["particles"] == manifest["frames"][-1]["particles"] > 0
+    assert f"{sim.state_hash():016x}" == manifest["state_hash"]
+
+
+def test_scene_run_writes_the_same_cache_as_the_cli(scenes_dir, tmp_path):
+    path = os.path.join(scenes_dir, "lava_blob_incline.json")
+    seen = []
+    summary = molten.load_scene(path).run(str(tmp_path / "py"), frames=4, threads=2,
+                                          progress=lambda p: seen.append(p["frame"]))
+    assert summary["status"] == "complete" and summary["frames_written"] == 4
+    assert seen == [1, 2, 3, 4]
+    sim = molten.Simulation(molten.load_scene(path))
+    for _ in range(4):
+        sim.advance_frame()
+    manifest = json.loads((tmp_path / "py" / "manifest.json").read_text())
+    assert manifest["state_hash"] == f"{sim.state_hash():016x}"
+
+
+def test_progress_returning_false_stops_the_run(scenes_dir, tmp_path):
+    scene = molten.load_scene(os.path.join(scenes_dir, "lava_blob_incline.json"))
+    summary = scene.run(str(tmp_path / "stop"), frames=5, progress=lambda p: p["frame"] < 2)
+    assert summary["status"] == "interrupted" and summary["frames_written"] == 2
+
+
+def test_bad_scenes_raise_the_library_message(scenes_dir, tmp_path):
+    path = os.path.join(scenes_dir, "seed_lava.json")
+    with pytest.raises(molten.Error, match=r"seed_lava.json: model.radius: must be > 0"):
+        molten.load_scene(path, ["model.radius=-1"])
+    with pytest.raises(molten.Error, match="missing.json"):
+        molten.load_scene(str(tmp_path / "missing.json"))
+    with pytest.raises(molten.Error, match=r"inline: .*unknown key"):
+        text = json.loads(open(path).read())
+        text["bogus"] = 1
+        molten.parse_scene(json.dumps(text), "inline")
+    assert isinstance(molten.Error("x"), ValueError)
+
+
+def test_parse_scene_accepts_what_load_scene_accepts(scenes_dir):
+    path = os.path.join(scenes_dir, "seed_lava.json")
+    scene = molten.parse_scene(open(path).read(), path)
+    assert (scene.name, scene.dimension, scene.model, scene.fps, scene.substeps) == ("seed_lava", 3, "seed_field", 24.0, 4)
