@@ -22,5 +22,7 @@ if(MOLTEN_BUILD_TESTS AND MOLTEN_BLENDER_TESTS)
              "blender not found: run scripts/setup.sh or configure with -DMOLTEN_BLENDER_TESTS=OFF")
     set_tests_properties(blender.addon_bake_render PROPERTIES WILL_FAIL ON)
   endif()
-  set_tests_properties(blender.addon_bake_render PROPERTIES LABELS blender TIMEOUT 300)
+  # The add-on installs into a scripts folder inside the build tree, not the user's Blender config.
+  set_tests_properties(blender.addon_bake_render PROPERTIES LABELS blender TIMEOUT 300
+    ENVIRONMENT "BLENDER_USER_SCRIPTS=${CMAKE_CURRENT_BINARY_DIR}/addon_test/scripts")
 endif()

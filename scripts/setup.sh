@@ -9,6 +9,7 @@ PACKAGES=(
   libtbb-dev nlohmann-json3-dev libcli11-dev libfmt-dev libpng-dev
   libgtest-dev libbenchmark-dev
   ffmpeg
+  pybind11-dev python3-dev python3-numpy python3-pytest blender
 )
 
 SUDO=""
@@ -23,6 +24,6 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
 
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DPython_EXECUTABLE=/usr/bin/python3
 cmake --build build -j"$(nproc)"
 echo "setup: built ./build/molten"

@@ -1,0 +1,34 @@
+"""molten for Blender: bake viscous/lava particle fluids with the molten engine, play the cache back
+as a point cloud with its attributes, shade it as lava, or drive Blender's own particles with the
+seed field ("viscous field" mode). See docs/blender.md."""
+
+bl_info = {
+    "name": "molten",
+    "author": "molten developers",
+    "version": (0, 1, 0),
+    "blender": (3, 4, 0),
+    "location": "Properties > Scene > molten; Properties > Physics > molten",
+    "description": "Viscous and lava particle fluids (Clavet 2005, Camarda & Johnson 2015 seed field)",
+    "category": "Physics",
+}
+
+if "bpy" in locals():  # add-on reload: re-import the submodules
+    import importlib
+    for _m in (properties, scene_export, bake, playback, shading, viscous_field, ui):  # noqa: F821
+        importlib.reload(_m)
+else:
+    from . import properties, scene_export, bake, playback, shading, viscous_field, ui
+
+import bpy  # noqa: E402
+
+_MODULES = (properties, bake, playback, shading, viscous_field, ui)
+
+
+def register():
+    for m in _MODULES:
+        m.register()
+
+
+def unregister():
+    for m in reversed(_MODULES):
+        m.unregister()
