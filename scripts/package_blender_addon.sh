@@ -6,7 +6,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
 module="${1:-$(ls "$root"/build/python/molten*.so 2>/dev/null | head -n1)}"
-out="${2:-$root/build/molten_blender.zip}"
+out="$(realpath -m "${2:-$root/build/molten_blender.zip}")"
 if [ -z "$module" ] || [ ! -f "$module" ]; then
   echo "package_blender_addon: no built module (build the molten_python target first)" >&2
   exit 1

@@ -16,6 +16,8 @@ SHAPES = [
     ("PLANE", "Plane", "Infinite plane through the origin, normal = local +Z"),
     ("BOX", "Box", "World-axis-aligned bounding box (object rotation is not followed)"),
     ("SPHERE", "Sphere", "Sphere at the origin, radius = half the largest dimension"),
+    ("MESH", "Mesh (SDF)", "The evaluated mesh as an OBJ for molten's mesh collider (closed meshes; needs an "
+                           "engine with \"type\": \"mesh\" colliders)"),
 ]
 
 

@@ -2,6 +2,7 @@
 Vents become nozzles, colliders become analytic plane/box/sphere colliders fitted to the object
 (molten has no mesh SDF collider yet: docs/blender.md), a domain object becomes the kill box."""
 import json
+import os
 
 from mathutils import Vector
 
@@ -47,7 +48,24 @@ def vent_emitter(obj):
             "particle_rate": s.vent_rate}
 
 
-def collider(obj):
+def write_obj(obj, path):
+    """The object's evaluated mesh in world coordinates as a Wavefront OBJ (v and f lines only)."""
+    import bpy
+    evaluated = obj.evaluated_get(bpy.context.evaluated_depsgraph_get())
+    mesh = evaluated.to_mesh()
+    try:
+        with open(path, "w") as f:
+            f.write(f"# {obj.name}, exported by the molten Blender add-on\n")
+            for v in mesh.vertices:
+                x = obj.matrix_world @ v.co
+                f.write(f"v {x[0]:.7g} {x[1]:.7g} {x[2]:.7g}\n")
+            for p in mesh.polygons:
+                f.write("f " + " ".join(str(i + 1) for i in p.vertices) + "\n")
+    finally:
+        evaluated.to_mesh_clear()
+
+
+def collider(obj, output_dir):
     s = obj.molten
     lo, hi = _world_bounds(obj)
     size = [h - l for l, h in zip(lo, hi)]
@@ -56,11 +74,20 @@ def collider(obj):
         flat = min(obj.dimensions) < 1e-6 if obj.type == "MESH" else False
         shape = "PLANE" if flat else "BOX"
     base = {"name": obj.name, "friction": s.friction}
+    if shape == "MESH" and obj.type == "MESH":
+        os.makedirs(os.path.join(output_dir, "colliders"), exist_ok=True)
+        relative = os.path.join("colliders", bpy_safe_name(obj.name) + ".obj")
+        write_obj(obj, os.path.join(output_dir, relative))
+        return dict(base, type="mesh", file=relative)  # relative to CACHE/scene.json
     if shape == "PLANE":
         return dict(base, type="plane", point=list(obj.matrix_world.translation), normal=_axis(obj, (0, 0, 1)))
     if shape == "SPHERE":
         return dict(base, type="sphere", center=list(obj.matrix_world.translation), radius=0.5 * max(obj.dimensions))
     return dict(base, type="box", center=[0.5 * (l + h) for l, h in zip(lo, hi)], size=[max(d, 1e-3) for d in size])
+
+
+def bpy_safe_name(name):
+    return "".join(c if c.isalnum() or c in "-_" else "_" for c in name)
 
 
 def build_scene(scene, output_dir):
@@ -78,7 +105,7 @@ def build_scene(scene, output_dir):
         "gravity": list(scene.gravity) if scene.use_gravity else [0.0, 0.0, 0.0],
         "particle_spacing": preset["spacing"], "density": preset["density"],
         "model": dict(preset["model"]), "emitters": emitters,
-        "colliders": [collider(o) for o in objects if o.molten.role == "COLLIDER"],
+        "colliders": [collider(o, output_dir) for o in objects if o.molten.role == "COLLIDER"],
         "output": {"directory": output_dir},
     }
     domains = [o for o in objects if o.molten.role == "DOMAIN"]

@@ -169,6 +169,48 @@ def check_viscous_field():
     assert abs(drop - expected) < 0.05 * expected, (drop, expected)
 
 
+def check_threaded_bake_cancels(scene, workdir):
+    """The interactive bake's worker thread (what the modal operator polls) stops after the frame in
+    which cancel is set, keeping the frames already written; the main thread keeps running meanwhile."""
+    import time
+    from molten_blender import bake
+    scene.molten.cache_dir, scene.molten.frames = os.path.join(workdir, "cache_cancel"), 500
+    job = bake.prepare(bpy.context)
+    job.start()
+    polls, deadline = 0, time.time() + 60
+    while job.frame < 3 and not job.done() and time.time() < deadline:
+        polls += 1
+        time.sleep(0.01)
+    job.cancel.set()
+    job.thread.join(60)
+    s = job.summary
+    assert job.error is None and s is not None, job.error
+    assert s["status"] == "interrupted" and 3 <= s["frames_written"] < 500, s
+    assert polls > 0
+    print(f"molten test: threaded bake cancelled after {s['frames_written']} of 500 frames ({polls} polls meanwhile)")
+
+
+def check_mesh_collider_export(workdir):
+    """A cube marked as a Mesh collider is written as a world-space OBJ referenced by the scene."""
+    from molten_blender import scene_export
+    clear_scene()
+    bpy.ops.mesh.primitive_cube_add(size=1.0, location=(0.5, 0.0, 2.0))
+    cube = bpy.context.active_object
+    cube.molten.role, cube.molten.collider_shape = "COLLIDER", "MESH"
+    vent = bpy.data.objects.new("vent", None)
+    bpy.context.scene.collection.objects.link(vent)
+    vent.molten.role = "VENT"
+    data = scene_export.build_scene(bpy.context.scene, workdir)
+    assert data["colliders"][0]["type"] == "mesh", data["colliders"]
+    lines = open(os.path.join(workdir, data["colliders"][0]["file"])).read().split("\n")
+    v = np.array([[float(t) for t in l.split()[1:]] for l in lines if l.startswith("v ")])
+    faces = [l for l in lines if l.startswith("f ")]
+    assert v.shape == (8, 3) and len(faces) == 6, (v.shape, len(faces))
+    np.testing.assert_allclose(v.min(axis=0), [0.0, -0.5, 1.5], atol=1e-6)
+    np.testing.assert_allclose(v.max(axis=0), [1.0, 0.5, 2.5], atol=1e-6)
+    print("molten test: mesh collider export: 8 vertices, 6 faces, world coordinates")
+
+
 def main():
     args = parse_args()
     os.makedirs(args.workdir, exist_ok=True)
@@ -181,8 +223,10 @@ def main():
     check_frames(scene, args.frames)
     scene.frame_set(args.render_frame or args.frames)
     render(scene, os.path.join(args.workdir, "render.png"), args.resolution, args.samples)
+    check_threaded_bake_cancels(scene, args.workdir)
     if not args.skip_field:
         check_viscous_field()
+        check_mesh_collider_export(args.workdir)
     print("molten test: OK")
 
 
