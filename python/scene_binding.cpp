@@ -70,6 +70,16 @@ py::dict runScenePy(const Scene& scene, const std::string& outputDir, std::optio
   return summaryDict(unwrap(std::move(*result)));
 }
 
+Scene parseSceneText(const std::string& text, const std::string& file) {
+  nlohmann::json root;
+  try {
+    root = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw MoltenError(file + ": " + e.what());
+  }
+  return unwrap(parseScene(root, file));
+}
+
 }  // namespace
 
 void bindScene(py::module_& m) {
@@ -100,17 +110,7 @@ void bindScene(py::module_& m) {
         },
         py::arg("path"), py::arg("overrides") = std::vector<std::string>{},
         "Loads and validates a scene file; overrides are 'a.b=value' strings as for `molten run --set`.");
-  m.def("parse_scene",
-        [](const std::string& text, const std::string& file) {
-          nlohmann::json root;
-          try {
-            root = nlohmann::json::parse(text);
-          } catch (const nlohmann::json::exception& e) {
-            throw MoltenError(file + ": " + e.what());
-          }
-          return unwrap(parseScene(root, file));
-        },
-        py::arg("text"), py::arg("file") = "<string>",
+  m.def("parse_scene", &parseSceneText, py::arg("text"), py::arg("file") = "<string>",
         "Validates a scene given as JSON text (errors name `file`).");
 }
 

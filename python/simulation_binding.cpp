@@ -103,11 +103,40 @@ void writeFrame(PySimulation& ps, const std::string& path) {
   });
 }
 
-}  // namespace
+using PyClass = py::class_<PySimulation>;
 
-void bindSimulation(py::module_& m) {
-  py::class_<PySimulation>(m, "Simulation", "A running scene (own particle set, colliders, emitters, model).")
-      .def(py::init<const Scene&>(), py::arg("scene"))
+/// A read-write (N, D) float64 property over the span access(sim) returns.
+template <class Access>
+void defVectors(PyClass& c, const char* name, Access access, const char* doc) {
+  c.def_property(name,
+      [access](py::object self) {
+        return self.cast<PySimulation&>().visit([&](auto& s) {
+          auto x = access(s);
+          return view(x.empty() ? nullptr : x[0].c, x.size(), dimensionOf(s), self);
+        });
+      },
+      [access, name](PySimulation& ps, const InArray<double>& a) {
+        ps.visit([&](auto& s) { setVectors(access(s), a, name); });
+      },
+      doc);
+}
+
+/// A read-write (N,) property of T over the span access(sim) returns.
+template <class T, class Access>
+void defScalars(PyClass& c, const char* name, Access access, const char* doc) {
+  c.def_property(name,
+      [access](py::object self) {
+        return self.cast<PySimulation&>().visit([&](auto& s) {
+          auto a = access(s);
+          return view(a.data(), a.size(), 1, self);
+        });
+      },
+      [access, name](PySimulation& ps, const InArray<T>& a) { ps.visit([&](auto& s) { setScalars(access(s), a, name); }); },
+      doc);
+}
+
+void bindStepping(PyClass& c) {
+  c.def(py::init<const Scene&>(), py::arg("scene"))
       .def("advance_frame", [](PySimulation& s) {
              FrameReport f;
              { py::gil_scoped_release release; f = s.visit([](auto& sim) { return sim.advanceFrame(); }); }
@@ -121,53 +150,45 @@ void bindSimulation(py::module_& m) {
       .def("state_hash", [](PySimulation& s) { return s.visit([](auto& sim) { return stateHash(sim.particles()); }); },
            "FNV-1a hash of positions and velocities (molten::stateHash), as in the run manifest.")
       .def("write_frame", &writeFrame, py::arg("path"), "Writes the particles as a cache PLY frame.")
-      .def("attribute", &attributeView, py::arg("name"), "View of a named float32 attribute (KeyError if absent).")
-      .def("add_attribute", [](py::object self, const std::string& name, float value) {
-             self.cast<PySimulation&>().visit([&](auto& s) { s.particles().addAttribute(name, value); });
-             return attributeView(self, name);
-           }, py::arg("name"), py::arg("default") = 0.0f, "Adds (or returns) a float32 attribute; returns its view.")
-      .def_property_readonly("attribute_names", [](PySimulation& s) {
-             return s.visit([](auto& sim) {
-               py::list names;
-               for (const Attribute& a : sim.particles().attributes()) names.append(a.name);
-               return names;
-             });
-           })
-      .def_property("positions",
-          [](py::object self) { return self.cast<PySimulation&>().visit([&](auto& s) {
-              auto x = s.particles().positions();
-              return view(x.empty() ? nullptr : x[0].c, x.size(), dimensionOf(s), self); }); },
-          [](PySimulation& ps, const InArray<double>& a) { ps.visit([&](auto& s) {
-              setVectors(s.particles().positions(), a, "positions"); }); },
-          "(N, D) float64 view, m; assigning copies an (N, D) array in")
-      .def_property("velocities",
-          [](py::object self) { return self.cast<PySimulation&>().visit([&](auto& s) {
-              auto v = s.particles().velocities();
-              return view(v.empty() ? nullptr : v[0].c, v.size(), dimensionOf(s), self); }); },
-          [](PySimulation& ps, const InArray<double>& a) { ps.visit([&](auto& s) {
-              setVectors(s.particles().velocities(), a, "velocities"); }); },
-          "(N, D) float64 view, m/s")
-      .def_property("ages",
-          [](py::object self) { return self.cast<PySimulation&>().visit([&](auto& s) {
-              auto a = s.particles().ages(); return view(a.data(), a.size(), 1, self); }); },
-          [](PySimulation& ps, const InArray<float>& a) { ps.visit([&](auto& s) {
-              setScalars(s.particles().ages(), a, "ages"); }); },
-          "(N,) float32 view, s since emission")
-      .def_property("masses",
-          [](py::object self) { return self.cast<PySimulation&>().visit([&](auto& s) {
-              auto a = s.particles().masses(); return view(a.data(), a.size(), 1, self); }); },
-          [](PySimulation& ps, const InArray<double>& a) { ps.visit([&](auto& s) {
-              setScalars(s.particles().masses(), a, "masses"); }); },
-          "(N,) float64 view, kg")
-      .def_property_readonly("ids", [](py::object self) { return self.cast<PySimulation&>().visit([&](auto& s) {
-              auto a = s.particles().ids();
-              return view(const_cast<std::uint32_t*>(a.data()), a.size(), 1, self, false); }); },
-          "(N,) uint32 read-only view of the stable particle ids")
       .def_property_readonly("dimension", [](PySimulation& s) { return s.visit([](auto& sim) { return dimensionOf(sim); }); })
       .def_property_readonly("time", [](PySimulation& s) { return s.visit([](auto& sim) { return sim.time(); }); })
       .def_property_readonly("frame", [](PySimulation& s) { return s.visit([](auto& sim) { return sim.frame(); }); })
       .def_property_readonly("steps", [](PySimulation& s) { return s.visit([](auto& sim) { return sim.steps(); }); })
       .def("__len__", [](PySimulation& s) { return s.visit([](auto& sim) { return sim.particles().size(); }); });
+}
+
+void bindArrays(PyClass& c) {
+  defVectors(c, "positions", [](auto& s) { return s.particles().positions(); },
+             "(N, D) float64 view, m; assigning copies an (N, D) array in");
+  defVectors(c, "velocities", [](auto& s) { return s.particles().velocities(); }, "(N, D) float64 view, m/s");
+  defScalars<float>(c, "ages", [](auto& s) { return s.particles().ages(); }, "(N,) float32 view, s since emission");
+  defScalars<double>(c, "masses", [](auto& s) { return s.particles().masses(); }, "(N,) float64 view, kg");
+  c.def_property_readonly("ids", [](py::object self) {
+    return self.cast<PySimulation&>().visit([&](auto& s) {
+      auto a = s.particles().ids();
+      return view(const_cast<std::uint32_t*>(a.data()), a.size(), 1, self, false);
+    });
+  }, "(N,) uint32 read-only view of the stable particle ids");
+  c.def("attribute", &attributeView, py::arg("name"), "View of a named float32 attribute (KeyError if absent).")
+      .def("add_attribute", [](py::object self, const std::string& name, float value) {
+             self.cast<PySimulation&>().visit([&](auto& s) { s.particles().addAttribute(name, value); });
+             return attributeView(self, name);
+           }, py::arg("name"), py::arg("default") = 0.0f, "Adds (or returns) a float32 attribute; returns its view.")
+      .def_property_readonly("attribute_names", [](PySimulation& s) {
+        return s.visit([](auto& sim) {
+          py::list names;
+          for (const Attribute& a : sim.particles().attributes()) names.append(a.name);
+          return names;
+        });
+      });
+}
+
+}  // namespace
+
+void bindSimulation(py::module_& m) {
+  PyClass c(m, "Simulation", "A running scene (own particle set, colliders, emitters, model).");
+  bindStepping(c);
+  bindArrays(c);
 }
 
 }  // namespace molten::python
