@@ -16,6 +16,20 @@ if(MOLTEN_BUILD_TESTS AND MOLTEN_BLENDER_TESTS)
              COMMAND ${BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 1
                      --python ${PROJECT_SOURCE_DIR}/tests/blender/test_addon.py -- ${MOLTEN_ADDON_ZIP}
                      ${CMAKE_CURRENT_BINARY_DIR}/addon_test)
+    find_program(XVFB_RUN xvfb-run)
+    if(XVFB_RUN)
+      # The interactive path: the modal Bake operator in a real window, its progress and Cancel.
+      add_test(NAME blender.addon_modal_bake_ui
+               COMMAND ${XVFB_RUN} -a -s "-screen 0 800x600x24" ${BLENDER_EXECUTABLE} --factory-startup
+                       --python-exit-code 1 --python ${PROJECT_SOURCE_DIR}/tests/blender/test_addon_ui.py --
+                       ${MOLTEN_ADDON_ZIP} ${CMAKE_CURRENT_BINARY_DIR}/addon_ui_test)
+      set_tests_properties(blender.addon_modal_bake_ui PROPERTIES LABELS blender TIMEOUT 300
+        ENVIRONMENT "BLENDER_USER_SCRIPTS=${CMAKE_CURRENT_BINARY_DIR}/addon_ui_test/scripts")
+    else()
+      add_test(NAME blender.addon_modal_bake_ui COMMAND ${CMAKE_COMMAND} -E echo
+               "xvfb-run not found: run scripts/setup.sh or configure with -DMOLTEN_BLENDER_TESTS=OFF")
+      set_tests_properties(blender.addon_modal_bake_ui PROPERTIES WILL_FAIL ON LABELS blender)
+    endif()
   else()
     # CI installs Blender (scripts/setup.sh); a build without it fails here rather than skipping.
     add_test(NAME blender.addon_bake_render COMMAND ${CMAKE_COMMAND} -E echo

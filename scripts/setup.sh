@@ -9,7 +9,7 @@ PACKAGES=(
   libtbb-dev nlohmann-json3-dev libcli11-dev libfmt-dev libpng-dev
   libgtest-dev libbenchmark-dev
   ffmpeg
-  pybind11-dev python3-dev python3-numpy python3-pytest blender
+  pybind11-dev python3-dev python3-numpy python3-pytest blender xvfb xauth
 )
 
 SUDO=""
