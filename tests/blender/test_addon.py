@@ -71,6 +71,19 @@ def build_scene(workdir, frames):
     return scene
 
 
+def check_presets_validate(scene, workdir):
+    """Every material preset exports to a scene the engine accepts (strict parser, all keys known)."""
+    from molten_blender import scene_export
+    from molten_blender.engine import molten
+    chosen = scene.molten.preset
+    for key in scene_export.PRESETS:
+        scene.molten.preset = key
+        parsed = molten.parse_scene(scene_export.scene_json(scene, workdir), f"preset {key}")
+        assert parsed.model == scene_export.PRESETS[key]["model"]["type"], (key, parsed.model)
+    scene.molten.preset = chosen
+    print(f"molten test: presets {sorted(scene_export.PRESETS)} validate")
+
+
 def check_frames(scene, frames):
     cache = bpy.path.abspath(scene.molten.cache_dir)
     manifest = json.load(open(os.path.join(cache, "manifest.json")))
@@ -217,6 +230,7 @@ def main():
     install(os.path.abspath(args.zip))
     clear_scene()
     scene = build_scene(args.workdir, args.frames)
+    check_presets_validate(scene, args.workdir)
     result = bpy.ops.molten.bake()
     assert result == {"FINISHED"}, (result, scene.molten.status)
     print("molten test: bake:", scene.molten.status)
