@@ -22,38 +22,34 @@ void parallelFor(std::size_t begin, std::size_t end, F&& body, std::size_t grain
   });
 }
 
-/// Deterministic sum: fixed blocks of kBlock items, partials added in block order.
-template <class T, class F>
-T parallelSum(std::size_t n, T zero, F&& term) {
-  constexpr std::size_t kBlock = 1024;
+/// Deterministic reduction: fixed blocks of kBlock items (independent of the thread count), each
+/// folded with combine in index order, then the partials folded in block order.
+template <class T, class F, class C>
+T parallelReduce(std::size_t n, T identity, F&& term, C&& combine) {
+  constexpr std::size_t kBlock = 2048;
   const std::size_t blocks = (n + kBlock - 1) / kBlock;
-  std::vector<T> partial(blocks, zero);
+  std::vector<T> partial(blocks, identity);
   parallelFor(0, blocks, [&](std::size_t b) {
-    T s = zero;
+    T acc = identity;
     const std::size_t e = std::min(n, (b + 1) * kBlock);
-    for (std::size_t i = b * kBlock; i < e; ++i) s += term(i);
-    partial[b] = s;
+    for (std::size_t i = b * kBlock; i < e; ++i) acc = combine(acc, term(i));
+    partial[b] = acc;
   }, 1);
-  T total = zero;
-  for (const T& p : partial) total += p;
+  T total = identity;
+  for (const T& p : partial) total = combine(total, p);
   return total;
 }
 
-/// Deterministic maximum of term(i) over [0, n) (max is order-independent; blocks as parallelSum).
+/// Deterministic sum of term(i) over [0, n).
+template <class T, class F>
+T parallelSum(std::size_t n, T zero, F&& term) {
+  return parallelReduce(n, zero, term, [](const T& a, const T& b) { return a + b; });
+}
+
+/// Maximum of term(i) over [0, n) (exact at any thread count: max is order-independent).
 template <class F>
 double parallelMax(std::size_t n, double lowest, F&& term) {
-  constexpr std::size_t kBlock = 4096;
-  const std::size_t blocks = (n + kBlock - 1) / kBlock;
-  std::vector<double> partial(blocks, lowest);
-  parallelFor(0, blocks, [&](std::size_t b) {
-    double m = lowest;
-    const std::size_t e = std::min(n, (b + 1) * kBlock);
-    for (std::size_t i = b * kBlock; i < e; ++i) m = std::max(m, term(i));
-    partial[b] = m;
-  }, 1);
-  double top = lowest;
-  for (double p : partial) top = std::max(top, p);
-  return top;
+  return parallelReduce(n, lowest, term, [](double a, double b) { return std::max(a, b); });
 }
 
 /// Limits the worker threads while alive (0 = all hardware threads). One per run, not global state

@@ -95,7 +95,7 @@ void ParticleSet<D>::gather(std::vector<T>& a, std::span<const std::uint32_t> or
 }
 
 template <int D>
-void ParticleSet<D>::permute(std::span<const std::uint32_t> order) {
+void ParticleSet<D>::reorder(std::span<const std::uint32_t> order, std::span<const std::uint32_t> newFromOld) {
   ++layoutVersion_;
   gather(position_, order);
   gather(velocity_, order);
@@ -104,11 +104,14 @@ void ParticleSet<D>::permute(std::span<const std::uint32_t> order) {
   gather(age_, order);
   gather(id_, order);
   for (Attribute& a : attributes_) gather(a.values, order);
-  if (springs_.size() > 0) {
-    std::vector<std::uint32_t> newFromOld(order.size());
-    for (std::size_t k = 0; k < order.size(); ++k) newFromOld[order[k]] = std::uint32_t(k);
-    springs_.remap(newFromOld);
-  }
+  if (springs_.size() > 0) springs_.remap(newFromOld);
+}
+
+template <int D>
+void ParticleSet<D>::permute(std::span<const std::uint32_t> order) {
+  std::vector<std::uint32_t> newFromOld(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) newFromOld[order[k]] = std::uint32_t(k);
+  reorder(order, newFromOld);
 }
 
 template <int D>
@@ -121,16 +124,7 @@ void ParticleSet<D>::removeIf(std::span<const std::uint8_t> remove) {
     newFromOld[i] = std::uint32_t(order.size());
     order.push_back(i);
   }
-  if (order.size() == size()) return;
-  ++layoutVersion_;
-  gather(position_, order);
-  gather(velocity_, order);
-  gather(previous_, order);
-  gather(mass_, order);
-  gather(age_, order);
-  gather(id_, order);
-  for (Attribute& a : attributes_) gather(a.values, order);
-  if (springs_.size() > 0) springs_.remap(newFromOld);
+  if (order.size() != size()) reorder(order, newFromOld);
 }
 
 template <int D>

@@ -89,6 +89,8 @@ class ParticleSet {
  private:
   template <class T>
   static void gather(std::vector<T>& a, std::span<const std::uint32_t> order);
+  /// Keeps old particle order[k] at k in every array; springs follow through newFromOld.
+  void reorder(std::span<const std::uint32_t> order, std::span<const std::uint32_t> newFromOld);
 
   std::vector<Vec<D>> position_, velocity_, previous_;
   std::vector<double> mass_;
