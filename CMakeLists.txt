@@ -60,7 +60,7 @@ molten_layer(molten_io SOURCES ${IO_SOURCES} DEPS molten_core nlohmann_json::nlo
 
 file(GLOB SCENE_SOURCES CONFIGURE_DEPENDS src/scene/*.cpp)
 molten_layer(molten_scene SOURCES ${SCENE_SOURCES} DEPS molten_models molten_io nlohmann_json::nlohmann_json
-             PRIVATE_DEPS fmt::fmt)
+             PRIVATE_DEPS fmt::fmt PNG::PNG)  # PNG: 16-bit height maps (scene/heightmap_png.cpp)
 
 file(GLOB RENDER_SOURCES CONFIGURE_DEPENDS src/render/*.cpp)
 molten_layer(molten_render SOURCES ${RENDER_SOURCES} DEPS molten_io PRIVATE_DEPS PNG::PNG fmt::fmt)

@@ -149,7 +149,8 @@ void resolveCollisions(ParticleSet<D>& p, std::span<const Collider<D>> colliders
     }
     for (std::size_t c = 0; c < contacts; ++c) {
       const Collider<D>& body = colliders[contact[c]];
-      const Vec<D> step = x[i] - prev[i] - body.velocity * dt;
+      // Relative to the body's material point at the contact (translation and rotation).
+      const Vec<D> step = x[i] - prev[i] - body.velocityAt(x[i]) * dt;
       x[i] -= (step - contactNormal[c] * dot(step, contactNormal[c])) * body.friction;
     }
     for (const Collider<D>& body : colliders) {

@@ -5,6 +5,8 @@
 #include <random>
 #include <unordered_map>
 
+#include "scene/vent_keys.h"
+
 namespace molten {
 namespace {
 
@@ -66,8 +68,9 @@ inline double symmetricUnit(std::mt19937& rng) { return double(rng()) / 21474836
 template <int D>
 Emitter<D>::Emitter(const EmitterDesc& desc, double density)
     : desc_(desc), mass_(density * std::pow(desc.spacing, D)) {
-  if (desc_.kind != EmitterKind::Nozzle) return;
-  // Disc (3D) or segment (2D) of lattice offsets perpendicular to the emission direction.
+  if (desc_.kind != EmitterKind::Nozzle && desc_.kind != EmitterKind::Vent) return;
+  const bool vent = desc_.kind == EmitterKind::Vent;
+  // Disc or ellipse (3D) or segment (2D) of lattice offsets perpendicular to the emission direction.
   const Vec<D> dir = toVec<D>(desc_.direction);
   Vec<D> u{}, w{};
   if constexpr (D == 2) {
@@ -77,20 +80,30 @@ Emitter<D>::Emitter(const EmitterDesc& desc, double density)
     const Vec3 helper = std::abs(d3[2]) < 0.9 ? Vec3{{0, 0, 1}} : Vec3{{1, 0, 0}};
     Vec3 a = cross(d3, helper);
     a = a / norm(a);
-    const Vec3 b = cross(d3, a);
+    Vec3 b = cross(d3, a);
+    // A vent's first semi-axis follows major_axis, made perpendicular to the direction.
+    const Vec3 major = toVec3(toVec<D>(desc_.majorAxis));
+    if (vent && norm(cross(d3, major)) > 1e-6) {
+      b = cross(d3, major);
+      b = b / norm(b);
+      a = cross(b, d3);
+    }
     for (int k = 0; k < D; ++k) { u[k] = a[k]; w[k] = b[k]; }
   }
-  const int reach = int(std::floor(desc_.radius / desc_.spacing));
-  for (int a = -reach; a <= reach; ++a)
-    for (int b = (D == 3 ? -reach : 0); b <= (D == 3 ? reach : 0); ++b) {
-      const double s = desc_.spacing;
-      if (double(a * a + b * b) * s * s > desc_.radius * desc_.radius) continue;
-      layer_.push_back(u * (a * s) + w * (b * s));
+  const double s = desc_.spacing;
+  const double semiB = vent && D == 3 ? desc_.radiusB : desc_.radius;
+  const int reachA = int(std::floor(desc_.radius / s)), reachB = D == 3 ? int(std::floor(semiB / s)) : 0;
+  for (int a = -reachA; a <= reachA; ++a)
+    for (int b = -reachB; b <= reachB; ++b) {
+      const bool in = vent ? insideVentOutline(desc_, a * s, b * s)
+                           : double(a * a + b * b) * s * s <= desc_.radius * desc_.radius;
+      if (in) layer_.push_back(u * (a * s) + w * (b * s));
     }
 }
 
 template <int D>
-double Emitter<D>::particleRate() const {
+double Emitter<D>::particleRate(double time) const {
+  if (desc_.kind == EmitterKind::Vent) return ventRate(desc_, time) / std::pow(desc_.spacing, D);
   if (desc_.kind != EmitterKind::Nozzle) return 0.0;
   return desc_.particleRate > 0.0 ? desc_.particleRate : desc_.flowRate / std::pow(desc_.spacing, D);
 }
@@ -146,8 +159,12 @@ std::size_t Emitter<D>::fill(ParticleSet<D>& particles) {
 }
 
 template <int D>
-std::size_t Emitter<D>::emitLayer(ParticleSet<D>& particles, std::size_t wanted) {
+std::size_t Emitter<D>::emitLayer(ParticleSet<D>& particles, std::size_t wanted, double time) {
   const Vec<D> c = toVec<D>(desc_.center), dir = toVec<D>(desc_.direction);
+  const bool vent = desc_.kind == EmitterKind::Vent;
+  const double speed = vent ? ventSpeed(desc_, D, time) : desc_.speed;
+  const bool heat = vent && std::isfinite(desc_.temperature);
+  if (heat) particles.addAttribute("temperature", float(desc_.temperature));
   Occupancy<D> occupancy(particles, c, desc_.radius + 2.0 * desc_.spacing, desc_.spacing);
   std::mt19937 rng(desc_.seed * 7919u + layerCounter_++);
   std::size_t added = 0;
@@ -157,7 +174,8 @@ std::size_t Emitter<D>::emitLayer(ParticleSet<D>& particles, std::size_t wanted)
     for (int k = 0; k < D; ++k) jitter[k] = 0.05 * desc_.spacing * symmetricUnit(rng);
     const Vec<D> y = c + offset + jitter;
     if (occupancy.occupied(y)) continue;
-    const std::uint32_t i = particles.add(y, dir * desc_.speed, mass_);
+    const std::uint32_t i = particles.add(y, dir * speed, mass_);
+    if (heat) particles.attribute("temperature")[i] = float(desc_.temperature);
     occupancy.rebind(particles.positions());
     occupancy.insert(i);
     ++added;
@@ -167,7 +185,7 @@ std::size_t Emitter<D>::emitLayer(ParticleSet<D>& particles, std::size_t wanted)
 
 template <int D>
 std::size_t Emitter<D>::emit(ParticleSet<D>& particles, double time, double dt) {
-  if (desc_.kind != EmitterKind::Nozzle) {
+  if (desc_.kind != EmitterKind::Nozzle && desc_.kind != EmitterKind::Vent) {
     if (filled_) return 0;
     const std::size_t n = fill(particles);
     emitted_ += n;
@@ -177,10 +195,11 @@ std::size_t Emitter<D>::emit(ParticleSet<D>& particles, double time, double dt) 
   if (active <= 0.0 || layer_.empty()) return 0;
   // Owed particles accumulate at the rate; a layer goes out when a whole one is due. What the
   // occupancy test refuses stays owed (capped at two layers so a blocked vent does not burst).
-  owed_ = std::min(owed_ + particleRate() * active, 2.0 * double(layer_.size()));
+  const double mid = std::max(time, desc_.start) + 0.5 * active;  // midpoint rule: exact for linear keys
+  owed_ = std::min(owed_ + particleRate(mid) * active, 2.0 * double(layer_.size()));
   std::size_t total = 0;
   while (owed_ >= double(layer_.size())) {
-    const std::size_t n = emitLayer(particles, layer_.size());
+    const std::size_t n = emitLayer(particles, layer_.size(), mid);
     owed_ -= double(n);
     total += n;
     if (n < layer_.size()) break;

@@ -17,12 +17,12 @@ class Emitter {
   std::size_t emit(ParticleSet<D>& particles, double time, double dt);
   const EmitterDesc& desc() const { return desc_; }
   std::size_t emitted() const { return emitted_; }
-  /// Particles per second this emitter asks for (0 for fills).
-  double particleRate() const;
+  /// Particles per second this emitter asks for at a time (0 for fills; vents follow rate keys).
+  double particleRate(double time = 0.0) const;
 
  private:
   std::size_t fill(ParticleSet<D>& particles);
-  std::size_t emitLayer(ParticleSet<D>& particles, std::size_t wanted);
+  std::size_t emitLayer(ParticleSet<D>& particles, std::size_t wanted, double time);
   std::vector<Vec<D>> candidateFill() const;
 
   EmitterDesc desc_;

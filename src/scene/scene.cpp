@@ -7,6 +7,8 @@
 #include "io/strict_json.h"
 #include "scene/model_keys.h"
 #include "scene/seed_field_keys.h"
+#include "scene/terrain_keys.h"
+#include "scene/vent_keys.h"
 
 namespace molten {
 namespace {
@@ -31,7 +33,7 @@ EmitterDesc parseEmitter(const ObjectReader& r, const Scene& scene, std::size_t 
   EmitterDesc e;
   const int dim = scene.dimension;
   e.name = r.string("name", fmt::format("emitter{}", index));
-  const std::string type = r.choice("type", {"box", "sphere", "nozzle"});
+  const std::string type = r.choice("type", {"box", "sphere", "nozzle", "vent"});
   e.spacing = r.number("spacing", scene.particleSpacing, kPositive);
   e.velocity = r.vector("velocity", dim, Vec3d{});
   e.jitter = r.number("jitter", 0.0, Range{0.0, 0.5});
@@ -46,6 +48,8 @@ EmitterDesc parseEmitter(const ObjectReader& r, const Scene& scene, std::size_t 
     e.kind = EmitterKind::Sphere;
     e.center = r.vector("center", dim);
     e.radius = r.number("radius", kPositive);
+  } else if (type == "vent") {
+    readVent(r, dim, e);
   } else {
     e.kind = EmitterKind::Nozzle;
     e.center = r.vector("center", dim);
@@ -67,7 +71,7 @@ EmitterDesc parseEmitter(const ObjectReader& r, const Scene& scene, std::size_t 
 ColliderDesc parseCollider(const ObjectReader& r, int dim, std::size_t index) {
   ColliderDesc c;
   c.name = r.string("name", fmt::format("collider{}", index));
-  const std::string type = r.choice("type", {"plane", "box", "sphere", "capsule"});
+  const std::string type = r.choice("type", {"plane", "box", "sphere", "capsule", "mesh", "heightfield"});
   c.friction = r.number("friction", 0.0, kUnit);
   c.stickiness = r.number("stickiness", 0.0, kNonNegative);
   c.stickDistance = r.number("stick_distance", 0.0, kNonNegative);
@@ -92,12 +96,15 @@ ColliderDesc parseCollider(const ObjectReader& r, int dim, std::size_t index) {
     c.point = r.vector("center", dim);
     c.radius = r.number("radius", kPositive);
     c.inside = r.boolean("inside", false);
+  } else if (type == "mesh" || type == "heightfield") {
+    readSampledCollider(r, type, dim, c);
   } else {
     c.shape = ColliderShape::Capsule;
     c.point = r.vector("a", dim);
     c.pointB = r.vector("b", dim);
     c.radius = r.number("radius", kPositive);
   }
+  readColliderMotion(r, dim, c);
   r.finish();
   return c;
 }

@@ -2,6 +2,8 @@
 // A scene file, parsed and validated. Vectors are stored with three components; 2D scenes use the
 // first two (their files give exactly two). Nothing here runs a simulation.
 #include <array>
+#include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,7 +24,7 @@ struct TimeSettings {
   int substeps = 8;      ///< fixed steps per frame, >= 1
 };
 
-enum class EmitterKind { Box, Sphere, Nozzle };
+enum class EmitterKind { Box, Sphere, Nozzle, Vent };
 
 struct EmitterDesc {
   std::string name;
@@ -39,6 +41,13 @@ struct EmitterDesc {
   double flowRate = 0.0;         ///< nozzle volume rate, m^3/s (or 0 and particleRate)
   double particleRate = 0.0;     ///< nozzle particles per second
   double start = 0.0, stop = 1e30;  ///< nozzle active interval, s
+  // --- vents (scene/vent_keys.h, docs/colliders.md) ---
+  double radiusB = 0.0;             ///< vent second semi-axis, m (radius is the first)
+  Vec3d majorAxis{1, 0, 0};         ///< vent direction of the first semi-axis (made perpendicular)
+  std::vector<std::array<double, 2>> rateKeys;  ///< vent (time s, effusion rate m^3/s), linear
+  bool speedFromRate = false;       ///< vent exit speed = rate / area (no "speed" given)
+  double temperature = std::numeric_limits<double>::quiet_NaN();  ///< K: particle "temperature"
+  // --- end vents ---
 };
 
 struct ColliderDesc {
@@ -47,6 +56,13 @@ struct ColliderDesc {
   bool inside = false;
   Vec3d point{}, normal{}, halfExtents{}, pointB{}, velocity{};
   double radius = 0.0, friction = 0.0, stickiness = 0.0, stickDistance = 0.0;
+  // --- sampled shapes and animation (scene/terrain_keys.h, docs/colliders.md) ---
+  std::shared_ptr<const SdfGrid> mesh;          ///< type "mesh"
+  std::shared_ptr<const HeightGrid> terrain;    ///< type "heightfield"
+  std::vector<ColliderKey> keys;                ///< keyframed pose (empty: constant velocity)
+  Vec3d pivot{};                                ///< rotation centre, m
+  double temperature = std::numeric_limits<double>::quiet_NaN();  ///< heat sink, K
+  // --- end sampled shapes and animation ---
 };
 
 struct DomainDesc {

@@ -21,6 +21,14 @@ Collider<D> makeCollider(const ColliderDesc& d) {
   c.friction = d.friction;
   c.stickiness = d.stickiness;
   c.stickDistance = d.stickDistance;
+  // --- sampled shapes and animation (docs/colliders.md) ---
+  c.mesh = d.mesh;
+  c.terrain = d.terrain;
+  c.temperature = d.temperature;
+  c.motion.keys = d.keys;
+  c.motion.pivot = Vec3{{d.pivot[0], d.pivot[1], d.pivot[2]}};
+  if (!c.motion.keys.empty()) c.advance(0.0);  // the pose at t = 0
+  // --- end sampled shapes and animation ---
   return c;
 }
 
@@ -68,10 +76,12 @@ template <int D>
 StepReport Simulation<D>::step(double dt) {
   for (Emitter<D>& e : emitters_) emittedThisFrame_ += e.emit(particles_, time_, dt);
   if (steps_ % kSortInterval == 0) spatialSort();
+  // Bodies move first: the step's collisions are resolved against their pose at time + dt, so no
+  // particle is left inside a body that moved onto it during the step.
+  for (Collider<D>& c : colliders_) c.advance(dt);
   StepReport report = std::visit(
       [&](auto& model) { return model.step(particles_, colliders_, gravity_, dt); }, model_);
   for (float& a : particles_.ages()) a += float(dt);
-  for (Collider<D>& c : colliders_) c.advance(dt);
   removedThisFrame_ += removeOutsideDomain();
   time_ += dt;
   ++steps_;

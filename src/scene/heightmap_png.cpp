@@ -1,0 +1,66 @@
+// 16-bit / 8-bit greyscale PNG height maps through libpng (errors return, never abort).
+#include <csetjmp>
+#include <cstdio>
+#include <memory>
+
+#include <fmt/format.h>
+#include <png.h>
+
+#include "scene/heightmap.h"
+
+namespace molten {
+namespace {
+
+struct PngReader {
+  png_structp png = nullptr;
+  png_infop info = nullptr;
+  std::FILE* fp = nullptr;
+  ~PngReader() {
+    png_destroy_read_struct(&png, info ? &info : nullptr, nullptr);
+    if (fp) std::fclose(fp);
+  }
+};
+
+void warn(png_structp, png_const_charp) {}
+
+}  // namespace
+
+Result<Raster> readPngHeights(const std::string& file) {
+  PngReader r;
+  r.fp = std::fopen(file.c_str(), "rb");
+  if (!r.fp) return Error{fmt::format("{}: cannot open height map", file)};
+  unsigned char sig[8] = {};
+  if (std::fread(sig, 1, 8, r.fp) != 8 || png_sig_cmp(sig, 0, 8)) return Error{fmt::format("{}: not a PNG file", file)};
+  r.png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, warn);
+  r.info = r.png ? png_create_info_struct(r.png) : nullptr;
+  if (!r.info) return Error{fmt::format("{}: cannot start the PNG reader", file)};
+  Raster out;
+  std::vector<png_bytep> rows;
+  std::vector<unsigned char> data;
+  if (setjmp(png_jmpbuf(r.png))) return Error{fmt::format("{}: corrupt or truncated PNG", file)};
+  png_init_io(r.png, r.fp);
+  png_set_sig_bytes(r.png, 8);
+  png_read_info(r.png, r.info);
+  const int depth = png_get_bit_depth(r.png, r.info), colour = png_get_color_type(r.png, r.info);
+  if (colour != PNG_COLOR_TYPE_GRAY || (depth != 16 && depth != 8))
+    return Error{fmt::format("{}: height map PNG must be 8- or 16-bit greyscale (no colour, no alpha)", file)};
+  out.nx = int(png_get_image_width(r.png, r.info));
+  out.ny = int(png_get_image_height(r.png, r.info));
+  if (out.nx < 2 || out.ny < 2) return Error{fmt::format("{}: degenerate height map: fewer than 2x2 pixels", file)};
+  const std::size_t bytes = depth / 8, stride = bytes * std::size_t(out.nx);
+  data.resize(stride * std::size_t(out.ny));
+  rows.resize(std::size_t(out.ny));
+  for (int j = 0; j < out.ny; ++j) rows[std::size_t(j)] = data.data() + stride * std::size_t(j);
+  png_read_image(r.png, rows.data());
+  out.fullScale = depth == 16 ? 65535.0 : 255.0;
+  out.values.resize(std::size_t(out.nx) * std::size_t(out.ny));
+  for (int j = 0; j < out.ny; ++j)  // image rows run north to south; grid rows from the south
+    for (int i = 0; i < out.nx; ++i) {
+      const unsigned char* p = rows[std::size_t(j)] + bytes * std::size_t(i);
+      const double v = depth == 16 ? double((p[0] << 8) | p[1]) : double(p[0]);  // PNG is big-endian
+      out.values[std::size_t(out.ny - 1 - j) * std::size_t(out.nx) + std::size_t(i)] = v;
+    }
+  return out;
+}
+
+}  // namespace molten
