@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "core/collider.h"
 #include "models/clavet.h"
@@ -78,6 +79,8 @@ TEST(SlopeContact, FrictionlessSlideAcceleratesAtGSinTheta) {
   const double expected = kG * std::sin(kTheta);
   for (const char* kind : {"plane", "heightfield", "mesh", "rotated box"}) {
     const Slide r = slide(slope(kind, 0.0));
+    std::printf("%-12s a/(g sin theta) = %.5f (speed), %.5f (distance)\n", kind, r.accelerationFromSpeed / expected,
+                r.accelerationFromDistance / expected);
     EXPECT_NEAR(r.accelerationFromSpeed / expected, 1.0, 0.02) << kind << ": a = " << r.accelerationFromSpeed;
     // Position-based steps: x_n = a dt^2 n(n+1)/2, so the distance runs ahead by (1 + dt/T).
     EXPECT_NEAR(r.accelerationFromDistance / expected, 1.0, 0.02) << kind << ": a = " << r.accelerationFromDistance;
@@ -87,6 +90,7 @@ TEST(SlopeContact, FrictionlessSlideAcceleratesAtGSinTheta) {
 TEST(SlopeContact, FullFrictionDoesNotSlide) {
   for (const char* kind : {"plane", "heightfield", "mesh", "rotated box"}) {
     const Slide r = slide(slope(kind, 1.0));
+    std::printf("%-12s mu = 1: slid %.3g m in 1 s\n", kind, r.distance);
     EXPECT_LT(std::abs(r.distance), 1e-6) << kind << ": slid " << r.distance << " m";
   }
 }

@@ -1,0 +1,104 @@
+// Vents: effusion rate keys, elliptic openings, exit speed from mass conservation, temperature on
+// the emitted particles, and no emission into occupied space.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "scene/emitters.h"
+#include "scene/scene.h"
+#include "scene/vent_keys.h"
+
+namespace molten {
+namespace {
+
+EmitterDesc ellipticVent() {
+  EmitterDesc e;
+  e.kind = EmitterKind::Vent;
+  e.center = {0.0, 0.0, 0.0};
+  e.radius = 0.3;
+  e.radiusB = 0.15;
+  e.direction = {0.0, 0.0, 1.0};
+  e.majorAxis = {1.0, 1.0, 0.0};
+  e.spacing = 0.02;
+  e.rateKeys = {{0.0, 0.0}, {1.0, 0.02}, {2.0, 0.01}};  // m^3/s: ramp up, then wane
+  e.speedFromRate = true;
+  e.temperature = 1400.0;
+  return e;
+}
+
+TEST(Vent, RateKeysInterpolateLinearlyAndHold) {
+  const EmitterDesc e = ellipticVent();
+  EXPECT_DOUBLE_EQ(ventRate(e, 0.5), 0.01);
+  EXPECT_DOUBLE_EQ(ventRate(e, 1.5), 0.015);
+  EXPECT_DOUBLE_EQ(ventRate(e, 7.0), 0.01);
+  EXPECT_DOUBLE_EQ(ventSpeed(e, 3, 1.0), 0.02 / (M_PI * 0.3 * 0.15));  // u = Q / A
+}
+
+TEST(Vent, EffusedVolumeFollowsTheRateAndParticlesCarryTheTemperature) {
+  const EmitterDesc e = ellipticVent();
+  Emitter<3> vent(e, 2600.0);
+  ParticleSet<3> p;
+  const double dt = 1.0 / 240.0;
+  double t = 0.0;
+  for (int k = 0; k < 480; ++k, t += dt) {
+    vent.emit(p, t, dt);
+    for (Vec3& x : p.positions()) x[2] += 0.05;  // carried away: the vent stays clear
+  }
+  // Integral of the keys over [0, 2] s: 0.01 + 0.015 = 0.025 m^3; at most one layer is still owed.
+  const double layer = M_PI * 0.3 * 0.15 / (0.02 * 0.02);
+  const double volume = double(p.size()) * std::pow(0.02, 3);
+  EXPECT_NEAR(volume, 0.025, layer * std::pow(0.02, 3));
+  const auto T = p.attribute("temperature");
+  ASSERT_EQ(T.size(), p.size());
+  for (float v : T) EXPECT_EQ(v, 1400.0f);
+  // The ellipse's long axis lies along (1, 1, 0): particles reach 0.3 m that way, 0.15 m across.
+  double along = 0.0, across = 0.0;
+  for (const Vec3& x : p.positions()) {
+    along = std::max(along, std::abs(x[0] + x[1]) / std::sqrt(2.0));
+    across = std::max(across, std::abs(x[0] - x[1]) / std::sqrt(2.0));
+  }
+  EXPECT_NEAR(along, 0.3, 0.02);
+  EXPECT_NEAR(across, 0.15, 0.02);
+}
+
+TEST(Vent, EmitsNothingIntoOccupiedSpace) {
+  EmitterDesc e = ellipticVent();
+  e.rateKeys = {{0.0, 0.02}};
+  Emitter<3> vent(e, 2600.0);
+  ParticleSet<3> p;
+  // A lid on the vent: every point of the opening is within the emitter's clearance (0.6 spacing)
+  // of a lid particle.
+  for (double x = -0.33; x <= 0.33; x += 0.015)
+    for (double y = -0.33; y <= 0.33; y += 0.015) p.add(Vec3{{x, y, 0.0}}, Vec3{}, 1.0);
+  const std::size_t before = p.size();
+  double emitted = 0.0;
+  for (int k = 0; k < 100; ++k) emitted += double(vent.emit(p, k / 240.0, 1.0 / 240.0));
+  EXPECT_EQ(emitted, 0.0);
+  EXPECT_EQ(p.size(), before);
+  for (Vec3& x : p.positions()) x[2] += 1.0;  // lid lifted: the owed volume comes out (capped at two layers)
+  EXPECT_GT(vent.emit(p, 100 / 240.0, 1.0 / 240.0), 300u);
+}
+
+TEST(Vent, SceneKeysParseAndRejectBadKeys) {
+  const char* base = R"({"name": "v", "time": {"frames": 1}, "particle_spacing": 0.05,
+    "model": {"type": "clavet"}, "output": {"directory": "x"},
+    "emitters": [{"type": "vent", "center": [0, 0, 0], "radius": 0.2, "radius_b": 0.1, "direction": [0, 0, 1],
+                  "rate_keys": [{"time": 0, "rate": 0.01}, {"time": 2, "rate": 0.0}], "temperature": 1350}]})";
+  nlohmann::json j = nlohmann::json::parse(base);
+  const Result<Scene> ok = parseScene(j, "v.json");
+  ASSERT_TRUE(ok.ok()) << ok.error().message;
+  EXPECT_EQ(ok->emitters[0].kind, EmitterKind::Vent);
+  EXPECT_EQ(ok->emitters[0].temperature, 1350.0);
+  EXPECT_TRUE(ok->emitters[0].speedFromRate);
+  j["emitters"][0]["rate_keys"][1]["time"] = 0;
+  const Result<Scene> order = parseScene(j, "v.json");
+  ASSERT_FALSE(order.ok());
+  EXPECT_NE(order.error().message.find("emitters[0].rate_keys[1].time"), std::string::npos) << order.error().message;
+  j["emitters"][0]["rate"] = 0.1;
+  const Result<Scene> both = parseScene(j, "v.json");
+  ASSERT_FALSE(both.ok());
+  EXPECT_NE(both.error().message.find("give exactly one of rate"), std::string::npos) << both.error().message;
+}
+
+}  // namespace
+}  // namespace molten
