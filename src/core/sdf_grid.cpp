@@ -26,6 +26,16 @@ struct Trilinear {
   double f[3];
 };
 
+Trilinear locate(const Vec3& c, const Vec3& origin, double voxel, const std::array<int, 3>& n) {
+  Trilinear t;
+  for (int k = 0; k < 3; ++k) {
+    const double u = (c[k] - origin[k]) / voxel;
+    t.i[k] = std::min(int(std::floor(u)), n[k] - 2);
+    t.f[k] = u - t.i[k];
+  }
+  return t;
+}
+
 }  // namespace
 
 // Closest point by Voronoi regions of the triangle: vertex, edge or face region, decided from the
@@ -116,12 +126,7 @@ Vec3 SdfGrid::clampToGrid(const Vec3& x) const {
 
 double SdfGrid::distance(const Vec3& x) const {
   const Vec3 c = clampToGrid(x);
-  Trilinear t;
-  for (int k = 0; k < 3; ++k) {
-    const double u = (c[k] - origin_[k]) / voxel_;
-    t.i[k] = std::min(int(std::floor(u)), n_[k] - 2);
-    t.f[k] = u - t.i[k];
-  }
+  const Trilinear t = locate(c, origin_, voxel_, n_);
   double d = 0.0;
   for (int corner = 0; corner < 8; ++corner) {
     const int a = corner & 1, b = (corner >> 1) & 1, e = (corner >> 2) & 1;
@@ -134,12 +139,7 @@ double SdfGrid::distance(const Vec3& x) const {
 Vec3 SdfGrid::gradient(const Vec3& x) const {
   const Vec3 c = clampToGrid(x);
   if (squaredNorm(x - c) > 0.0) return x - c;  // outside the box: away from it
-  Trilinear t;
-  for (int k = 0; k < 3; ++k) {
-    const double u = (c[k] - origin_[k]) / voxel_;
-    t.i[k] = std::min(int(std::floor(u)), n_[k] - 2);
-    t.f[k] = u - t.i[k];
-  }
+  const Trilinear t = locate(c, origin_, voxel_, n_);
   Vec3 g{};
   for (int corner = 0; corner < 8; ++corner) {
     const int s[3] = {corner & 1, (corner >> 1) & 1, (corner >> 2) & 1};

@@ -2,6 +2,7 @@
 #include <csetjmp>
 #include <cstdio>
 #include <memory>
+#include <vector>
 
 #include <fmt/format.h>
 #include <png.h>
@@ -22,6 +23,15 @@ struct PngReader {
 };
 
 void warn(png_structp, png_const_charp) {}
+[[noreturn]] void fail(png_structp png, png_const_charp) { png_longjmp(png, 1); }  // quiet: we report
+
+/// Everything written after setjmp lives behind a pointer set before it: a longjmp then leaves
+/// no modified automatic object with an indeterminate value.
+struct PngBuffers {
+  Raster out;
+  std::vector<png_bytep> rows;
+  std::vector<unsigned char> data;
+};
 
 }  // namespace
 
@@ -31,12 +41,13 @@ Result<Raster> readPngHeights(const std::string& file) {
   if (!r.fp) return Error{fmt::format("{}: cannot open height map", file)};
   unsigned char sig[8] = {};
   if (std::fread(sig, 1, 8, r.fp) != 8 || png_sig_cmp(sig, 0, 8)) return Error{fmt::format("{}: not a PNG file", file)};
-  r.png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, warn);
+  r.png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, fail, warn);
   r.info = r.png ? png_create_info_struct(r.png) : nullptr;
   if (!r.info) return Error{fmt::format("{}: cannot start the PNG reader", file)};
-  Raster out;
-  std::vector<png_bytep> rows;
-  std::vector<unsigned char> data;
+  const auto buffers = std::make_unique<PngBuffers>();
+  Raster& out = buffers->out;
+  std::vector<png_bytep>& rows = buffers->rows;
+  std::vector<unsigned char>& data = buffers->data;
   if (setjmp(png_jmpbuf(r.png))) return Error{fmt::format("{}: corrupt or truncated PNG", file)};
   png_init_io(r.png, r.fp);
   png_set_sig_bytes(r.png, 8);
@@ -60,7 +71,7 @@ Result<Raster> readPngHeights(const std::string& file) {
       const double v = depth == 16 ? double((p[0] << 8) | p[1]) : double(p[0]);  // PNG is big-endian
       out.values[std::size_t(out.ny - 1 - j) * std::size_t(out.nx) + std::size_t(i)] = v;
     }
-  return out;
+  return std::move(out);
 }
 
 }  // namespace molten

@@ -163,6 +163,12 @@ TEST(Heightmap, BadFilesGiveErrorsNamingTheFileAndLine) {
   const Result<HeightGrid> colour = loadHeightmap(rgb, o);
   ASSERT_FALSE(colour.ok());
   EXPECT_NE(colour.error().message.find(rgb + ": height map PNG must be 8- or 16-bit greyscale"), std::string::npos);
+  const std::string cut = (kTmp / "cut.png").string();
+  writeGrayPng(cut, 64, 64, 16, PNG_COLOR_TYPE_GRAY, std::vector<unsigned>(64 * 64, 7));
+  std::filesystem::resize_file(cut, std::filesystem::file_size(cut) / 2);
+  const Result<HeightGrid> truncated = loadHeightmap(cut, o);
+  ASSERT_FALSE(truncated.ok());
+  EXPECT_NE(truncated.error().message.find(cut + ": corrupt or truncated PNG"), std::string::npos) << truncated.error().message;
   const Result<HeightGrid> missing = loadHeightmap((kTmp / "gone.asc").string(), o);
   ASSERT_FALSE(missing.ok());
   EXPECT_NE(missing.error().message.find("gone.asc: height map file not found"), std::string::npos);
