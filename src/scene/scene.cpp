@@ -186,6 +186,7 @@ Result<Scene> parseScene(const nlohmann::json& root, const std::string& file) {
     if (scene.emitters.empty()) r.fail("emitters", "at least one emitter is needed");
     if (r.has("colliders"))
       for (const ObjectReader& c : r.objects("colliders")) scene.colliders.push_back(parseCollider(c, dim, scene.colliders.size()));
+    checkVentSurfaces(scene);  // vents sitting on a collider (scene/vent_keys.h)
     if (r.has("domain")) {
       const ObjectReader d = r.object("domain");
       DomainDesc box{d.vector("min", dim), d.vector("max", dim)};

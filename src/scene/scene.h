@@ -47,6 +47,8 @@ struct EmitterDesc {
   std::vector<std::array<double, 2>> rateKeys;  ///< vent (time s, effusion rate m^3/s), linear
   bool speedFromRate = false;       ///< vent exit speed = rate / area (no "speed" given)
   double temperature = std::numeric_limits<double>::quiet_NaN();  ///< K: particle "temperature"
+  std::string surface;              ///< vent: collider the opening sits on ("" = as given)
+  bool directionFromSurface = false;  ///< vent: direction = the surface normal
   // --- end vents ---
 };
 

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "scene/vent_keys.h"
+
 namespace molten {
 namespace {
 constexpr long kSortInterval = 25;  // steps between spatial re-sorts of all particle arrays
@@ -43,6 +45,7 @@ template <int D>
 Simulation<D>::Simulation(const Scene& scene)
     : scene_(scene), model_(makeModel<D>(scene)), gravity_(sceneVector<D>(scene.gravity)) {
   for (const ColliderDesc& c : scene_.colliders) colliders_.push_back(makeCollider<D>(c));
+  for (EmitterDesc& e : scene_.emitters) placeVentOnSurface<D>(e, colliders_);  // scene/vent_keys.h
   for (const EmitterDesc& e : scene_.emitters) emitters_.emplace_back(e, scene_.density);
 }
 

@@ -31,7 +31,9 @@ void readVent(const ObjectReader& r, int dim, EmitterDesc& e) {
   e.center = r.vector("center", dim);
   e.radius = r.number("radius", kPositive);
   e.radiusB = dim == 3 ? r.number("radius_b", e.radius, kPositive) : e.radius;
-  const Vec3d dir = r.vector("direction", dim);
+  e.surface = r.string("surface", "");
+  e.directionFromSurface = !e.surface.empty() && !r.has("direction");
+  const Vec3d dir = e.directionFromSurface ? Vec3d{0, 0, 1} : r.vector("direction", dim);
   double len = 0.0;
   for (double v : dir) len += v * v;
   if (!(len > 1e-24)) r.fail("direction", "must not be the zero vector");
@@ -69,5 +71,35 @@ bool insideVentOutline(const EmitterDesc& e, double s, double w) {
   const double a = s / e.radius, b = w / e.radiusB;
   return a * a + b * b <= 1.0 + 1e-12;
 }
+
+void checkVentSurfaces(const Scene& scene) {
+  for (std::size_t i = 0; i < scene.emitters.size(); ++i) {
+    const std::string& name = scene.emitters[i].surface;
+    if (name.empty()) continue;
+    bool found = false;
+    for (const ColliderDesc& c : scene.colliders) found = found || c.name == name;
+    if (!found) throw SettingsError(fmt::format("{}: emitters[{}].surface: no collider named \"{}\"", scene.file, i, name));
+  }
+}
+
+template <int D>
+void placeVentOnSurface(EmitterDesc& e, const std::vector<Collider<D>>& colliders) {
+  if (e.kind != EmitterKind::Vent || e.surface.empty()) return;
+  for (const Collider<D>& c : colliders) {
+    if (c.name != e.surface) continue;
+    Vec<D> x = fromVec3<D>(Vec3{{e.center[0], e.center[1], e.center[2]}});
+    for (int pass = 0; pass < 16; ++pass)  // Newton steps on distance = spacing (exact for planes)
+      x -= c.outwardNormal(x) * (c.distance(x) - e.spacing);
+    for (int k = 0; k < D; ++k) e.center[k] = x[k];
+    if (e.directionFromSurface) {
+      const Vec<D> n = c.outwardNormal(x);
+      for (int k = 0; k < D; ++k) e.direction[k] = n[k];
+    }
+    return;
+  }
+}
+
+template void placeVentOnSurface<2>(EmitterDesc&, const std::vector<Collider<2>>&);
+template void placeVentOnSurface<3>(EmitterDesc&, const std::vector<Collider<3>>&);
 
 }  // namespace molten

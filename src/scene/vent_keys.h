@@ -2,6 +2,9 @@
 // Vents: circular or elliptic openings on a surface that effuse lava at a volume rate given over
 // time (m^3/s keyframes), with an exit speed (default rate / area, mass conservation across the
 // opening) and an optional temperature. Scene keys and the rate/shape helpers the emitter uses.
+#include <vector>
+
+#include "core/collider.h"
 #include "io/strict_json.h"
 #include "scene/scene.h"
 
@@ -16,6 +19,12 @@ double ventRate(const EmitterDesc& e, double t);
 double ventArea(const EmitterDesc& e, int dim);
 /// Exit speed at time t, m/s.
 double ventSpeed(const EmitterDesc& e, int dim, double t);
+/// Errors (SettingsError naming file and key) for a vent "surface" that names no collider.
+void checkVentSurfaces(const Scene& scene);
+/// Moves a vent with a "surface" onto that collider: the centre is projected to one particle
+/// spacing above the surface along its normal, and the direction becomes the normal if not given.
+template <int D>
+void placeVentOnSurface(EmitterDesc& e, const std::vector<Collider<D>>& colliders);
 /// True when the in-plane offset (s along the first semi-axis, w along the second) is inside.
 bool insideVentOutline(const EmitterDesc& e, double s, double w);
 

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "scene/emitters.h"
+#include "scene/simulation.h"
 #include "scene/scene.h"
 #include "scene/vent_keys.h"
 
@@ -98,6 +99,29 @@ TEST(Vent, SceneKeysParseAndRejectBadKeys) {
   const Result<Scene> both = parseScene(j, "v.json");
   ASSERT_FALSE(both.ok());
   EXPECT_NE(both.error().message.find("give exactly one of rate"), std::string::npos) << both.error().message;
+}
+
+TEST(Vent, SitsOnItsSurfaceAlongTheNormal) {
+  nlohmann::json j = nlohmann::json::parse(R"({"name": "v", "time": {"frames": 1}, "particle_spacing": 0.05,
+    "model": {"type": "clavet"}, "output": {"directory": "x"},
+    "emitters": [{"type": "vent", "surface": "slope", "center": [0.3, 0.2, 2.0], "radius": 0.2, "rate": 0.01}],
+    "colliders": [{"name": "slope", "type": "plane", "point": [0, 0, 0.5], "normal": [0.6, 0, 0.8]}]})");
+  const Result<Scene> s = parseScene(j, "v.json");
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  const Simulation<3> sim(s.value());
+  const EmitterDesc& e = sim.scene().emitters[0];
+  // Foot of (0.3, 0.2, 2) on the plane, then one spacing out along n = (0.6, 0, 0.8).
+  const double d = 0.6 * 0.3 + 0.8 * (2.0 - 0.5);
+  for (int k = 0; k < 3; ++k) {
+    const double n = k == 0 ? 0.6 : (k == 2 ? 0.8 : 0.0);
+    const double c = (k == 0 ? 0.3 : k == 1 ? 0.2 : 2.0) - n * (d - 0.05);
+    EXPECT_NEAR(e.center[k], c, 1e-12) << k;
+    EXPECT_NEAR(e.direction[k], n, 1e-12) << k;
+  }
+  j["emitters"][0]["surface"] = "ground";
+  const Result<Scene> bad = parseScene(j, "v.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().message, "v.json: emitters[0].surface: no collider named \"ground\"");
 }
 
 }  // namespace
