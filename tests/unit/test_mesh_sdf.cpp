@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -84,6 +85,7 @@ TEST(MeshSdf, CubeMatchesAnalyticBoxDistanceWithinHalfAVoxel) {
     const Vec3 x = c + Vec3{{u(rng) * 0.7, u(rng) * 0.5, u(rng) * 0.6}};
     worst = std::max(worst, std::abs(g.distance(x) - box.solidDistance(x)));
   }
+  std::printf("mesh cube SDF: worst |error| %.5f m over 20000 points (voxel %.3f m)\n", worst, voxel);
   EXPECT_LT(worst, 0.5 * voxel);
   // Far outside the grid the added box distance keeps it a bound that grows at the right rate.
   const Vec3 far = c + Vec3{{3.0, 0.0, 0.0}};
