@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "scene/vent_keys.h"
+
 namespace molten {
 namespace {
 constexpr long kSortInterval = 25;  // steps between spatial re-sorts of all particle arrays
@@ -21,6 +23,14 @@ Collider<D> makeCollider(const ColliderDesc& d) {
   c.friction = d.friction;
   c.stickiness = d.stickiness;
   c.stickDistance = d.stickDistance;
+  // --- sampled shapes and animation (docs/colliders.md) ---
+  c.mesh = d.mesh;
+  c.terrain = d.terrain;
+  c.temperature = d.temperature;
+  c.motion.keys = d.keys;
+  c.motion.pivot = Vec3{{d.pivot[0], d.pivot[1], d.pivot[2]}};
+  if (!c.motion.keys.empty()) c.advance(0.0);  // the pose at t = 0
+  // --- end sampled shapes and animation ---
   return c;
 }
 
@@ -35,6 +45,7 @@ template <int D>
 Simulation<D>::Simulation(const Scene& scene)
     : scene_(scene), model_(makeModel<D>(scene)), gravity_(sceneVector<D>(scene.gravity)) {
   for (const ColliderDesc& c : scene_.colliders) colliders_.push_back(makeCollider<D>(c));
+  for (EmitterDesc& e : scene_.emitters) placeVentOnSurface<D>(e, colliders_);  // scene/vent_keys.h
   for (const EmitterDesc& e : scene_.emitters) emitters_.emplace_back(e, scene_.density);
 }
 
@@ -68,10 +79,12 @@ template <int D>
 StepReport Simulation<D>::step(double dt) {
   for (Emitter<D>& e : emitters_) emittedThisFrame_ += e.emit(particles_, time_, dt);
   if (steps_ % kSortInterval == 0) spatialSort();
+  // Bodies move first: the step's collisions are resolved against their pose at time + dt, so no
+  // particle is left inside a body that moved onto it during the step.
+  for (Collider<D>& c : colliders_) c.advance(dt);
   StepReport report = std::visit(
       [&](auto& model) { return model.step(particles_, colliders_, gravity_, dt); }, model_);
   for (float& a : particles_.ages()) a += float(dt);
-  for (Collider<D>& c : colliders_) c.advance(dt);
   removedThisFrame_ += removeOutsideDomain();
   time_ += dt;
   ++steps_;
