@@ -61,6 +61,9 @@ molten_layer(molten_io SOURCES ${IO_SOURCES} DEPS molten_core nlohmann_json::nlo
 file(GLOB SCENE_SOURCES CONFIGURE_DEPENDS src/scene/*.cpp)
 molten_layer(molten_scene SOURCES ${SCENE_SOURCES} DEPS molten_models molten_io nlohmann_json::nlohmann_json
              PRIVATE_DEPS fmt::fmt)
+# --- thermal: where the material presets live (overridable at run time by $MOLTEN_MATERIALS_DIR) ---
+target_compile_definitions(molten_scene PRIVATE MOLTEN_MATERIALS_DIR="${PROJECT_SOURCE_DIR}/materials")
+# --- end thermal ---
 
 file(GLOB RENDER_SOURCES CONFIGURE_DEPENDS src/render/*.cpp)
 molten_layer(molten_render SOURCES ${RENDER_SOURCES} DEPS molten_io PRIVATE_DEPS PNG::PNG fmt::fmt)

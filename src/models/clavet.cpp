@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "core/kernels.h"
 #include "core/parallel.h"
@@ -31,6 +32,23 @@ void sweepInPlace(const NeighborGrid<D>& grid, ClavetExecution mode, std::size_t
 /// a moves by m_b/(m_a+m_b) of it, b by the rest.
 inline double share(double ma, double mb) { return mb / (ma + mb); }
 
+// --- thermal: solid particles and per-particle coefficients (docs/thermal.md) ---
+// Attribute names are the shared contract: "state" (0 molten, 1 solid) and the coefficient curves'
+// "clavet_linear_viscosity" / "clavet_quadratic_viscosity" (written by material/thermal_stage).
+
+/// share() with solids as infinite mass: a solid particle takes no part of a pair correction.
+inline double pairShare(std::span<const double> m, std::span<const float> state, std::uint32_t a,
+                        std::uint32_t b) {
+  if (!state.empty() && (state[a] >= 0.5f) != (state[b] >= 0.5f)) return state[a] >= 0.5f ? 0.0 : 1.0;
+  return share(m[a], m[b]);
+}
+
+/// Pair average of a per-particle coefficient, or the setting when the attribute is absent.
+inline double pairCoefficient(std::span<const float> c, double setting, std::uint32_t a, std::uint32_t b) {
+  return c.empty() ? setting : 0.5 * (double(c[a]) + double(c[b]));
+}
+// --- end thermal ---
+
 }  // namespace
 
 // Alg. 1 line 1: v_i += dt g.
@@ -42,10 +60,13 @@ void applyExternalForces(std::span<Vec<D>> v, const Vec<D>& g, double dt) {
 // Alg. 5: radial viscosity impulses I = dt (1-q)(sigma u + beta u^2) n for approaching pairs.
 template <int D>
 void applyViscosity(ParticleSet<D>& p, const NeighborGrid<D>& grid, const ClavetSettings& s, double dt) {
-  if (s.linearViscosity == 0.0 && s.quadraticViscosity == 0.0) return;
+  const auto sigma = std::as_const(p).attribute("clavet_linear_viscosity");
+  const auto beta = std::as_const(p).attribute("clavet_quadratic_viscosity");
+  const auto state = std::as_const(p).attribute("state");
+  if (s.linearViscosity == 0.0 && s.quadraticViscosity == 0.0 && sigma.empty() && beta.empty()) return;
   auto x = p.positions();
   auto v = p.velocities();
-  auto m = p.masses();
+  const auto m = std::as_const(p).masses();
   const double h = s.radius;
   sweepInPlace(grid, s.execution, p.size(), [&](std::uint32_t i) {
     for (std::uint32_t j : grid.neighbors(i)) {
@@ -56,10 +77,11 @@ void applyViscosity(ParticleSet<D>& p, const NeighborGrid<D>& grid, const Clavet
       const double r = std::sqrt(r2);
       const Vec<D> n = rij / r;
       const double u = dot(v[i] - v[j], n);
-      const double impulse = viscosityImpulse(u, r / h, s.linearViscosity, s.quadraticViscosity, dt);
+      const double impulse = viscosityImpulse(u, r / h, pairCoefficient(sigma, s.linearViscosity, i, j),
+                                              pairCoefficient(beta, s.quadraticViscosity, i, j), dt);
       if (impulse == 0.0) continue;
       const Vec<D> I = n * impulse;
-      const double wi = share(m[i], m[j]);
+      const double wi = pairShare(m, state, i, j);
       v[i] -= I * wi;
       v[j] += I * (1.0 - wi);
     }
@@ -84,7 +106,8 @@ void doubleDensityRelaxation(ParticleSet<D>& p, const NeighborGrid<D>& grid, con
                              double dt) {
   auto x = p.positions();
   const auto prev = p.previousPositions();
-  auto m = p.masses();
+  const auto m = std::as_const(p).masses();
+  const auto state = std::as_const(p).attribute("state");
   const double h = s.radius, dt2 = dt * dt;
   sweepInPlace(grid, s.execution, p.size(), [&](std::uint32_t i) {
     // q of each neighbour, kept for the displacement loop: within particle i's visit only x_j of
@@ -108,7 +131,7 @@ void doubleDensityRelaxation(ParticleSet<D>& p, const NeighborGrid<D>& grid, con
       const double q = r / h;
       const Vec<D> Dij = pairDirection(prev[i], prev[j], x[j] - x[i], r) *
                          (dt2 * (P * (1.0 - q) + Pnear * (1.0 - q) * (1.0 - q)));
-      const double wi = share(m[i], m[j]);
+      const double wi = pairShare(m, state, i, j);
       x[j] += Dij * (1.0 - wi);
       dx -= Dij * wi;
     }

@@ -7,6 +7,7 @@
 #include "io/strict_json.h"
 #include "scene/model_keys.h"
 #include "scene/seed_field_keys.h"
+#include "scene/thermal_keys.h"
 
 namespace molten {
 namespace {
@@ -36,6 +37,10 @@ EmitterDesc parseEmitter(const ObjectReader& r, const Scene& scene, std::size_t 
   e.velocity = r.vector("velocity", dim, Vec3d{});
   e.jitter = r.number("jitter", 0.0, Range{0.0, 0.5});
   e.seed = unsigned(r.integer("seed", 1, Range{0, 2e9}));
+  if (r.has("temperature")) {  // thermal
+    if (!scene.thermal) r.fail("temperature", "needs a \"thermal\" section in the scene");
+    e.temperature = r.number("temperature", kPositive);
+  }
   if (type == "box") {
     e.kind = EmitterKind::Box;
     e.min = r.vector("min", dim);
@@ -64,7 +69,7 @@ EmitterDesc parseEmitter(const ObjectReader& r, const Scene& scene, std::size_t 
   return e;
 }
 
-ColliderDesc parseCollider(const ObjectReader& r, int dim, std::size_t index) {
+ColliderDesc parseCollider(const ObjectReader& r, int dim, std::size_t index, bool thermal) {
   ColliderDesc c;
   c.name = r.string("name", fmt::format("collider{}", index));
   const std::string type = r.choice("type", {"plane", "box", "sphere", "capsule"});
@@ -74,6 +79,10 @@ ColliderDesc parseCollider(const ObjectReader& r, int dim, std::size_t index) {
   if (c.stickiness > 0.0 && c.stickDistance <= 0.0)
     r.fail("stick_distance", "must be > 0 when stickiness is set");
   c.velocity = r.vector("velocity", dim, Vec3d{});
+  if (r.has("temperature")) {  // thermal
+    if (!thermal) r.fail("temperature", "needs a \"thermal\" section in the scene");
+    c.temperature = r.number("temperature", kPositive);
+  }
   if (type == "plane") {
     c.shape = ColliderShape::Plane;
     c.point = r.vector("point", dim);
@@ -175,10 +184,11 @@ Result<Scene> parseScene(const nlohmann::json& root, const std::string& file) {
     scene.particleSpacing = r.number("particle_spacing", kPositive);
     scene.density = r.number("density", scene.density, kPositive);
     parseModel(r.object("model"), scene);
+    if (r.has("thermal")) scene.thermal = readThermal(r.object("thermal"), scene.model);
     for (const ObjectReader& e : r.objects("emitters")) scene.emitters.push_back(parseEmitter(e, scene, scene.emitters.size()));
     if (scene.emitters.empty()) r.fail("emitters", "at least one emitter is needed");
     if (r.has("colliders"))
-      for (const ObjectReader& c : r.objects("colliders")) scene.colliders.push_back(parseCollider(c, dim, scene.colliders.size()));
+      for (const ObjectReader& c : r.objects("colliders")) scene.colliders.push_back(parseCollider(c, dim, scene.colliders.size(), scene.thermal.has_value()));
     if (r.has("domain")) {
       const ObjectReader d = r.object("domain");
       DomainDesc box{d.vector("min", dim), d.vector("max", dim)};
@@ -211,7 +221,8 @@ Result<Scene> loadScene(const std::string& file, const std::vector<std::string>&
 
 std::string sceneKeyReference() {
   return "## model (type \"clavet\")\n\n" + describeFields<ClavetSettings>(clavetKeys()) +
-         "\n## model (type \"seed_field\")\n\n" + describeFields<SeedFieldSettings>(seedFieldKeys());
+         "\n## model (type \"seed_field\")\n\n" + describeFields<SeedFieldSettings>(seedFieldKeys()) +
+         "\n" + thermalKeyReference();
 }
 
 }  // namespace molten

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/result.h"
+#include "material/thermal_stage.h"
 #include "models/clavet.h"
 #include "models/seed_field.h"
 
@@ -39,6 +40,7 @@ struct EmitterDesc {
   double flowRate = 0.0;         ///< nozzle volume rate, m^3/s (or 0 and particleRate)
   double particleRate = 0.0;     ///< nozzle particles per second
   double start = 0.0, stop = 1e30;  ///< nozzle active interval, s
+  std::optional<double> temperature;  ///< K, emission temperature (thermal scenes; default eruption)
 };
 
 struct ColliderDesc {
@@ -47,6 +49,7 @@ struct ColliderDesc {
   bool inside = false;
   Vec3d point{}, normal{}, halfExtents{}, pointB{}, velocity{};
   double radius = 0.0, friction = 0.0, stickiness = 0.0, stickDistance = 0.0;
+  std::optional<double> temperature;  ///< K: held at this temperature (thermal heat sink)
 };
 
 struct DomainDesc {
@@ -75,6 +78,7 @@ struct Scene {
   std::vector<EmitterDesc> emitters;
   std::vector<ColliderDesc> colliders;
   std::optional<DomainDesc> domain;
+  std::optional<ThermalSettings> thermal;  ///< the "thermal" section (scene/thermal_keys.h)
   OutputSettings output;
   nlohmann::json source;              ///< the file's JSON after --set overrides (for the manifest)
 };

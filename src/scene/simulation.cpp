@@ -24,6 +24,19 @@ Collider<D> makeCollider(const ColliderDesc& d) {
   return c;
 }
 
+// --- thermal ---
+template <int D>
+std::optional<ThermalStage<D>> makeThermal(const Scene& scene) {
+  if (!scene.thermal) return std::nullopt;
+  ThermalSettings settings = *scene.thermal;
+  for (std::size_t c = 0; c < scene.colliders.size(); ++c)
+    if (scene.colliders[c].temperature) settings.colliders.push_back({c, *scene.colliders[c].temperature});
+  // The conduction kernel spans the model's interaction radius (the seed's h is twice its r).
+  const double h = scene.model == "seed_field" ? 2.0 * scene.seedField.radius : scene.clavet.radius;
+  return ThermalStage<D>(settings, scene.particleSpacing, h);
+}
+// --- end thermal ---
+
 template <int D>
 std::variant<ClavetModel<D>, SeedFieldHost<D>> makeModel(const Scene& scene) {
   if (scene.model == "seed_field") return SeedFieldHost<D>(scene.seedField);
@@ -33,7 +46,9 @@ std::variant<ClavetModel<D>, SeedFieldHost<D>> makeModel(const Scene& scene) {
 
 template <int D>
 Simulation<D>::Simulation(const Scene& scene)
-    : scene_(scene), model_(makeModel<D>(scene)), gravity_(sceneVector<D>(scene.gravity)) {
+    : scene_(scene), model_(makeModel<D>(scene)), thermal_(makeThermal<D>(scene)),
+      gravity_(sceneVector<D>(scene.gravity)) {
+  if (thermal_) thermal_->attach(particles_);
   for (const ColliderDesc& c : scene_.colliders) colliders_.push_back(makeCollider<D>(c));
   for (const EmitterDesc& e : scene_.emitters) emitters_.emplace_back(e, scene_.density);
 }
@@ -66,10 +81,18 @@ void Simulation<D>::spatialSort() {
 
 template <int D>
 StepReport Simulation<D>::step(double dt) {
-  for (Emitter<D>& e : emitters_) emittedThisFrame_ += e.emit(particles_, time_, dt);
+  for (Emitter<D>& e : emitters_) {
+    const std::size_t before = particles_.size();
+    emittedThisFrame_ += e.emit(particles_, time_, dt);
+    if (thermal_)  // thermal: emission temperature (default: the material's eruption temperature)
+      thermal_->initialise(particles_, before,
+                           e.desc().temperature.value_or(thermal_->settings().material.eruptionTemperature));
+  }
   if (steps_ % kSortInterval == 0) spatialSort();
+  if (thermal_) thermal_->beforeModelStep(particles_);
   StepReport report = std::visit(
       [&](auto& model) { return model.step(particles_, colliders_, gravity_, dt); }, model_);
+  if (thermal_) thermalReport_ = thermal_->afterModelStep(particles_, colliders_, dt);
   for (float& a : particles_.ages()) a += float(dt);
   for (Collider<D>& c : colliders_) c.advance(dt);
   removedThisFrame_ += removeOutsideDomain();

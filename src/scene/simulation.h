@@ -2,12 +2,14 @@
 // A running scene: the particle set, colliders, emitters and the model, advanced frame by frame.
 // A host can run several Simulations in one process (no globals).
 #include <memory>
+#include <optional>
 #include <variant>
 #include <vector>
 
 #include "core/collider.h"
 #include "core/neighbor_grid.h"
 #include "core/particles.h"
+#include "material/thermal_stage.h"
 #include "models/clavet.h"
 #include "models/seed_field_host.h"
 #include "scene/emitters.h"
@@ -43,6 +45,8 @@ class Simulation {
   int frame() const { return frame_; }
   long steps() const { return steps_; }
   std::span<const Collider<D>> colliders() const { return colliders_; }
+  /// The thermal stage's report of the last step (zeros without a "thermal" section).
+  const ThermalReport& thermalReport() const { return thermalReport_; }
 
  private:
   std::size_t removeOutsideDomain();
@@ -53,6 +57,8 @@ class Simulation {
   std::vector<Collider<D>> colliders_;
   std::vector<Emitter<D>> emitters_;
   std::variant<ClavetModel<D>, SeedFieldHost<D>> model_;
+  std::optional<ThermalStage<D>> thermal_;  // present when the scene has a "thermal" section
+  ThermalReport thermalReport_;
   NeighborGrid<D> sortGrid_;
   Vec<D> gravity_{};
   double time_ = 0.0;
