@@ -2,10 +2,12 @@
 // position, mean viscosity and solid fraction over time, and checks that solid particles are static.
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include "core/parallel.h"
 #include "scene/simulation.h"
 
 namespace molten {
@@ -71,6 +73,24 @@ TEST(LavaCooling, FrontSlowsAndStopsAsItCools) {
   EXPECT_GT(last.solidFraction, 0.5);
   EXPECT_GT(last.meanViscosity, 100.0 * samples[0].meanViscosity);
 }
+
+// The thermal stage gathers per particle and sums in fixed blocks: the same bits at 1 and 2 threads.
+std::uint64_t thermalHash(int threads) {
+  const ThreadLimit limit(threads);
+  auto scene = loadScene(MOLTEN_SOURCE_DIR "/scenes/lava_cooling.json");
+  Simulation<2> sim(*scene);
+  for (int f = 0; f < 24; ++f) (void)sim.advanceFrame();
+  std::uint64_t hash = stateHash(sim.particles());
+  for (const char* name : {"temperature", "melt_fraction", "state"})
+    for (float v : sim.particles().attribute(name)) {
+      std::uint32_t bits;
+      std::memcpy(&bits, &v, sizeof bits);
+      hash = (hash ^ bits) * 1099511628211ull;
+    }
+  return hash;
+}
+
+TEST(LavaCooling, DeterministicAcrossThreadCounts) { EXPECT_EQ(thermalHash(1), thermalHash(2)); }
 
 }  // namespace
 }  // namespace molten
