@@ -16,12 +16,13 @@ double Curve::operator()(double x) const {
   return lo->second + s * (hi->second - lo->second);
 }
 
-Status validateCurve(const Curve& c, double minValue) {
+Status validateCurve(const Curve& c, double minValue, double maxValue) {
   if (c.keys.empty()) return Error{"needs at least one [input, value] key"};
   for (std::size_t k = 0; k < c.keys.size(); ++k) {
     const auto& [x, v] = c.keys[k];
     if (!std::isfinite(x) || !std::isfinite(v)) return Error{"key " + std::to_string(k) + " is not finite"};
     if (v < minValue) return Error{"key " + std::to_string(k) + ": value must be >= " + std::to_string(minValue)};
+    if (v > maxValue) return Error{"key " + std::to_string(k) + ": value must be <= " + std::to_string(maxValue)};
     if (k > 0 && !(x > c.keys[k - 1].first))
       return Error{"key " + std::to_string(k) + ": inputs must be strictly increasing"};
   }

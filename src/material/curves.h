@@ -1,6 +1,7 @@
 #pragma once
 // Piecewise-linear curves of temperature (K) or age (s) -> value: the way a scene makes a model
 // coefficient (Clavet sigma, beta, ...) follow the cooling state. Constant beyond the end keys.
+#include <cmath>
 #include <string>
 #include <utility>
 #include <vector>
@@ -18,7 +19,7 @@ struct Curve {
   double operator()(double x) const;
 };
 
-/// Checks the keys: at least one, finite, inputs strictly increasing, values >= minValue.
-Status validateCurve(const Curve& c, double minValue);
+/// Checks the keys: at least one, finite, inputs strictly increasing, values in [minValue, maxValue].
+Status validateCurve(const Curve& c, double minValue, double maxValue = HUGE_VAL);
 
 }  // namespace molten

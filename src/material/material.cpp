@@ -1,12 +1,19 @@
 #include "material/material.h"
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace molten {
 namespace {
 
 Status fail(const std::string& key, const std::string& problem) { return Error{key + ": " + problem}; }
+
+std::string kelvin(double T) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g K", T);
+  return text;
+}
 
 Status checkThermal(const MaterialSettings& m) {
   if (!(m.density > 0.0)) return fail("density", "must be > 0 kg/m^3");
@@ -16,8 +23,7 @@ Status checkThermal(const MaterialSettings& m) {
   if (!(m.latentHeat >= 0.0)) return fail("latent_heat", "must be >= 0 J/kg");
   if (!(m.solidusTemperature > 0.0)) return fail("solidus_temperature", "must be > 0 K");
   if (!(m.solidusTemperature < m.eruptionTemperature))
-    return fail("solidus_temperature", "must be below eruption_temperature (" +
-                                           std::to_string(m.eruptionTemperature) + " K)");
+    return fail("solidus_temperature", "must be below eruption_temperature (" + kelvin(m.eruptionTemperature) + ")");
   return okStatus();
 }
 

@@ -34,7 +34,8 @@ inline double share(double ma, double mb) { return mb / (ma + mb); }
 
 // --- thermal: solid particles and per-particle coefficients (docs/thermal.md) ---
 // Attribute names are the shared contract: "state" (0 molten, 1 solid) and the coefficient curves'
-// "clavet_linear_viscosity" / "clavet_quadratic_viscosity" (written by material/thermal_stage).
+// "clavet_linear_viscosity" / "clavet_quadratic_viscosity" (written by material/thermal_stage;
+// pairCoefficient() in clavet.h).
 
 /// share() with solids as infinite mass: a solid particle takes no part of a pair correction.
 inline double pairShare(std::span<const double> m, std::span<const float> state, std::uint32_t a,
@@ -43,10 +44,6 @@ inline double pairShare(std::span<const double> m, std::span<const float> state,
   return share(m[a], m[b]);
 }
 
-/// Pair average of a per-particle coefficient, or the setting when the attribute is absent.
-inline double pairCoefficient(std::span<const float> c, double setting, std::uint32_t a, std::uint32_t b) {
-  return c.empty() ? setting : 0.5 * (double(c[a]) + double(c[b]));
-}
 // --- end thermal ---
 
 }  // namespace

@@ -1,6 +1,7 @@
 // Viscoelastic springs of Clavet et al. 2005: plasticity (Alg. 4) and elasticity (Alg. 3).
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "core/parallel.h"
 #include "models/clavet.h"
@@ -61,9 +62,14 @@ void adjustSprings(ParticleSet<D>& p, const NeighborGrid<D>& grid, const ClavetS
     springs.key.swap(keys);
     springs.restLength.swap(lengths);
   }
+  const auto gamma = std::as_const(p).attribute("clavet_yield_ratio");  // thermal curves, if any
+  const auto alpha = std::as_const(p).attribute("clavet_plasticity");
   parallelFor(0, springs.size(), [&](std::size_t k) {
-    const double r = norm(x[SpringStore::second(springs.key[k])] - x[SpringStore::first(springs.key[k])]);
-    if (r < h) springs.restLength[k] = plasticRestLength(springs.restLength[k], r, s.yieldRatio, s.plasticity, dt);
+    const std::uint32_t i = SpringStore::first(springs.key[k]), j = SpringStore::second(springs.key[k]);
+    const double r = norm(x[j] - x[i]);
+    if (r < h)
+      springs.restLength[k] = plasticRestLength(springs.restLength[k], r, pairCoefficient(gamma, s.yieldRatio, i, j),
+                                                pairCoefficient(alpha, s.plasticity, i, j), dt);
   }, 2048);
   std::size_t kept = 0;
   for (std::size_t k = 0; k < springs.size(); ++k) {
@@ -81,7 +87,8 @@ template <int D>
 void applySpringDisplacements(ParticleSet<D>& p, const ClavetSettings& s, double dt,
                               std::vector<Vec<D>>& scratch) {
   const SpringStore& springs = p.springs();
-  if (springs.size() == 0 || s.springStiffness == 0.0) return;
+  const auto stiffness = std::as_const(p).attribute("clavet_spring_stiffness");  // thermal curve, if any
+  if (springs.size() == 0 || (s.springStiffness == 0.0 && stiffness.empty())) return;
   auto x = p.positions();
   const auto prev = p.previousPositions();
   const auto m = p.masses();
@@ -91,7 +98,8 @@ void applySpringDisplacements(ParticleSet<D>& p, const ClavetSettings& s, double
     const Vec<D> rij = x[j] - x[i];
     const double r = norm(rij), L = springs.restLength[k];
     if (r <= 0.0) return Vec<D>{};
-    return pairDirection(prev[i], prev[j], rij, r) * (dt2 * s.springStiffness * (1.0 - L / h) * (L - r));
+    const double kSpring = pairCoefficient(stiffness, s.springStiffness, i, j);
+    return pairDirection(prev[i], prev[j], rij, r) * (dt2 * kSpring * (1.0 - L / h) * (L - r));
   };
   if (s.execution == ClavetExecution::Serial) {
     for (std::size_t k = 0; k < springs.size(); ++k) {

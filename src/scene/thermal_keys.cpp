@@ -1,6 +1,7 @@
 #include "scene/thermal_keys.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 
@@ -106,7 +107,7 @@ MaterialSettings readPreset(const ObjectReader& scene, const std::string& name) 
   return m;
 }
 
-Curve readCurve(const ObjectReader& r) {
+Curve readCurve(const ObjectReader& r, double maxValue) {
   Curve c;
   c.input = r.choice("of", {"temperature", "age"}) == "age" ? CurveInput::Age : CurveInput::Temperature;
   const char* at = c.input == CurveInput::Age ? "age" : "temperature";
@@ -114,16 +115,21 @@ Curve readCurve(const ObjectReader& r) {
     c.keys.emplace_back(k.number(at), k.number("value"));
     k.finish();
   }
-  if (Status s = validateCurve(c, 0.0); !s) r.fail("keys", s.error().message);
+  if (Status s = validateCurve(c, 0.0, maxValue); !s) r.fail("keys", s.error().message);
   r.finish();
   return c;
 }
 
 void readCoefficients(const ObjectReader& r, ThermalSettings& t) {
   static const std::vector<std::pair<std::string, std::string>> names = {
-      {"linear_viscosity", "clavet_linear_viscosity"}, {"quadratic_viscosity", "clavet_quadratic_viscosity"}};
-  for (const auto& [key, attribute] : names)
-    if (r.has(key)) t.coefficients.push_back({attribute, readCurve(r.object(key))});
+      {"linear_viscosity", "clavet_linear_viscosity"}, {"quadratic_viscosity", "clavet_quadratic_viscosity"},
+      {"spring_stiffness", "clavet_spring_stiffness"}, {"yield_ratio", "clavet_yield_ratio"},
+      {"plasticity", "clavet_plasticity"}};
+  for (const auto& [key, attribute] : names) {
+    if (!r.has(key)) continue;
+    const double maxValue = key == "yield_ratio" ? 1.0 : HUGE_VAL;  // gamma is a fraction of L
+    t.coefficients.push_back({attribute, readCurve(r.object(key), maxValue)});
+  }
   r.finish();
 }
 

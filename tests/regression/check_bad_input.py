@@ -55,6 +55,17 @@ with tempfile.TemporaryDirectory() as tmp:
                                   "model.radius=NaN"], ["model.radius", "expected a number"], out)
     expect_error("overflow by --set", ["run", os.path.join(scenes, "goo_dam_break.json"), "-o", out, "--set",
                                        "model.stiffness=1e999"], ["model.stiffness", "expected a number"], out)
+    # --- thermal: bad material input (docs/thermal.md) ---
+    cooling = os.path.join(scenes, "lava_cooling.json")
+    for what, assignment, needles in [
+        ("unknown preset", "thermal.material.preset=basalt_atlantis",
+         ["thermal.material.preset", "unknown preset 'basalt_atlantis'"]),
+        ("negative conductivity", "thermal.material.conductivity=-1", ["thermal.material.conductivity", ">= 0"]),
+        ("solidus above eruption", "thermal.material.solidus_temperature=1500",
+         ["thermal.material.solidus_temperature", "below eruption_temperature"]),
+    ]:
+        expect_error(what, ["run", cooling, "-o", out, "--set", assignment], [cooling] + needles, out)
+    # --- end thermal ---
     expect_error("unreadable file", ["run", os.path.join(tmp, "missing.json"), "-o", out],
                  ["missing.json", "cannot open"], out)
     expect_error("directory as scene", ["run", tmp, "-o", out], [tmp], out)
