@@ -184,7 +184,13 @@ Result<Scene> parseScene(const nlohmann::json& root, const std::string& file) {
     scene.particleSpacing = r.number("particle_spacing", kPositive);
     scene.density = r.number("density", scene.density, kPositive);
     parseModel(r.object("model"), scene);
-    if (r.has("thermal")) scene.thermal = readThermal(r.object("thermal"), scene.model);
+    if (r.has("thermal")) {  // thermal: particle masses follow the material's density
+      scene.thermal = readThermal(r.object("thermal"), scene.model);
+      if (!r.has("density")) scene.density = scene.thermal->material.density;
+      else if (scene.density != scene.thermal->material.density)
+        r.fail("density", fmt::format("{} differs from thermal.material.density ({}); omit one",
+                                      scene.density, scene.thermal->material.density));
+    }
     for (const ObjectReader& e : r.objects("emitters")) scene.emitters.push_back(parseEmitter(e, scene, scene.emitters.size()));
     if (scene.emitters.empty()) r.fail("emitters", "at least one emitter is needed");
     if (r.has("colliders"))

@@ -126,6 +126,15 @@ TEST(MaterialErrors, AreOneLineAndNameFileAndKey) {
   for (const std::string& e : {unknown, solidus}) EXPECT_EQ(e.find('\n'), std::string::npos);
 }
 
+TEST(MaterialErrors, SceneDensityFollowsTheMaterial) {
+  const Result<Scene> r = parseScene(thermalScene({{"preset", "andesite"}}), "ok.json");
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->density, 2500.0);  // particle masses use the material's density
+  nlohmann::json s = thermalScene({{"preset", "andesite"}});
+  s["density"] = 1000.0;
+  EXPECT_EQ(errorOf(s), "bad.json: density: 1000 differs from thermal.material.density (2500); omit one");
+}
+
 TEST(MaterialErrors, CurvesAndTemperaturesNeedTheirContext) {
   nlohmann::json s = thermalScene({{"preset", "andesite"}});
   s["thermal"]["coefficients"] = {{"linear_viscosity", {{"of", "temperature"},
