@@ -163,8 +163,8 @@ std::size_t Emitter<D>::emitLayer(ParticleSet<D>& particles, std::size_t wanted,
   const Vec<D> c = toVec<D>(desc_.center), dir = toVec<D>(desc_.direction);
   const bool vent = desc_.kind == EmitterKind::Vent;
   const double speed = vent ? ventSpeed(desc_, D, time) : desc_.speed;
-  const bool heat = vent && std::isfinite(desc_.temperature);
-  if (heat) particles.addAttribute("temperature", float(desc_.temperature));
+  const bool heat = desc_.temperature.has_value();
+  if (heat) particles.addAttribute("temperature", float(*desc_.temperature));
   Occupancy<D> occupancy(particles, c, desc_.radius + 2.0 * desc_.spacing, desc_.spacing);
   std::mt19937 rng(desc_.seed * 7919u + layerCounter_++);
   std::size_t added = 0;
@@ -175,7 +175,7 @@ std::size_t Emitter<D>::emitLayer(ParticleSet<D>& particles, std::size_t wanted,
     const Vec<D> y = c + offset + jitter;
     if (occupancy.occupied(y)) continue;
     const std::uint32_t i = particles.add(y, dir * speed, mass_);
-    if (heat) particles.attribute("temperature")[i] = float(desc_.temperature);
+    if (heat) particles.attribute("temperature")[i] = float(*desc_.temperature);
     occupancy.rebind(particles.positions());
     occupancy.insert(i);
     ++added;

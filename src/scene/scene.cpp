@@ -8,6 +8,7 @@
 #include "scene/model_keys.h"
 #include "scene/seed_field_keys.h"
 #include "scene/terrain_keys.h"
+#include "scene/thermal_keys.h"
 #include "scene/vent_keys.h"
 
 namespace molten {
@@ -38,6 +39,9 @@ EmitterDesc parseEmitter(const ObjectReader& r, const Scene& scene, std::size_t 
   e.velocity = r.vector("velocity", dim, Vec3d{});
   e.jitter = r.number("jitter", 0.0, Range{0.0, 0.5});
   e.seed = unsigned(r.integer("seed", 1, Range{0, 2e9}));
+  if (r.has("temperature")) {  // thermal: emission temperature; without a thermal section it only
+    e.temperature = r.number("temperature", kPositive);  // labels the particles (for rendering)
+  }
   if (type == "box") {
     e.kind = EmitterKind::Box;
     e.min = r.vector("min", dim);
@@ -68,7 +72,7 @@ EmitterDesc parseEmitter(const ObjectReader& r, const Scene& scene, std::size_t 
   return e;
 }
 
-ColliderDesc parseCollider(const ObjectReader& r, int dim, std::size_t index) {
+ColliderDesc parseCollider(const ObjectReader& r, int dim, std::size_t index, bool thermal) {
   ColliderDesc c;
   c.name = r.string("name", fmt::format("collider{}", index));
   const std::string type = r.choice("type", {"plane", "box", "sphere", "capsule", "mesh", "heightfield"});
@@ -78,6 +82,10 @@ ColliderDesc parseCollider(const ObjectReader& r, int dim, std::size_t index) {
   if (c.stickiness > 0.0 && c.stickDistance <= 0.0)
     r.fail("stick_distance", "must be > 0 when stickiness is set");
   c.velocity = r.vector("velocity", dim, Vec3d{});
+  if (r.has("temperature")) {  // thermal
+    if (!thermal) r.fail("temperature", "needs a \"thermal\" section in the scene");
+    c.temperature = r.number("temperature", kPositive);
+  }
   if (type == "plane") {
     c.shape = ColliderShape::Plane;
     c.point = r.vector("point", dim);
@@ -182,10 +190,17 @@ Result<Scene> parseScene(const nlohmann::json& root, const std::string& file) {
     scene.particleSpacing = r.number("particle_spacing", kPositive);
     scene.density = r.number("density", scene.density, kPositive);
     parseModel(r.object("model"), scene);
+    if (r.has("thermal")) {  // thermal: particle masses follow the material's density
+      scene.thermal = readThermal(r.object("thermal"), scene.model);
+      if (!r.has("density")) scene.density = scene.thermal->material.density;
+      else if (scene.density != scene.thermal->material.density)
+        r.fail("density", fmt::format("{} differs from thermal.material.density ({}); omit one",
+                                      scene.density, scene.thermal->material.density));
+    }
     for (const ObjectReader& e : r.objects("emitters")) scene.emitters.push_back(parseEmitter(e, scene, scene.emitters.size()));
     if (scene.emitters.empty()) r.fail("emitters", "at least one emitter is needed");
     if (r.has("colliders"))
-      for (const ObjectReader& c : r.objects("colliders")) scene.colliders.push_back(parseCollider(c, dim, scene.colliders.size()));
+      for (const ObjectReader& c : r.objects("colliders")) scene.colliders.push_back(parseCollider(c, dim, scene.colliders.size(), scene.thermal.has_value()));
     checkVentSurfaces(scene);  // vents sitting on a collider (scene/vent_keys.h)
     if (r.has("domain")) {
       const ObjectReader d = r.object("domain");
@@ -219,7 +234,8 @@ Result<Scene> loadScene(const std::string& file, const std::vector<std::string>&
 
 std::string sceneKeyReference() {
   return "## model (type \"clavet\")\n\n" + describeFields<ClavetSettings>(clavetKeys()) +
-         "\n## model (type \"seed_field\")\n\n" + describeFields<SeedFieldSettings>(seedFieldKeys());
+         "\n## model (type \"seed_field\")\n\n" + describeFields<SeedFieldSettings>(seedFieldKeys()) +
+         "\n" + thermalKeyReference();
 }
 
 }  // namespace molten

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/result.h"
+#include "material/thermal_stage.h"
 #include "models/clavet.h"
 #include "models/seed_field.h"
 
@@ -46,10 +47,10 @@ struct EmitterDesc {
   Vec3d majorAxis{1, 0, 0};         ///< vent direction of the first semi-axis (made perpendicular)
   std::vector<std::array<double, 2>> rateKeys;  ///< vent (time s, effusion rate m^3/s), linear
   bool speedFromRate = false;       ///< vent exit speed = rate / area (no "speed" given)
-  double temperature = std::numeric_limits<double>::quiet_NaN();  ///< K: particle "temperature"
   std::string surface;              ///< vent: collider the opening sits on ("" = as given)
   bool directionFromSurface = false;  ///< vent: direction = the surface normal
   // --- end vents ---
+  std::optional<double> temperature;  ///< K, emission temperature (thermal scenes; default eruption)
 };
 
 struct ColliderDesc {
@@ -63,8 +64,8 @@ struct ColliderDesc {
   std::shared_ptr<const HeightGrid> terrain;    ///< type "heightfield"
   std::vector<ColliderKey> keys;                ///< keyframed pose (empty: constant velocity)
   Vec3d pivot{};                                ///< rotation centre, m
-  double temperature = std::numeric_limits<double>::quiet_NaN();  ///< heat sink, K
   // --- end sampled shapes and animation ---
+  std::optional<double> temperature;  ///< K: held at this temperature (thermal heat sink)
 };
 
 struct DomainDesc {
@@ -93,6 +94,7 @@ struct Scene {
   std::vector<EmitterDesc> emitters;
   std::vector<ColliderDesc> colliders;
   std::optional<DomainDesc> domain;
+  std::optional<ThermalSettings> thermal;  ///< the "thermal" section (scene/thermal_keys.h)
   OutputSettings output;
   nlohmann::json source;              ///< the file's JSON after --set overrides (for the manifest)
 };

@@ -1,6 +1,7 @@
 #include "scene/simulation.h"
 
 #include <algorithm>
+#include <limits>
 
 #include "scene/vent_keys.h"
 
@@ -26,13 +27,26 @@ Collider<D> makeCollider(const ColliderDesc& d) {
   // --- sampled shapes and animation (docs/colliders.md) ---
   c.mesh = d.mesh;
   c.terrain = d.terrain;
-  c.temperature = d.temperature;
+  c.temperature = d.temperature.value_or(std::numeric_limits<double>::quiet_NaN());
   c.motion.keys = d.keys;
   c.motion.pivot = Vec3{{d.pivot[0], d.pivot[1], d.pivot[2]}};
   if (!c.motion.keys.empty()) c.advance(0.0);  // the pose at t = 0
   // --- end sampled shapes and animation ---
   return c;
 }
+
+// --- thermal ---
+template <int D>
+std::optional<ThermalStage<D>> makeThermal(const Scene& scene) {
+  if (!scene.thermal) return std::nullopt;
+  ThermalSettings settings = *scene.thermal;
+  for (std::size_t c = 0; c < scene.colliders.size(); ++c)
+    if (scene.colliders[c].temperature) settings.colliders.push_back({c, *scene.colliders[c].temperature});
+  // The conduction kernel spans the model's interaction radius (the seed's h is twice its r).
+  const double h = scene.model == "seed_field" ? 2.0 * scene.seedField.radius : scene.clavet.radius;
+  return ThermalStage<D>(settings, scene.particleSpacing, h);
+}
+// --- end thermal ---
 
 template <int D>
 std::variant<ClavetModel<D>, SeedFieldHost<D>> makeModel(const Scene& scene) {
@@ -43,7 +57,9 @@ std::variant<ClavetModel<D>, SeedFieldHost<D>> makeModel(const Scene& scene) {
 
 template <int D>
 Simulation<D>::Simulation(const Scene& scene)
-    : scene_(scene), model_(makeModel<D>(scene)), gravity_(sceneVector<D>(scene.gravity)) {
+    : scene_(scene), model_(makeModel<D>(scene)), thermal_(makeThermal<D>(scene)),
+      gravity_(sceneVector<D>(scene.gravity)) {
+  if (thermal_) thermal_->attach(particles_);
   for (const ColliderDesc& c : scene_.colliders) colliders_.push_back(makeCollider<D>(c));
   for (EmitterDesc& e : scene_.emitters) placeVentOnSurface<D>(e, colliders_);  // scene/vent_keys.h
   for (const EmitterDesc& e : scene_.emitters) emitters_.emplace_back(e, scene_.density);
@@ -77,13 +93,21 @@ void Simulation<D>::spatialSort() {
 
 template <int D>
 StepReport Simulation<D>::step(double dt) {
-  for (Emitter<D>& e : emitters_) emittedThisFrame_ += e.emit(particles_, time_, dt);
+  for (Emitter<D>& e : emitters_) {
+    const std::size_t before = particles_.size();
+    emittedThisFrame_ += e.emit(particles_, time_, dt);
+    if (thermal_)  // thermal: emission temperature (default: the material's eruption temperature)
+      thermal_->initialise(particles_, before,
+                           e.desc().temperature.value_or(thermal_->settings().material.eruptionTemperature));
+  }
   if (steps_ % kSortInterval == 0) spatialSort();
   // Bodies move first: the step's collisions are resolved against their pose at time + dt, so no
   // particle is left inside a body that moved onto it during the step.
   for (Collider<D>& c : colliders_) c.advance(dt);
+  if (thermal_) thermal_->beforeModelStep(particles_);
   StepReport report = std::visit(
       [&](auto& model) { return model.step(particles_, colliders_, gravity_, dt); }, model_);
+  if (thermal_) thermalReport_ = thermal_->afterModelStep(particles_, colliders_, dt);
   for (float& a : particles_.ages()) a += float(dt);
   removedThisFrame_ += removeOutsideDomain();
   time_ += dt;

@@ -87,7 +87,6 @@ void readSampledCollider(const ObjectReader& r, const std::string& type, int dim
 }
 
 void readColliderMotion(const ObjectReader& r, int dim, ColliderDesc& c) {
-  if (r.has("temperature")) c.temperature = r.number("temperature", kPositive);
   c.pivot = r.vector("pivot", dim, defaultPivot(c));
   if (!r.has("keys")) return;
   for (const double v : c.velocity)

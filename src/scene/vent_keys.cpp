@@ -42,7 +42,6 @@ void readVent(const ObjectReader& r, int dim, EmitterDesc& e) {
   readRate(r, e);
   e.speedFromRate = !r.has("speed");
   if (!e.speedFromRate) e.speed = r.number("speed", kPositive);
-  if (r.has("temperature")) e.temperature = r.number("temperature", kPositive);
   e.start = r.number("start", 0.0, kNonNegative);
   e.stop = r.number("stop", 1e30, kNonNegative);
   if (e.stop <= e.start) r.fail("stop", "must be later than start");

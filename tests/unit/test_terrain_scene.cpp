@@ -23,7 +23,7 @@ TEST(TerrainScene, DemoLoadsItsDemAndBoulderRelativeToTheSceneFile) {
   EXPECT_DOUBLE_EQ(cone.x0(), -3.6);
   EXPECT_NEAR(cone.maxHeight(), 1.6, 1e-4);             // the summit (scripts/make_volcano_dem.py)
   EXPECT_NEAR(cone.height(0.9, 0.0), 1.0415, 2e-3);     // the vent's ground, bilinear between nodes
-  EXPECT_EQ(s->colliders[0].temperature, 300.0);
+  EXPECT_FALSE(s->colliders[0].temperature.has_value());  // no thermal section: no heat sink
   ASSERT_TRUE(s->colliders[1].mesh);
   EXPECT_LT(s->colliders[1].mesh->distance(Vec3{{2.0, 0.05, s->colliders[1].pivot[2]}}), -0.2);  // inside the boulder
 }
