@@ -13,6 +13,13 @@ struct StepReport {
   double meanDensityError = 0.0;
   int pressureIterations = 0;
   int viscosityIterations = 0;
+  // --- SPH (models/sph.h): sums and maxima over the step's CFL sub-steps ---
+  int divergenceIterations = 0;
+  int subSteps = 0;
+  double pressureResidual = 0.0;   ///< final mean density error of the density solve (max over sub-steps)
+  double viscosityResidual = 0.0;  ///< CG relative residual (max over sub-steps)
+  const char* failure = nullptr;   ///< set when a solve diverged: why (the run stops)
+  // --- end SPH ---
   bool finite = true;              ///< false: a NaN/Inf appeared; the run must stop
 };
 

@@ -1,0 +1,191 @@
+#include "models/sph.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/parallel.h"
+
+namespace molten {
+namespace {
+
+/// Keeps particles on the fluid side of every collider (a safety net behind the boundary
+/// particles, which do the physics): project out, remove the approaching normal velocity.
+template <int D>
+void projectOutOfColliders(std::span<Vec<D>> x, std::span<Vec<D>> v, std::span<const Collider<D>> colliders) {
+  if (colliders.empty()) return;
+  parallelFor(0, x.size(), [&](std::size_t i) {
+    for (const Collider<D>& c : colliders) {
+      const double d = c.distance(x[i]);
+      if (d >= 0.0) continue;
+      const Vec<D> N = c.outwardNormal(x[i]);
+      x[i] -= N * d;
+      const double vn = dot(v[i] - c.velocity, N);
+      if (vn < 0.0) v[i] -= N * vn;
+    }
+  }, 1024);
+}
+
+template <int D>
+double maxSpeedSquared(std::span<const Vec<D>> v, std::span<const Vec<D>> x) {
+  // NaN compares false everywhere, so a non-finite particle is mapped to +inf explicitly.
+  return parallelMax(v.size(), 0.0, [&](std::size_t i) {
+    const double s2 = squaredNorm(v[i]);
+    return std::isfinite(s2) && isFinite(x[i]) ? s2 : std::numeric_limits<double>::infinity();
+  });
+}
+
+}  // namespace
+
+template <int D>
+double latticeKernelSum(const CubicSplineKernel<D>& W, double spacing) {
+  const int reach = int(std::ceil(W.h / spacing)) + 1;
+  double sum = 0.0;
+  for (int a = -reach; a <= reach; ++a)
+    for (int b = -reach; b <= reach; ++b)
+      for (int c = (D == 3 ? -reach : 0); c <= (D == 3 ? reach : 0); ++c)
+        sum += W.W(spacing * std::sqrt(double(a * a + b * b + c * c)));
+  return sum * std::pow(spacing, D);
+}
+
+// Sum over lattice neighbours x_j = -x_ij of 2(d+2) V (v_ij . x_ij) / (r^2 + 0.01 h^2) gradW_ij.
+template <int D>
+double laplacianLatticeResponse(const CubicSplineKernel<D>& W, double spacing, const Vec<D>& t, const Vec<D>& n) {
+  const double V = std::pow(spacing, D) / latticeKernelSum(W, spacing);
+  const int reach = int(std::ceil(W.h / spacing)) + 1;
+  Vec<D> sum{};
+  for (int a = -reach; a <= reach; ++a)
+    for (int b = -reach; b <= reach; ++b)
+      for (int c = (D == 3 ? -reach : 0); c <= (D == 3 ? reach : 0); ++c) {
+        Vec<D> xj;
+        xj[0] = a * spacing; xj[1] = b * spacing;
+        if constexpr (D == 3) xj[2] = c * spacing;
+        const Vec<D> vij = t * (-0.5 * dot(n, xj) * dot(n, xj)), xij = -xj;
+        const double r2 = squaredNorm(xij);
+        sum += xij * (2.0 * (D + 2) * V * dot(vij, xij) / (r2 + 0.01 * W.h * W.h) * kernelDerivativeOverR(W, std::sqrt(r2)));
+      }
+  return dot(sum, t);
+}
+
+namespace {
+template <int D>
+double laplacianCalibrationOf(const CubicSplineKernel<D>& W, double spacing) {
+  Vec<D> ex{}, ey{}, t{}, n{};
+  ex[0] = 1.0; ey[1] = 1.0;
+  t = (ex - ey) * std::sqrt(0.5);
+  n = (ex + ey) * std::sqrt(0.5);
+  const double axis = laplacianLatticeResponse(W, spacing, ex, ey), diagonal = laplacianLatticeResponse(W, spacing, t, n);
+  return 2.0 / (axis + diagonal);
+}
+}  // namespace
+
+template <int D>
+SphModel<D>::SphModel(const SphSettings& settings)
+    : settings_(settings), kernel_{settings.radius},
+      latticeSum_(latticeKernelSum(kernel_, settings.particleSpacing)),
+      laplacianCalibration_(settings.calibrateLaplacian ? laplacianCalibrationOf(kernel_, settings.particleSpacing) : 1.0) {}
+
+// CFL condition (BK17 Sec. 6): dt <= cfl spacing / v_max, with v_max including what gravity adds
+// over the step; split the remaining frame time evenly. The viscosity never enters.
+template <int D>
+double SphModel<D>::cflTimeStep(const ParticleSet<D>& p, const Vec<D>& g, double remaining) const {
+  const double vmax = std::sqrt(maxSpeedSquared<D>(p.velocities(), p.positions()));
+  const double cap = std::min(remaining, settings_.maxTimeStep);
+  const double speed = vmax + norm(g) * cap;
+  double dt = speed > 0.0 ? std::min(cap, settings_.cflNumber * settings_.particleSpacing / speed) : cap;
+  if (!std::isfinite(dt)) return cap;
+  const double pieces = std::ceil(remaining / dt - 1e-9);
+  return remaining / std::max(pieces, 1.0);
+}
+
+// One DFSPH step (BK17 Alg. 1) with the implicit viscosity as the non-pressure force.
+template <int D>
+void SphModel<D>::subStep(ParticleSet<D>& p, std::span<const Collider<D>> colliders, const Vec<D>& g,
+                          double dt, StepReport& report) {
+  const SphSettings& s = settings_;
+  const PeriodicBox<D> box = periodicBoxOf<D>(s);
+  auto x = p.positions();
+  auto v = p.velocities();
+  // Neighbourhoods, densities and DFSPH factors at x^n.
+  builder_.build(x, boundary_.x, box, kernel_, pairs_);
+  scratch_.latticeSum = latticeSum_;
+  scratch_.laplacianCalibration = laplacianCalibration_;
+  scratch_.volume.resize(p.size());
+  const auto m = p.masses();
+  for (std::size_t i = 0; i < p.size(); ++i) scratch_.volume[i] = m[i] / (s.restDensity * latticeSum_);
+  scratch_.boundaryVelocity.resize(boundary_.x.size());
+  for (std::size_t b = 0; b < boundary_.x.size(); ++b) scratch_.boundaryVelocity[b] = colliders[boundary_.collider[b]].velocity;
+  computeDensities(pairs_, boundary_, kernel_, scratch_);
+  recordDensityError(report);
+  double err = 0.0;
+  if (s.divergenceSolve)  // Alg. 1 line 3: make v^n divergence-free
+    report.divergenceIterations += solvePressure(true, pairs_, boundary_, v, dt, s.divergenceTolerance,
+                                                 s.maxPressureIterations, s.pressureRelaxation, scratch_, err);
+  // Non-pressure forces: gravity explicitly, viscosity implicitly (Weiler 2018).
+  parallelFor(0, p.size(), [&](std::size_t i) { v[i] += g * dt; }, 4096);
+  computeViscosities(p, pairs_, s, scratch_);
+  double residual = 0.0;
+  report.viscosityIterations += solveViscosity(p, pairs_, boundary_, colliders, scratch_, s.radius, dt,
+                                               s.viscosityTolerance, s.maxViscosityIterations, v, residual);
+  report.viscosityResidual = std::max(report.viscosityResidual, residual);
+  // Alg. 1 line 7: constant density.
+  report.pressureIterations += solvePressure(false, pairs_, boundary_, v, dt, s.densityTolerance,
+                                             s.maxPressureIterations, s.pressureRelaxation, scratch_, err);
+  report.pressureResidual = std::max(report.pressureResidual, err);
+  parallelFor(0, p.size(), [&](std::size_t i) {
+    x[i] += v[i] * dt;
+    box.wrap(x[i]);
+  }, 4096);
+  projectOutOfColliders<D>(x, v, colliders);
+  for (std::size_t b = 0; b < boundary_.x.size(); ++b) boundary_.x[b] += scratch_.boundaryVelocity[b] * dt;
+  if (!std::isfinite(residual) || residual > s.viscosityTolerance * 1e6)
+    report.failure = "the implicit viscosity solve diverged (CG residual not finite or growing)";
+  else if (!std::isfinite(err) || err > 0.1)
+    report.failure = "the density solve diverged (compression above 10 %)";
+}
+
+template <int D>
+void SphModel<D>::recordDensityError(StepReport& report) const {
+  const std::size_t n = scratch_.density.size();
+  if (n == 0) return;
+  const double sum = parallelSum<double>(n, 0.0, [&](std::size_t i) { return std::max(scratch_.density[i] - 1.0, 0.0); });
+  const double top = parallelMax(n, 0.0, [&](std::size_t i) { return scratch_.density[i] - 1.0; });
+  report.maxDensityError = std::max(report.maxDensityError, top);
+  report.meanDensityError = std::max(report.meanDensityError, sum / double(n));
+}
+
+template <int D>
+StepReport SphModel<D>::step(ParticleSet<D>& particles, std::span<const Collider<D>> colliders,
+                             const Vec<D>& gravity, double dt) {
+  StepReport report;
+  if (!boundary_.sampled || boundary_.x.empty() != colliders.empty()) {
+    sampleBoundary<D>(colliders, particles.positions(), settings_, boundary_);
+    computeBoundaryVolumes(boundary_, settings_, kernel_);
+  }
+  double done = 0.0;
+  report.dt = std::numeric_limits<double>::infinity();
+  while (done < dt * (1.0 - 1e-12) && !particles.empty()) {
+    const double h = cflTimeStep(particles, gravity, dt - done);
+    subStep(particles, colliders, gravity, h, report);
+    done += h;
+    report.dt = std::min(report.dt, h);
+    ++report.subSteps;
+    if (report.failure) break;
+  }
+  if (report.subSteps == 0) report.dt = dt;
+  report.particles = particles.size();
+  report.meanNeighbors = particles.empty() ? 0.0 : double(pairs_.j.size()) / double(particles.size());
+  const double top = maxSpeedSquared<D>(particles.velocities(), particles.positions());
+  report.maxSpeed = std::sqrt(top);
+  report.finite = std::isfinite(top) && report.failure == nullptr;
+  return report;
+}
+
+template double laplacianLatticeResponse<2>(const CubicSplineKernel<2>&, double, const Vec<2>&, const Vec<2>&);
+template double laplacianLatticeResponse<3>(const CubicSplineKernel<3>&, double, const Vec<3>&, const Vec<3>&);
+template double latticeKernelSum<2>(const CubicSplineKernel<2>&, double);
+template double latticeKernelSum<3>(const CubicSplineKernel<3>&, double);
+template class SphModel<2>;
+template class SphModel<3>;
+
+}  // namespace molten

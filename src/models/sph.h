@@ -1,0 +1,159 @@
+#pragma once
+// Incompressible SPH for viscous fluids in SI units:
+//  - DFSPH (Bender & Koschier 2015, 2017): divergence-free and constant-density solves,
+//  - implicit viscosity (Weiler, Koschier, Brand & Bender 2018, CGF 37(2)): matrix-free CG on
+//    (M + dt L) v = M v*, block-Jacobi preconditioner, warm start from v*,
+//  - boundary particles sampled from the colliders (Akinci et al. 2012), viscous wall coupling
+//    scaled by the collider friction (0 free-slip, 1 no-slip),
+//  - optional yield stress (Papanastasiou 1987 regularised Bingham),
+//  - CFL-adaptive sub-steps inside step(dt); dt never depends on the viscosity.
+#include <array>
+#include <span>
+#include <vector>
+
+#include "core/collider.h"
+#include "core/kernels.h"
+#include "core/neighbor_grid.h"
+#include "core/particles.h"
+#include "models/sph_pairs.h"
+#include "models/step_report.h"
+
+namespace molten {
+
+struct SphSettings {
+  double radius = 0.1;               ///< h, m, > 0: kernel support (2 particle spacings typical)
+  double particleSpacing = 0.05;     ///< m, > 0: the emitters' lattice spacing (CFL length)
+  double restDensity = 1000.0;       ///< rho0, kg/m^3, > 0
+  double viscosity = 1e3;            ///< mu, Pa s, >= 0: where particles carry no "viscosity"
+  double cflNumber = 0.4;            ///< dt <= cfl spacing / v_max, (0, 1]
+  double maxTimeStep = 0.02;         ///< s, > 0: upper bound of a sub-step
+  double densityTolerance = 1e-3;    ///< mean relative compression after the density solve
+  double divergenceTolerance = 1e-3; ///< mean dt Drho/Dt / rho0 after the divergence solve
+  int maxPressureIterations = 100;
+  double pressureRelaxation = 1.0;   ///< omega of the Jacobi pressure updates, (0, 1]
+  bool divergenceSolve = true;       ///< DFSPH divergence-free solve (Alg. 2 of BK17)
+  double viscosityTolerance = 1e-6;  ///< CG relative residual |r| / |b|
+  int maxViscosityIterations = 1000;
+  bool calibrateLaplacian = true;    ///< scale Weiler's Laplacian to be exact on the rest lattice
+  double boundaryMargin = 0.5;       ///< m: infinite colliders are sampled this far around the fluid
+  double yieldStress = 0.0;          ///< tau0, Pa, >= 0: Bingham yield stress (0 = Newtonian)
+  double regularisation = 100.0;     ///< Papanastasiou exponent m, s, > 0
+  double maxViscosity = 1e7;         ///< Pa s: cap of the regularised effective viscosity
+  std::array<bool, 3> periodic{};    ///< periodic axes (period: periodicMin..periodicMax)
+  std::array<double, 3> periodicMin{}, periodicMax{};
+  bool boundaryRegionSet = false;    ///< sample colliders inside boundaryMin..boundaryMax
+  std::array<double, 3> boundaryMin{}, boundaryMax{};
+};
+
+template <int D>
+PeriodicBox<D> periodicBoxOf(const SphSettings& s) {
+  PeriodicBox<D> box;
+  for (int k = 0; k < D; ++k) {
+    box.axis[k] = s.periodic[k];
+    box.lo[k] = s.periodicMin[k];
+    box.hi[k] = s.periodicMax[k];
+  }
+  return box;
+}
+
+/// Boundary particles (Akinci 2012): positions, volumes, the collider each samples.
+template <int D>
+struct SphBoundary {
+  std::vector<Vec<D>> x;
+  std::vector<double> volume;        ///< V_b = 1 / sum_k W_bk, m^D
+  std::vector<std::uint32_t> collider;
+  bool sampled = false;
+};
+
+/// Per-sub-step scratch, recomputed from the particle set every sub-step (never permuted).
+template <int D>
+struct SphScratch {
+  double latticeSum = 1.0;           ///< c of SphModel::latticeSum()
+  double laplacianCalibration = 1.0; ///< of SphModel::laplacianCalibration()
+  std::vector<double> density;       ///< rho_i / rho0
+  std::vector<double> volume;        ///< V_i = m_i / (rho0 c): rest volume, lattice-corrected
+  std::vector<double> pressureDenominator;
+  std::vector<double> kappa;
+  std::vector<Vec<D>> boundaryVelocity;
+  std::vector<double> viscosity;     ///< effective mu_i, Pa s
+  std::vector<double> pairWeight;    ///< Weiler 2018 pair coefficient g_ij (see sph_viscosity.cpp)
+  std::vector<double> blockInverse;  ///< D x D inverse diagonal block per particle (preconditioner)
+  std::vector<Vec<D>> rhs, residual, direction, product, preconditioned;
+};
+
+template <int D>
+class SphModel {
+ public:
+  explicit SphModel(const SphSettings& settings);
+
+  /// Advances by dt in CFL sub-steps (each <= dt and <= maxTimeStep).
+  StepReport step(ParticleSet<D>& particles, std::span<const Collider<D>> colliders,
+                  const Vec<D>& gravity, double dt);
+
+  const SphSettings& settings() const { return settings_; }
+  SphSettings& settings() { return settings_; }
+  const SphBoundary<D>& boundary() const { return boundary_; }
+  /// Sum of W over an ideal lattice of the particle spacing times spacing^D (the kernel's lattice
+  /// normalisation c; rest volumes are m / (rho0 c) so a lattice has density exactly rho0).
+  double latticeSum() const { return latticeSum_; }
+  /// 1 / (response of Weiler's Laplacian to a unit quadratic shear on the rest lattice, averaged
+  /// over an axis-aligned and a diagonal shear direction); see docs/sph.md.
+  double laplacianCalibration() const { return laplacianCalibration_; }
+
+ private:
+  double cflTimeStep(const ParticleSet<D>& particles, const Vec<D>& gravity, double remaining) const;
+  void recordDensityError(StepReport& report) const;
+  void subStep(ParticleSet<D>& particles, std::span<const Collider<D>> colliders, const Vec<D>& gravity,
+               double dt, StepReport& report);
+
+  SphSettings settings_;
+  CubicSplineKernel<D> kernel_;
+  double latticeSum_ = 1.0;
+  double laplacianCalibration_ = 1.0;
+  SphBoundary<D> boundary_;
+  SphPairs<D> pairs_;
+  PairBuilder<D> builder_;
+  SphScratch<D> scratch_;
+};
+
+// Sub-steps (free functions, exposed for tests and other compositions).
+
+/// Samples the colliders' solid side within h of their surfaces on layers at (l + 1/2) spacing.
+template <int D>
+void sampleBoundary(std::span<const Collider<D>> colliders, std::span<const Vec<D>> fluid,
+                    const SphSettings& s, SphBoundary<D>& boundary);
+/// Akinci 2012 eq. 4: V_b = 1 / sum_k W_bk over boundary particles (periodic images included).
+template <int D>
+void computeBoundaryVolumes(SphBoundary<D>& boundary, const SphSettings& s, const CubicSplineKernel<D>& W);
+/// rho_i / rho0 = sum_j V_j W_ij (fluid and boundary), and the DFSPH denominators.
+template <int D>
+void computeDensities(const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
+                      const CubicSplineKernel<D>& W, SphScratch<D>& scratch);
+/// DFSPH pressure solve (BK17 Alg. 2 and 3). Returns iterations; error = final mean error.
+template <int D>
+int solvePressure(bool divergence, const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
+                  std::span<Vec<D>> v, double dt, double tolerance, int maxIterations, double relaxation,
+                  SphScratch<D>& scratch, double& error);
+/// Effective viscosity per particle: "viscosity" attribute or the constant, plus the yield term.
+template <int D>
+void computeViscosities(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphSettings& s,
+                        SphScratch<D>& scratch);
+/// Weiler 2018 implicit viscosity solve on v (in: v*, out: v^{n+1}). Returns CG iterations.
+template <int D>
+int solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
+                   std::span<const Collider<D>> colliders, SphScratch<D>& scratch, double h, double dt,
+                   double tolerance, int maxIterations, std::span<Vec<D>> v, double& residual);
+
+/// Weiler's Laplacian of v = t (n.x)^2 / 2 (exact answer t, t perpendicular to n) at a site of the
+/// lattice, dotted with t (no calibration applied).
+template <int D>
+double laplacianLatticeResponse(const CubicSplineKernel<D>& W, double spacing, const Vec<D>& t, const Vec<D>& n);
+
+/// Lattice normalisation c = spacing^D sum_k W(|k| spacing) over the integer lattice.
+template <int D>
+double latticeKernelSum(const CubicSplineKernel<D>& W, double spacing);
+
+extern template class SphModel<2>;
+extern template class SphModel<3>;
+
+}  // namespace molten

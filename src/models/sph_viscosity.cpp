@@ -1,0 +1,194 @@
+// Implicit viscosity of Weiler, Koschier, Brand & Bender 2018 ("A physically consistent implicit
+// viscosity solver for SPH fluids", CGF 37(2)). Their Laplacian (eq. 10)
+//   lap v_i = 2(d+2) sum_j (m_j/rho_j) (v_ij . x_ij) / (|x_ij|^2 + 0.01 h^2) gradW_ij
+// times mu/rho_i, in force form, is F_i = -sum_j g_ij x_ij (x_ij . v_ij) with the symmetric pair
+// weight g_ij = 2(d+2) mu_ij c V_i V_j (-W'(r)/r) / (r^2 + 0.01 h^2) >= 0, V = m/(rho c) (lattice-
+// corrected volumes, so that sum_j V_j W_ij = 1 as the Laplacian assumes; c V_i = m_i/rho_i). Backward Euler
+// gives (M + dt L) v = M v*, symmetric positive definite, solved by CG (their Sec. 4) with the
+// D x D block-Jacobi preconditioner, warm-started from v*. Pair forces are equal, opposite and
+// along x_ij, so linear and angular momentum are conserved up to the CG residual.
+#include <algorithm>
+#include <cmath>
+
+#include "core/parallel.h"
+#include "models/sph.h"
+
+namespace molten {
+namespace {
+
+/// Inverts a symmetric D x D matrix (row-major) by cofactors.
+template <int D>
+void invertBlock(const double* a, double* out) {
+  if constexpr (D == 2) {
+    const double det = a[0] * a[3] - a[1] * a[2];
+    out[0] = a[3] / det; out[1] = -a[1] / det; out[2] = -a[2] / det; out[3] = a[0] / det;
+  } else {
+    const double c0 = a[4] * a[8] - a[5] * a[7], c1 = a[5] * a[6] - a[3] * a[8], c2 = a[3] * a[7] - a[4] * a[6];
+    const double inv = 1.0 / (a[0] * c0 + a[1] * c1 + a[2] * c2);
+    out[0] = c0 * inv; out[1] = (a[2] * a[7] - a[1] * a[8]) * inv; out[2] = (a[1] * a[5] - a[2] * a[4]) * inv;
+    out[3] = c1 * inv; out[4] = (a[0] * a[8] - a[2] * a[6]) * inv; out[5] = (a[2] * a[3] - a[0] * a[5]) * inv;
+    out[6] = c2 * inv; out[7] = (a[1] * a[6] - a[0] * a[7]) * inv; out[8] = (a[0] * a[4] - a[1] * a[3]) * inv;
+  }
+}
+
+template <int D>
+Vec<D> applyBlock(const double* m, const Vec<D>& x) {
+  Vec<D> y{};
+  for (int r = 0; r < D; ++r)
+    for (int c = 0; c < D; ++c) y[r] += m[r * D + c] * x[c];
+  return y;
+}
+
+/// No-slip wall velocity of Morris, Fox & Zhu 1997 (JCP 136, eq. 28-29): a wall particle at depth
+/// d_b behind the surface takes v_b = v_w - (d_b / d_i)(v_i - v_w), so that the velocity vanishes
+/// at the surface and not half a layer behind it; beta = d_b / d_i is capped at 1.5 as there.
+/// Linear in v_i, so the pair weight becomes (1 + beta) g_ib against v_w: still implicit and SPD.
+inline double morrisFactor(double fluidDistance, double wallDepth) {
+  constexpr double kBetaMax = 1.5;
+  return 1.0 + (fluidDistance > 0.0 ? std::min(wallDepth / fluidDistance, kBetaMax) : kBetaMax);
+}
+
+/// Pair weights g_ij, the right-hand side M v* + dt sum_b g_ib x_ib (x_ib . v_b) and the inverse
+/// diagonal blocks m_i I + dt sum_j g_ij x_ij x_ij^T. Wall pairs use mu_b = friction mu_i.
+template <int D>
+void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
+                       std::span<const Collider<D>> colliders, SphScratch<D>& s, double h, double dt,
+                       std::span<const Vec<D>> vStar) {
+  const std::size_t n = pairs.fluidCount;
+  const auto m = p.masses();
+  const auto xi = p.positions();
+  const double eps = 0.01 * h * h, factor = 2.0 * (D + 2) * s.laplacianCalibration;
+  s.pairWeight.resize(pairs.j.size());
+  s.blockInverse.resize(n * D * D);
+  s.rhs.resize(n);
+  parallelFor(0, n, [&](std::size_t i) {
+    const double Vi = s.latticeSum * s.volume[i] / s.density[i];
+    double block[D * D] = {};
+    Vec<D> rhs = vStar[i] * m[i];
+    for (std::uint32_t k = pairs.begin(std::uint32_t(i)); k < pairs.end(std::uint32_t(i)); ++k) {
+      const std::uint32_t j = pairs.j[k];
+      const Vec<D>& x = pairs.xij[k];
+      const double kernel = -pairs.dWr[k] / (squaredNorm(x) + eps);
+      double g;
+      if (pairs.isBoundary(k)) {
+        const std::uint32_t b = j - pairs.fluidCount;
+        const Collider<D>& wall = colliders[boundary.collider[b]];
+        const double beta = morrisFactor(wall.distance(xi[i]), -wall.distance(xi[i] - x));
+        g = factor * wall.friction * s.viscosity[i] * Vi * boundary.volume[b] * kernel * beta;
+        rhs += x * (dt * g * dot(x, s.boundaryVelocity[b]));
+      } else {
+        const double mu = 0.5 * (s.viscosity[i] + s.viscosity[j]);  // pair average
+        g = factor * mu * Vi * (s.volume[j] / s.density[j]) * kernel;
+      }
+      s.pairWeight[k] = g;
+      for (int r = 0; r < D; ++r)
+        for (int c = 0; c < D; ++c) block[r * D + c] += dt * g * x[r] * x[c];
+    }
+    for (int r = 0; r < D; ++r) block[r * D + r] += m[i];
+    invertBlock<D>(block, &s.blockInverse[i * D * D]);
+    s.rhs[i] = rhs;
+  }, 512);
+}
+
+/// y = (M + dt L) x over fluid particles (boundary velocities live in the right-hand side).
+template <int D>
+void multiply(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphScratch<D>& s, double dt,
+              std::span<const Vec<D>> x, std::span<Vec<D>> y) {
+  const auto m = p.masses();
+  parallelFor(0, pairs.fluidCount, [&](std::size_t i) {
+    Vec<D> sum = x[i] * m[i];
+    for (std::uint32_t k = pairs.begin(std::uint32_t(i)); k < pairs.end(std::uint32_t(i)); ++k) {
+      const Vec<D>& e = pairs.xij[k];
+      const Vec<D> xj = pairs.isBoundary(k) ? Vec<D>{} : x[pairs.j[k]];
+      sum += e * (dt * s.pairWeight[k] * dot(e, x[i] - xj));
+    }
+    y[i] = sum;
+  }, 512);
+}
+
+template <int D>
+double dotAll(std::span<const Vec<D>> a, std::span<const Vec<D>> b) {
+  return parallelSum<double>(a.size(), 0.0, [&](std::size_t i) { return dot(a[i], b[i]); });
+}
+
+}  // namespace
+
+// Papanastasiou 1987: mu_eff = mu + tau0 (1 - exp(-m gamma)) / gamma, gamma = sqrt(2 D:D) from the
+// SPH velocity gradient sum_j V_j (v_j - v_i) gradW_ij^T; capped at maxViscosity.
+template <int D>
+void computeViscosities(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphSettings& st,
+                        SphScratch<D>& s) {
+  const std::size_t n = pairs.fluidCount;
+  const auto field = p.attribute("viscosity");
+  const auto v = p.velocities();
+  s.viscosity.resize(n);
+  parallelFor(0, n, [&](std::size_t i) {
+    double mu = field.empty() ? st.viscosity : double(field[i]);
+    if (st.yieldStress > 0.0) {
+      double grad[D][D] = {};
+      for (std::uint32_t k = pairs.begin(std::uint32_t(i)); k < pairs.end(std::uint32_t(i)); ++k) {
+        if (pairs.isBoundary(k)) continue;
+        const std::uint32_t j = pairs.j[k];
+        const Vec<D> dv = (v[j] - v[i]) * (s.volume[j] / s.density[j] * pairs.dWr[k]);
+        for (int r = 0; r < D; ++r)
+          for (int c = 0; c < D; ++c) grad[r][c] += dv[r] * pairs.xij[k][c];
+      }
+      double dd = 0.0;
+      for (int r = 0; r < D; ++r)
+        for (int c = 0; c < D; ++c) dd += 0.25 * (grad[r][c] + grad[c][r]) * (grad[r][c] + grad[c][r]);
+      const double rate = std::sqrt(2.0 * dd), mr = st.regularisation * rate;
+      const double yieldTerm = mr > 1e-8 ? st.yieldStress * (1.0 - std::exp(-mr)) / rate
+                                         : st.yieldStress * st.regularisation;
+      mu = std::min(mu + yieldTerm, std::max(st.maxViscosity, mu));
+    }
+    s.viscosity[i] = mu;
+  }, 512);
+}
+
+template <int D>
+int solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
+                   std::span<const Collider<D>> colliders, SphScratch<D>& s, double h, double dt,
+                   double tolerance, int maxIterations, std::span<Vec<D>> v, double& residual) {
+  const std::size_t n = pairs.fluidCount;
+  assembleViscosity(p, pairs, boundary, colliders, s, h, dt, std::span<const Vec<D>>(v));
+  s.residual.resize(n); s.direction.resize(n); s.product.resize(n); s.preconditioned.resize(n);
+  auto& r = s.residual; auto& d = s.direction; auto& q = s.product; auto& z = s.preconditioned;
+  multiply<D>(p, pairs, s, dt, v, q);
+  parallelFor(0, n, [&](std::size_t i) {
+    r[i] = s.rhs[i] - q[i];
+    z[i] = applyBlock<D>(&s.blockInverse[i * D * D], r[i]);
+    d[i] = z[i];
+  }, 4096);
+  const double bNorm = std::sqrt(dotAll<D>(s.rhs, s.rhs));
+  double rz = dotAll<D>(r, z);
+  residual = bNorm > 0.0 ? std::sqrt(dotAll<D>(r, r)) / bNorm : 0.0;
+  int it = 0;
+  while (it < maxIterations && residual > tolerance && std::isfinite(residual)) {
+    multiply<D>(p, pairs, s, dt, d, q);
+    const double alpha = rz / dotAll<D>(d, q);
+    parallelFor(0, n, [&](std::size_t i) {
+      v[i] += d[i] * alpha;
+      r[i] -= q[i] * alpha;
+      z[i] = applyBlock<D>(&s.blockInverse[i * D * D], r[i]);
+    }, 4096);
+    const double rzNew = dotAll<D>(r, z);
+    const double beta = rzNew / rz;
+    rz = rzNew;
+    parallelFor(0, n, [&](std::size_t i) { d[i] = z[i] + d[i] * beta; }, 4096);
+    residual = std::sqrt(dotAll<D>(r, r)) / bNorm;
+    ++it;
+  }
+  return it;
+}
+
+#define MOLTEN_INSTANTIATE_SPH_VISCOSITY(D)                                                                 \
+  template void computeViscosities<D>(const ParticleSet<D>&, const SphPairs<D>&, const SphSettings&,         \
+                                      SphScratch<D>&);                                                      \
+  template int solveViscosity<D>(const ParticleSet<D>&, const SphPairs<D>&, const SphBoundary<D>&,           \
+                                 std::span<const Collider<D>>, SphScratch<D>&, double, double, double, int, \
+                                 std::span<Vec<D>>, double&);
+
+MOLTEN_INSTANTIATE_SPH_VISCOSITY(2)
+MOLTEN_INSTANTIATE_SPH_VISCOSITY(3)
+
+}  // namespace molten

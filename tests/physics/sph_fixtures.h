@@ -1,0 +1,64 @@
+#pragma once
+// Shared set-ups of the SPH physics tests: lattice blocks, periodic channels, momentum sums.
+#include <cmath>
+#include <vector>
+
+#include "core/collider.h"
+#include "core/particles.h"
+#include "models/sph.h"
+
+namespace molten::test {
+
+/// Settings for a fluid of the given spacing, rest density and dynamic viscosity, support h =
+/// support x spacing.
+inline SphSettings sphSettings(double spacing, double density, double viscosity, double support) {
+  SphSettings s;
+  s.particleSpacing = spacing;
+  s.radius = support * spacing;
+  s.restDensity = density;
+  s.viscosity = viscosity;
+  s.maxTimeStep = 1e30;  // only the CFL and the caller's step bound dt
+  s.viscosityTolerance = 1e-8;
+  return s;
+}
+
+/// Fills [lo, hi) with a lattice at cell centres (spacing s), mass rho s^D.
+template <int D>
+void fillBox(ParticleSet<D>& p, const Vec<D>& lo, const Vec<D>& hi, double s, double rho) {
+  int n[D];
+  long total = 1;
+  for (int k = 0; k < D; ++k) { n[k] = int(std::lround((hi[k] - lo[k]) / s)); total *= n[k]; }
+  for (long c = 0; c < total; ++c) {
+    Vec<D> x;
+    long rest = c;
+    for (int k = 0; k < D; ++k) { x[k] = lo[k] + (double(rest % n[k]) + 0.5) * s; rest /= n[k]; }
+    p.add(x, Vec<D>{}, rho * std::pow(s, D));
+  }
+}
+
+template <int D>
+Collider<D> plane(const Vec<D>& point, const Vec<D>& normal, double friction) {
+  Collider<D> c;
+  c.shape = ColliderShape::Plane;
+  c.point = point;
+  c.normal = normal;
+  c.friction = friction;
+  return c;
+}
+
+template <int D>
+Vec<D> linearMomentum(const ParticleSet<D>& p) {
+  Vec<D> P{};
+  for (std::size_t i = 0; i < p.size(); ++i) P += p.velocities()[i] * p.masses()[i];
+  return P;
+}
+
+template <int D>
+Vec3 angularMomentum(const ParticleSet<D>& p) {
+  Vec3 L{};
+  for (std::size_t i = 0; i < p.size(); ++i)
+    L += cross(toVec3(p.positions()[i]), toVec3(p.velocities()[i])) * p.masses()[i];
+  return L;
+}
+
+}  // namespace molten::test
