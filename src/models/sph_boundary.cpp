@@ -50,9 +50,13 @@ void sampleBoundary(std::span<const Collider<D>> colliders, std::span<const Vec<
   int dims[D];
   long total = 1;
   for (int k = 0; k < D; ++k) {
+    // On the global lattice (k + 1/2) a, as the emitters fill boxes with corners on it: wall
+    // samples then sit mid-layer, away from the bin edges. Periodic axes keep the exact period.
+    if (!s.periodic[k]) lo[k] = std::floor(lo[k] / a) * a;
     dims[k] = std::max(1, int(std::floor((hi[k] - lo[k]) / a + 1e-9)));
     total *= dims[k];
   }
+  const int layers = std::max(1, int(std::ceil(s.radius / a - 1e-9)));
   for (long cell = 0; cell < total; ++cell) {
     Vec<D> x;
     long rest = cell;
@@ -62,9 +66,10 @@ void sampleBoundary(std::span<const Collider<D>> colliders, std::span<const Vec<
     }
     for (std::uint32_t c = 0; c < colliders.size(); ++c) {
       const double d = colliders[c].distance(x);
-      if (!(d < 0.0 && d >= -s.radius)) continue;
-      const double layer = std::floor(-d / a) + 0.5;
-      boundary.x.push_back(x + colliders[c].outwardNormal(x) * (d + layer * a));
+      if (!(d <= 0.0)) continue;
+      const double layer = std::floor(-d / a + 1e-6);  // bin [l a, (l + 1) a) behind the surface
+      if (layer >= layers) continue;
+      boundary.x.push_back(x + colliders[c].outwardNormal(x) * (d + (layer + 0.5) * a));
       boundary.collider.push_back(c);
     }
   }

@@ -75,9 +75,9 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
     if (!report.finite) {
       summary.status = "diverged";
       summary.message = fmt::format(
-          "the simulation diverged (non-finite values) during frame {}; frames 1..{} in {} are intact. "
+          "the simulation diverged ({}) during frame {}; frames 1..{} in {} are intact. "
           "Lower the time step (time.substeps) or the stiffness and run again.",
-          f, f - 1, dir);
+          report.failure ? report.failure : "non-finite values", f, f - 1, dir);
       break;
     }
     ParticleFrame frame = frameFromParticles(sim.particles());
@@ -91,7 +91,11 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
                                        {"particles", report.particles}, {"steps", report.steps},
                                        {"wall_s", wall}, {"max_speed", report.maxSpeed},
                                        {"mean_neighbors", report.last.meanNeighbors},
-                                       {"max_density_error", report.maxDensityError}});
+                                       {"max_density_error", report.maxDensityError},
+                                       {"mean_density_error", report.meanDensityError},
+                                       {"pressure_iterations", report.pressureIterations},
+                                       {"viscosity_iterations", report.viscosityIterations},
+                                       {"sub_steps", report.subSteps}});
     summary.framesWritten = f;
     summary.steps = sim.steps();
     manifest.json["frames_written"] = f;

@@ -7,6 +7,7 @@
 #include "io/strict_json.h"
 #include "scene/model_keys.h"
 #include "scene/seed_field_keys.h"
+#include "scene/sph_keys.h"
 
 namespace molten {
 namespace {
@@ -103,7 +104,7 @@ ColliderDesc parseCollider(const ObjectReader& r, int dim, std::size_t index) {
 }
 
 void parseModel(const ObjectReader& r, Scene& scene) {
-  scene.model = r.choice("type", {"clavet", "seed_field"});
+  scene.model = r.choice("type", {"clavet", "seed_field", "sph"});
   scene.modelJson = r.json();
   if (scene.model == "clavet") {
     ClavetSettings& s = scene.clavet;
@@ -116,6 +117,8 @@ void parseModel(const ObjectReader& r, Scene& scene) {
                                    scene.particleSpacing));
   } else if (scene.model == "seed_field") {
     readSeedFieldModel(r, scene.time, scene.particleSpacing, scene.seedField);
+  } else if (scene.model == "sph") {
+    readSphModel(r, scene.dimension, scene.particleSpacing, scene.density, scene.sph);
   }
   r.finish();
 }
@@ -211,7 +214,8 @@ Result<Scene> loadScene(const std::string& file, const std::vector<std::string>&
 
 std::string sceneKeyReference() {
   return "## model (type \"clavet\")\n\n" + describeFields<ClavetSettings>(clavetKeys()) +
-         "\n## model (type \"seed_field\")\n\n" + describeFields<SeedFieldSettings>(seedFieldKeys());
+         "\n## model (type \"seed_field\")\n\n" + describeFields<SeedFieldSettings>(seedFieldKeys()) +
+         "\n## model (type \"sph\")\n\n" + describeFields<SphSettings>(sphKeys());
 }
 
 }  // namespace molten

@@ -11,6 +11,7 @@
 #include "core/result.h"
 #include "models/clavet.h"
 #include "models/seed_field.h"
+#include "models/sph.h"
 
 namespace molten {
 
@@ -71,6 +72,7 @@ struct Scene {
   std::string model = "clavet";
   ClavetSettings clavet;
   SeedFieldSettings seedField;        ///< model "seed_field" (scene/seed_field_keys.h)
+  SphSettings sph;                    ///< model "sph" (scene/sph_keys.h)
   nlohmann::json modelJson;           ///< the raw "model" section (for models parsed elsewhere)
   std::vector<EmitterDesc> emitters;
   std::vector<ColliderDesc> colliders;

@@ -25,8 +25,9 @@ Collider<D> makeCollider(const ColliderDesc& d) {
 }
 
 template <int D>
-std::variant<ClavetModel<D>, SeedFieldHost<D>> makeModel(const Scene& scene) {
+std::variant<ClavetModel<D>, SeedFieldHost<D>, SphModel<D>> makeModel(const Scene& scene) {
   if (scene.model == "seed_field") return SeedFieldHost<D>(scene.seedField);
+  if (scene.model == "sph") return SphModel<D>(scene.sph);
   return ClavetModel<D>(scene.clavet);
 }
 }  // namespace
@@ -89,7 +90,12 @@ FrameReport Simulation<D>::advanceFrame() {
     ++f.steps;
     f.maxSpeed = std::max(f.maxSpeed, f.last.maxSpeed);
     f.maxDensityError = std::max(f.maxDensityError, f.last.maxDensityError);
+    f.meanDensityError = std::max(f.meanDensityError, f.last.meanDensityError);
+    f.pressureIterations += f.last.pressureIterations + f.last.divergenceIterations;
+    f.viscosityIterations += f.last.viscosityIterations;
+    f.subSteps += f.last.subSteps;
     if (!f.last.finite) {
+      f.failure = f.last.failure;
       f.finite = false;
       break;
     }

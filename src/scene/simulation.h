@@ -10,6 +10,7 @@
 #include "core/particles.h"
 #include "models/clavet.h"
 #include "models/seed_field_host.h"
+#include "models/sph.h"
 #include "scene/emitters.h"
 #include "scene/scene.h"
 
@@ -23,6 +24,9 @@ struct FrameReport {
   StepReport last;            ///< the last step's numerics
   double maxSpeed = 0.0;      ///< over the frame's steps, m/s
   double maxDensityError = 0.0;
+  double meanDensityError = 0.0;    ///< max over the frame's steps
+  int pressureIterations = 0, viscosityIterations = 0, subSteps = 0;  ///< sums over the frame
+  const char* failure = nullptr;    ///< why a solve diverged, if one did
   bool finite = true;
 };
 
@@ -52,7 +56,7 @@ class Simulation {
   ParticleSet<D> particles_;
   std::vector<Collider<D>> colliders_;
   std::vector<Emitter<D>> emitters_;
-  std::variant<ClavetModel<D>, SeedFieldHost<D>> model_;
+  std::variant<ClavetModel<D>, SeedFieldHost<D>, SphModel<D>> model_;
   NeighborGrid<D> sortGrid_;
   Vec<D> gravity_{};
   double time_ = 0.0;

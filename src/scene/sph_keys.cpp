@@ -1,0 +1,48 @@
+#include "scene/sph_keys.h"
+
+#include <fmt/format.h>
+
+namespace molten {
+
+const std::vector<FieldSpec<SphSettings>>& sphKeys() {
+  using S = SphSettings;
+  static const std::vector<FieldSpec<S>> table = {
+      {"radius", &S::radius, "m", kPositive, "kernel support h; omitted: 2 particle spacings"},
+      {"viscosity", &S::viscosity, "Pa s", Range{0.0, 1e9}, "dynamic viscosity mu (particles' \"viscosity\" attribute wins)"},
+      {"cfl", &S::cflNumber, "1", Range{0.0, 1.0, true, false}, "dt <= cfl particle_spacing / v_max"},
+      {"max_time_step", &S::maxTimeStep, "s", kPositive, "upper bound of a CFL sub-step"},
+      {"density_tolerance", &S::densityTolerance, "1", Range{1e-7, 0.1}, "mean compression left by the density solve"},
+      {"divergence_tolerance", &S::divergenceTolerance, "1", Range{1e-7, 0.1}, "mean dt Drho/Dt / rho0 left by the divergence solve"},
+      {"max_pressure_iterations", &S::maxPressureIterations, "", Range{1, 10000}, "per solve and sub-step"},
+      {"pressure_relaxation", &S::pressureRelaxation, "1", Range{0.0, 1.0, true, false}, "Jacobi omega; lower it for radius > 3 spacings"},
+      {"divergence_solve", &S::divergenceSolve, "", kAny, "DFSPH divergence-free solve on"},
+      {"viscosity_tolerance", &S::viscosityTolerance, "1", Range{1e-12, 0.1}, "CG relative residual"},
+      {"max_viscosity_iterations", &S::maxViscosityIterations, "", Range{1, 100000}, "CG iterations per sub-step"},
+      {"calibrate_laplacian", &S::calibrateLaplacian, "", kAny, "scale Weiler's Laplacian to be exact on the rest lattice"},
+      {"boundary_margin", &S::boundaryMargin, "m", kNonNegative, "infinite colliders (planes) are sampled this far around the fluid"},
+      {"yield_stress", &S::yieldStress, "Pa", kNonNegative, "Bingham yield stress tau0 (Papanastasiou); 0 = Newtonian"},
+      {"regularisation", &S::regularisation, "s", kPositive, "Papanastasiou exponent m"},
+      {"max_viscosity", &S::maxViscosity, "Pa s", kPositive, "cap of the effective (yield) viscosity"},
+  };
+  return table;
+}
+
+void readSphModel(const ObjectReader& r, int dimension, double particleSpacing, double density, SphSettings& s) {
+  s.particleSpacing = particleSpacing;
+  s.restDensity = density;
+  s.radius = 2.0 * particleSpacing;
+  readFields<SphSettings>(r, s, sphKeys());
+  if (s.radius < 1.5 * particleSpacing)
+    r.fail("radius", fmt::format("must be at least 1.5 particle_spacing ({})", 1.5 * particleSpacing));
+  if (r.has("boundary_min") != r.has("boundary_max"))
+    r.fail("boundary_min", "give both boundary_min and boundary_max (m) or neither");
+  if (r.has("boundary_min")) {
+    s.boundaryRegionSet = true;
+    s.boundaryMin = r.vector("boundary_min", dimension);
+    s.boundaryMax = r.vector("boundary_max", dimension);
+    for (int k = 0; k < dimension; ++k)
+      if (!(s.boundaryMax[k] > s.boundaryMin[k])) r.fail("boundary_max", fmt::format("must exceed boundary_min on axis {}", k));
+  }
+}
+
+}  // namespace molten

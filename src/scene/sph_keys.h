@@ -1,0 +1,17 @@
+#pragma once
+// Key table of the SPH model ("model": {"type": "sph", ...}): one table drives the parser, range
+// validation and the generated key reference, as clavetKeys() does for Clavet.
+#include <vector>
+
+#include "io/strict_json.h"
+#include "models/sph.h"
+
+namespace molten {
+
+const std::vector<FieldSpec<SphSettings>>& sphKeys();
+
+/// Reads a sph model section into s with the scene-derived defaults: particle_spacing and density
+/// from the scene, radius 2 particle spacings. Errors are thrown as SettingsError naming the key.
+void readSphModel(const ObjectReader& r, int dimension, double particleSpacing, double density, SphSettings& s);
+
+}  // namespace molten
