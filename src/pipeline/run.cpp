@@ -106,6 +106,10 @@ Status writeFrame(const Simulation<D>& sim, const FrameReport& report, int f, do
                                      {"wall_s", wall}, {"max_speed", report.maxSpeed},
                                      {"mean_neighbors", report.last.meanNeighbors},
                                      {"max_density_error", report.maxDensityError},
+                                     {"mean_density_error", report.meanDensityError},
+                                     {"pressure_iterations", report.pressureIterations},
+                                     {"viscosity_iterations", report.viscosityIterations},
+                                     {"sub_steps", report.subSteps},
                                      {"neighbor_builds", report.neighborBuilds}});
   manifest.json["frames_written"] = f;
   return manifest.write();
@@ -163,9 +167,10 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
     if (!report.finite) {
       summary.status = "diverged";
       summary.message = fmt::format(
-          "the simulation diverged (non-finite values) during frame {}; frames 1..{} in {} are intact. "
+          "the simulation diverged ({}) during frame {}; frames 1..{} in {} are intact. "
           "Lower the time step (time.substeps) or the stiffness, then continue from frame {} with `{} "
-          "--resume-changed`, or run again.", f, f - 1, dir, f - 1, resumeHint(scene, dir));
+          "--resume-changed`, or run again.",
+          report.failure ? report.failure : "non-finite values", f, f - 1, dir, f - 1, resumeHint(scene, dir));
       break;
     }
     if (Status s = writeFrame(sim, report, f, seconds(frameStart, Clock::now()), dir, preview.get(), manifest); !s)

@@ -14,6 +14,7 @@
 #include "material/thermal_stage.h"
 #include "models/clavet.h"
 #include "models/seed_field_host.h"
+#include "models/sph.h"
 #include "scene/emitters.h"
 #include "scene/scene.h"
 
@@ -28,6 +29,9 @@ struct FrameReport {
   double maxSpeed = 0.0;      ///< over the frame's steps, m/s
   double maxDensityError = 0.0;
   int neighborBuilds = 0;     ///< over the frame's steps
+  double meanDensityError = 0.0;    ///< max over the frame's steps
+  int pressureIterations = 0, viscosityIterations = 0, subSteps = 0;  ///< sums over the frame
+  const char* failure = nullptr;    ///< why a solve diverged, if one did
   bool finite = true;
 };
 
@@ -64,7 +68,7 @@ class Simulation {
   ParticleSet<D> particles_;
   std::vector<Collider<D>> colliders_;
   std::vector<Emitter<D>> emitters_;
-  std::variant<ClavetModel<D>, SeedFieldHost<D>> model_;
+  std::variant<ClavetModel<D>, SeedFieldHost<D>, SphModel<D>> model_;
   std::optional<ThermalStage<D>> thermal_;  // present when the scene has a "thermal" section
   ThermalReport thermalReport_;
   NeighborGrid<D> sortGrid_;
