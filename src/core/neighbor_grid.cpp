@@ -81,19 +81,47 @@ void NeighborGrid<D>::binParticles(std::span<const Vec<D>> x) {
   sorted_.resize(n);
   std::vector<std::uint32_t> fill(cellStart_.begin(), cellStart_.end() - 1);
   for (std::size_t i = 0; i < n; ++i) sorted_[fill[cellOf_[i]]++] = std::uint32_t(i);
-  for (auto& list : colourCells_) list.clear();
   occupied_.clear();
-  for (std::size_t c = 0; c < cellCount; ++c) {
-    if (cellStart_[c] == cellStart_[c + 1]) continue;
-    occupied_.push_back(std::uint32_t(c));
-    std::size_t rest = c;
-    int colour = 0, scale = 1;
+  for (std::size_t c = 0; c < cellCount; ++c)
+    if (cellStart_[c] != cellStart_[c + 1]) occupied_.push_back(std::uint32_t(c));
+  colourBlocks();
+}
+
+template <int D>
+void NeighborGrid<D>::colourBlocks() {
+  int blockDims[D];
+  std::size_t blocks = 1;
+  for (int k = 0; k < D; ++k) {
+    blockDims[k] = (dims_[k] + kBlockCells - 1) / kBlockCells;
+    blocks *= std::size_t(blockDims[k]);
+  }
+  // Non-empty cells are visited in ascending order, so each block's cells come out ascending.
+  std::vector<std::uint32_t> blockOf(occupied_.size());
+  blockStart_.assign(blocks + 1, 0);
+  for (std::size_t o = 0; o < occupied_.size(); ++o) {
+    std::size_t rest = occupied_[o], block = 0, scale = 1;
     for (int k = 0; k < D; ++k) {
-      colour += int(rest % std::size_t(dims_[k])) % 3 * scale;
+      block += (rest % std::size_t(dims_[k])) / kBlockCells * scale;
       rest /= std::size_t(dims_[k]);
-      scale *= 3;
+      scale *= std::size_t(blockDims[k]);
     }
-    colourCells_[colour].push_back(std::uint32_t(c));
+    blockOf[o] = std::uint32_t(block);
+    ++blockStart_[block + 1];
+  }
+  for (std::size_t b = 0; b < blocks; ++b) blockStart_[b + 1] += blockStart_[b];
+  blockCells_.resize(occupied_.size());
+  std::vector<std::uint32_t> fill(blockStart_.begin(), blockStart_.end() - 1);
+  for (std::size_t o = 0; o < occupied_.size(); ++o) blockCells_[fill[blockOf[o]]++] = occupied_[o];
+  for (auto& list : colourBlocks_) list.clear();
+  for (std::size_t b = 0; b < blocks; ++b) {
+    if (blockStart_[b] == blockStart_[b + 1]) continue;
+    std::size_t rest = b;
+    int colour = 0;
+    for (int k = 0; k < D; ++k) {
+      colour |= int(rest % std::size_t(blockDims[k]) % 2) << k;
+      rest /= std::size_t(blockDims[k]);
+    }
+    colourBlocks_[colour].push_back(std::uint32_t(b));
   }
 }
 

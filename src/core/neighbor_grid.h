@@ -1,9 +1,11 @@
 #pragma once
 // Uniform-grid neighbour search: cells of size >= radius, counting sort of particles into cells,
-// flat (CSR) neighbour lists, the cell-sorted permutation, and a 3^D colouring of the cells.
-// Two particles in cells of the same colour are at least two cells apart, so they have no common
-// neighbour: a sweep over one colour may update a particle and its neighbours in place, in
-// parallel, race-free and independent of the thread count.
+// flat neighbour lists, the cell-sorted permutation, and a 2^D colouring of blocks of cells.
+// Blocks are kBlockCells cells wide and coloured by the parity of their block coordinates, so two
+// particles in different blocks of one colour are more than kBlockCells cells apart: they have no
+// common neighbour, and a sweep over one colour may update a particle and its neighbours in place,
+// in parallel, race-free and independent of the thread count. (Blocks rather than single cells:
+// 2^D compact passes instead of 3^D passes that each stream all particle data.)
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -15,7 +17,8 @@ namespace molten {
 template <int D>
 class NeighborGrid {
  public:
-  static constexpr int kColours = D == 2 ? 9 : 27;
+  static constexpr int kColours = 1 << D;
+  static constexpr int kBlockCells = 4;  ///< block width in cells (>= 2 keeps same-colour blocks apart)
 
   /// Bins x into cells and, if withLists, builds the lists of all j != i with |x_i - x_j| < radius.
   void build(std::span<const Vec<D>> x, double radius, bool withLists = true);
@@ -27,8 +30,12 @@ class NeighborGrid {
   std::size_t totalNeighbors() const { return totalNeighbors_; }
   /// Particle indices in cell order (the spatial-sort permutation, stable within a cell).
   std::span<const std::uint32_t> sortedOrder() const { return sorted_; }
-  /// Non-empty cells of one colour, as cell numbers.
-  std::span<const std::uint32_t> cellsOfColour(int colour) const { return colourCells_[colour]; }
+  /// Blocks of one colour that hold particles.
+  std::span<const std::uint32_t> blocksOfColour(int colour) const { return colourBlocks_[colour]; }
+  /// The non-empty cells of a block, ascending.
+  std::span<const std::uint32_t> cellsInBlock(std::uint32_t block) const {
+    return {blockCells_.data() + blockStart_[block], blockStart_[block + 1] - blockStart_[block]};
+  }
   /// The particles of a non-empty cell, in index order.
   std::span<const std::uint32_t> particlesInCell(std::uint32_t cell) const {
     return {sorted_.data() + cellStart_[cell], cellStart_[cell + 1] - cellStart_[cell]};
@@ -38,6 +45,7 @@ class NeighborGrid {
 
  private:
   void binParticles(std::span<const Vec<D>> x);
+  void colourBlocks();
   void buildLists(std::span<const Vec<D>> x);
   int cellCoord(double value, int axis) const;
   void gatherCandidates(std::span<const Vec<D>> x, std::uint32_t cell, std::vector<std::uint32_t>& candidate,
@@ -49,7 +57,8 @@ class NeighborGrid {
   std::vector<std::uint32_t> cellOf_;      // cell number per particle
   std::vector<std::uint32_t> cellStart_;   // CSR over cells into sorted_
   std::vector<std::uint32_t> sorted_;
-  std::vector<std::uint32_t> colourCells_[kColours];
+  std::vector<std::uint32_t> colourBlocks_[kColours];
+  std::vector<std::uint32_t> blockStart_, blockCells_;  // CSR: non-empty cells per block
   std::vector<std::uint32_t> occupied_;    // non-empty cells, ascending
   // Neighbour lists live in per-chunk arrays (one chunk = a run of cells built by one task);
   // particle i's list is listCount_[i] entries at listStart_[i] of chunk listChunk_[i].

@@ -12,8 +12,8 @@ namespace molten {
 namespace {
 
 /// Visits every particle once, in place. Serial: index order (the paper). Parallel: one colour of
-/// cells at a time; cells of a colour share no neighbours, so their sweeps never touch the same
-/// particle and the result does not depend on the thread count.
+/// cell blocks at a time; blocks of a colour share no neighbours, so their sweeps never touch the
+/// same particle and the result does not depend on the thread count.
 template <int D, class F>
 void sweepInPlace(const NeighborGrid<D>& grid, ClavetExecution mode, std::size_t n, F&& visit) {
   if (mode == ClavetExecution::Serial) {
@@ -21,10 +21,11 @@ void sweepInPlace(const NeighborGrid<D>& grid, ClavetExecution mode, std::size_t
     return;
   }
   for (int colour = 0; colour < NeighborGrid<D>::kColours; ++colour) {
-    const auto cells = grid.cellsOfColour(colour);
-    parallelFor(0, cells.size(), [&](std::size_t c) {
-      for (std::uint32_t i : grid.particlesInCell(cells[c])) visit(i);
-    }, 8);
+    const auto blocks = grid.blocksOfColour(colour);
+    parallelFor(0, blocks.size(), [&](std::size_t b) {
+      for (std::uint32_t cell : grid.cellsInBlock(blocks[b]))
+        for (std::uint32_t i : grid.particlesInCell(cell)) visit(i);
+    }, 1);
   }
 }
 

@@ -56,8 +56,42 @@ TEST(NeighborGrid, SortedOrderIsAPermutationGroupedByCell) {
   for (std::uint32_t i = 0; i < sorted.size(); ++i) ASSERT_EQ(sorted[i], i);
   std::size_t inCells = 0;
   for (int c = 0; c < NeighborGrid<3>::kColours; ++c)
-    for (std::uint32_t cell : grid.cellsOfColour(c)) inCells += grid.particlesInCell(cell).size();
+    for (std::uint32_t block : grid.blocksOfColour(c))
+      for (std::uint32_t cell : grid.cellsInBlock(block)) inCells += grid.particlesInCell(cell).size();
   EXPECT_EQ(inCells, x.size());
+}
+
+/// The property the in-place parallel sweeps rely on: within one colour, no particle is touched
+/// (as the visited particle or as one of its neighbours) by two different blocks.
+template <int D>
+void expectColourBlocksIndependent(const std::vector<Vec<D>>& x, double h) {
+  NeighborGrid<D> grid;
+  grid.build(x, h);
+  std::size_t blocksSeen = 0;
+  for (int colour = 0; colour < NeighborGrid<D>::kColours; ++colour) {
+    std::vector<std::int64_t> owner(x.size(), -1);
+    for (std::uint32_t block : grid.blocksOfColour(colour)) {
+      ++blocksSeen;
+      for (std::uint32_t cell : grid.cellsInBlock(block))
+        for (std::uint32_t i : grid.particlesInCell(cell)) {
+          std::vector<std::uint32_t> touched(grid.neighbors(i).begin(), grid.neighbors(i).end());
+          touched.push_back(i);
+          for (std::uint32_t t : touched) {
+            ASSERT_TRUE(owner[t] == -1 || owner[t] == std::int64_t(block))
+                << "particle " << t << " touched by blocks " << owner[t] << " and " << block;
+            owner[t] = block;
+          }
+        }
+    }
+  }
+  EXPECT_GT(blocksSeen, std::size_t(NeighborGrid<D>::kColours));  // enough blocks to mean something
+}
+
+TEST(NeighborGrid, SameColourBlocksShareNoParticles3D) {
+  expectColourBlocksIndependent<3>(randomPoints<3>(6000, 1.0, 8, 0.0), 0.08);
+}
+TEST(NeighborGrid, SameColourBlocksShareNoParticles2D) {
+  expectColourBlocksIndependent<2>(randomPoints<2>(6000, 1.0, 9, 0.0), 0.03);
 }
 
 TEST(NeighborGrid, FarFlungPointsStayExact) {
