@@ -105,7 +105,9 @@ void sizes(benchmark::internal::Benchmark* b) {
   b->ArgNames({"n", "threads"})->Unit(benchmark::kMillisecond)->UseRealTime();
 }
 
-BENCHMARK(BM_ClavetDamBreak)->Apply(sizes);
+// The same 10 steps from the same start at every size, so the sizes see the same flow (speed sets
+// how often the Verlet lists are rebuilt) and their times compare.
+BENCHMARK(BM_ClavetDamBreak)->Apply(sizes)->Iterations(10);
 BENCHMARK(BM_NeighbourSweep)->Apply(sizes);
 BENCHMARK(BM_NeighbourGridBuild)->Apply(sizes);
 
