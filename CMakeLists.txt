@@ -12,6 +12,7 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 option(MOLTEN_WITH_TBB "Parallel loops over oneTBB (serial fallback when OFF)" ON)
 option(MOLTEN_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(MOLTEN_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
+option(MOLTEN_WITH_OPENVDB "Surface meshes and VDB caches over OpenVDB (libopenvdb-dev)" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -65,9 +66,21 @@ molten_layer(molten_scene SOURCES ${SCENE_SOURCES} DEPS molten_models molten_io 
 file(GLOB RENDER_SOURCES CONFIGURE_DEPENDS src/render/*.cpp)
 molten_layer(molten_render SOURCES ${RENDER_SOURCES} DEPS molten_io PRIVATE_DEPS PNG::PNG fmt::fmt)
 
+# --- OpenVDB: surface meshes and VDB point caches, confined to src/vdb (docs/meshing.md) ---
+if(MOLTEN_WITH_OPENVDB)
+  # Debian ships only a Find module, and OpenVDB needs Boost.Iostreams and zlib it does not pull in.
+  list(APPEND CMAKE_MODULE_PATH "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB")
+  find_package(OpenVDB 10 REQUIRED)
+  molten_layer(molten_vdb SOURCES src/vdb/vdb_mesh.cpp src/vdb/vdb_points.cpp DEPS molten_io
+               PRIVATE_DEPS OpenVDB::openvdb fmt::fmt)
+else()
+  molten_layer(molten_vdb SOURCES src/vdb/vdb_disabled.cpp DEPS molten_io PRIVATE_DEPS fmt::fmt)
+endif()
+# --- end OpenVDB ---
+
 file(GLOB PIPELINE_SOURCES CONFIGURE_DEPENDS src/pipeline/*.cpp)
 molten_layer(molten_pipeline SOURCES ${PIPELINE_SOURCES}
-             DEPS molten_scene molten_io molten_render PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)
+             DEPS molten_scene molten_io molten_render molten_vdb PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_definitions(molten_pipeline PRIVATE MOLTEN_VERSION="${PROJECT_VERSION}")
 
 add_executable(molten apps/molten/main.cpp)

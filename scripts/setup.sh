@@ -9,6 +9,7 @@ PACKAGES=(
   libtbb-dev nlohmann-json3-dev libcli11-dev libfmt-dev libpng-dev
   libgtest-dev libbenchmark-dev
   ffmpeg
+  libopenvdb-dev libboost-iostreams-dev zlib1g-dev
 )
 
 SUDO=""

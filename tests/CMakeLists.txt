@@ -16,6 +16,15 @@ foreach(tier unit physics regression)
   endif()
 endforeach()
 
+# --- OpenVDB: surface meshes and VDB point caches (tests/vdb; the points test reads with OpenVDB) ---
+if(MOLTEN_WITH_OPENVDB)
+  add_executable(test_vdb vdb/test_mesh.cpp vdb/test_vdb_points.cpp)
+  target_link_libraries(test_vdb PRIVATE molten_pipeline OpenVDB::openvdb GTest::gtest_main)
+  target_compile_definitions(test_vdb PRIVATE MOLTEN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(test_vdb PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+endif()
+# --- end OpenVDB ---
+
 # --- seed field C ABI (include/molten/field.h), compiled as C99 ---
 add_executable(test_field_c c/test_field_api.c)
 set_target_properties(test_field_c PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)

@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "pipeline/mesh_cache.h"
 #include "pipeline/render_cache.h"
 #include "pipeline/run.h"
 #include "scene/scene.h"
@@ -101,6 +102,20 @@ int main(int argc, char** argv) {
   render->add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
   // end render
 
+  // mesh: surface meshes (and optionally VDB level sets) from a cache
+  std::string meshOut, meshFrames;
+  double meshRadius = 0.0, meshVoxel = 0.0;
+  bool levelSets = false;
+  CLI::App* mesh = app.add_subcommand("mesh", "surface meshes (binary PLY, particle attributes on the vertices) from a 3D cache");
+  mesh->add_option("cache", cache, "cache directory (manifest.json and frame_NNNN.ply or .vdb)")->required();
+  mesh->add_option("-o,--output", meshOut, "directory for surface_NNNN.ply (default: CACHE/mesh)");
+  mesh->add_option("--radius", meshRadius, "sphere radius per particle, m (default: the particle spacing)")->check(CLI::PositiveNumber);
+  mesh->add_option("--voxel", meshVoxel, "voxel size, m (default: half the particle spacing)")->check(CLI::PositiveNumber);
+  mesh->add_option("--frames", meshFrames, "frames A:B, A:, :B or A (default: all written)");
+  mesh->add_flag("--vdb", levelSets, "also write each frame's level set as surface_NNNN.vdb");
+  mesh->add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  // end mesh
+
   app.add_subcommand("keys", "print the reference of model keys (units, ranges, defaults)");
 
   CLI11_PARSE(app, argc, argv);
@@ -143,6 +158,21 @@ int main(int argc, char** argv) {
     if (!done->film.empty()) fmt::print("film: {}\n", done->film);
     return 0;
   }  // end render handler
+  if (mesh->parsed()) {  // mesh handler
+    molten::MeshOptions options;
+    options.cache = cache;
+    options.threads = threads;
+    options.levelSets = levelSets;
+    if (!meshOut.empty()) options.outputDirectory = meshOut;
+    if (meshRadius > 0) options.radius = meshRadius;
+    if (meshVoxel > 0) options.voxel = meshVoxel;
+    if (!meshFrames.empty()) options.frames = meshFrames;
+    auto done = molten::meshCache(options);
+    if (!done) return fail(done.error().message);
+    fmt::print("meshed frames {}..{} -> {} ({:.2f} s/frame; last frame {} vertices, {} triangles)\n", done->firstFrame,
+               done->lastFrame, done->directory, done->secondsPerFrame, done->vertices, done->triangles);
+    return 0;
+  }  // end mesh handler
   fmt::print("{}", molten::sceneKeyReference());
   return 0;
 }

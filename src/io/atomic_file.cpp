@@ -10,8 +10,17 @@
 
 namespace molten {
 
+std::string temporaryPath(const std::string& path) { return fmt::format("{}.tmp{}", path, ::getpid()); }
+
+Status commitTemporary(const std::string& temporary, const std::string& path) {
+  if (std::rename(temporary.c_str(), path.c_str()) == 0) return okStatus();
+  const int err = errno;
+  ::unlink(temporary.c_str());
+  return Error{fmt::format("{}: cannot finish write ({})", path, std::strerror(err))};
+}
+
 Status writeFileAtomic(const std::string& path, std::string_view bytes) {
-  const std::string tmp = fmt::format("{}.tmp{}", path, ::getpid());
+  const std::string tmp = temporaryPath(path);
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) return Error{fmt::format("{}: cannot write ({})", path, std::strerror(errno))};
   std::size_t done = 0;

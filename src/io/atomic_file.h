@@ -10,4 +10,9 @@ namespace molten {
 
 Status writeFileAtomic(const std::string& path, std::string_view bytes);
 
+/// For writers that need a file name of their own (OpenVDB): write to temporaryPath(path), then
+/// commitTemporary moves it over path (or removes it and reports why).
+std::string temporaryPath(const std::string& path);
+Status commitTemporary(const std::string& temporary, const std::string& path);
+
 }  // namespace molten

@@ -10,6 +10,7 @@
 #include "core/parallel.h"
 #include "io/ply.h"
 #include "io/strict_json.h"
+#include "pipeline/cache_frames.h"
 #include "pipeline/run.h"
 #include "render/film.h"
 #include "render/preview.h"
@@ -19,36 +20,8 @@ namespace molten {
 namespace fs = std::filesystem;
 namespace {
 
-/// What `molten render` needs from a cache's manifest.json.
-struct CacheInfo {
-  std::string directory, manifest;
-  int dimension = 3;
-  double particleSpacing = Scene{}.particleSpacing;  ///< m
-  double fps = 24.0;
-  int framesWritten = 0;
-  nlohmann::json preview;  ///< the cached scene's output.preview (null if none)
-};
-
-Result<CacheInfo> readCacheInfo(const std::string& directory) {
-  CacheInfo info;
-  info.directory = directory;
-  info.manifest = (fs::path(directory) / "manifest.json").string();
-  if (!fs::is_directory(directory)) return Error{fmt::format("{}: no such cache directory", directory)};
-  if (!fs::exists(info.manifest)) return Error{fmt::format("{}: not a molten cache (no manifest.json)", directory)};
-  try {
-    const nlohmann::json m = readJsonFile(info.manifest);
-    info.dimension = m.value("dimension", 3);
-    info.fps = m.value("fps", 24.0);
-    info.framesWritten = m.value("frames_written", 0);
-    const nlohmann::json scene = m.value("scene", nlohmann::json::object());
-    info.particleSpacing = scene.value("particle_spacing", info.particleSpacing);
-    if (scene.contains("output") && scene["output"].contains("preview")) info.preview = scene["output"]["preview"];
-  } catch (const std::exception& e) {
-    return Error{fmt::format("{}: not a molten cache ({})", directory, e.what())};
-  }
-  if (info.framesWritten < 1) return Error{fmt::format("{}: the cache has no frames yet", directory)};
-  return info;
-}
+using CacheInfo = CacheManifest;  // what `molten render` needs from a cache's manifest.json
+Result<CacheInfo> readCacheInfo(const std::string& directory) { return readCacheManifest(directory); }
 
 std::optional<int> wholeNumber(const std::string& s) {
   int v = 0;
@@ -57,15 +30,13 @@ std::optional<int> wholeNumber(const std::string& s) {
   return v;
 }
 
-std::string framePath(const CacheInfo& info, int frame) {
-  return (fs::path(info.directory) / frameFileName(frame)).string();
-}
+std::string framePath(const CacheInfo& info, int frame) { return cacheFramePath(info, frame); }
 
 /// One box for the whole sequence, so the camera stands still through the film.
 Result<Bounds> sequenceBounds(const CacheInfo& info, FrameSpan span) {
   std::optional<Bounds> all;
   for (int f = span.first; f <= span.last; ++f) {
-    auto frame = readPly(framePath(info, f));
+    auto frame = readCacheFrame(framePath(info, f));
     if (!frame) return frame.error();
     if (frame->count == 0) continue;  // says nothing about where the material goes
     auto b = frameBounds(frame.value());
@@ -92,7 +63,7 @@ Status renderFrames(const CacheInfo& info, const PreviewSettings& settings, Fram
   if (!framing) return framing.error();
   const PreviewContext context{info.dimension, info.particleSpacing, framing.value(), std::nullopt};
   for (int f = span.first; f <= span.last; ++f) {
-    auto frame = readPly(framePath(info, f));
+    auto frame = readCacheFrame(framePath(info, f));
     if (!frame) return frame.error();
     auto image = renderPreview(frame.value(), settings, context);
     if (!image) return Error{fmt::format("{}: {}", framePath(info, f), image.error().message)};

@@ -11,8 +11,10 @@
 #include "io/atomic_file.h"
 #include "io/strict_json.h"
 #include "io/ply.h"
+#include "pipeline/cache_frames.h"
 #include "pipeline/preview_hook.h"
 #include "scene/simulation.h"
+#include "vdb/vdb.h"
 
 #ifndef MOLTEN_VERSION
 #define MOLTEN_VERSION "dev"
@@ -63,6 +65,7 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
   manifest.json["dimension"] = D;
   manifest.json["fps"] = scene.time.fps;
   manifest.json["frames_planned"] = frames;
+  manifest.json["format"] = scene.output.format;
   manifest.json["frames"] = nlohmann::json::array();
   manifest.json["status"] = "running";
   if (Status s = manifest.write(); !s) return s.error();
@@ -83,11 +86,12 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
     ParticleFrame frame = frameFromParticles(sim.particles());
     frame.comments.push_back(fmt::format("frame {}", f));
     frame.comments.push_back(fmt::format("time {}", sim.time()));
-    if (Status s = writePly((fs::path(dir) / frameFileName(f)).string(), frame); !s) return s.error();
+    const std::string file = cacheFrameFileName(f, scene.output.format);  // frame_NNNN.ply or .vdb
+    if (Status s = writeCacheFrame((fs::path(dir) / file).string(), frame, scene.output.format); !s) return s.error();
     if (preview)
       if (Status s = preview->addFrame(f, frame); !s) return s.error();
     const double wall = seconds(frameStart, Clock::now());
-    manifest.json["frames"].push_back({{"frame", f}, {"file", frameFileName(f)}, {"time", sim.time()},
+    manifest.json["frames"].push_back({{"frame", f}, {"file", file}, {"time", sim.time()},
                                        {"particles", report.particles}, {"steps", report.steps},
                                        {"wall_s", wall}, {"max_speed", report.maxSpeed},
                                        {"mean_neighbors", report.last.meanNeighbors},
@@ -137,6 +141,8 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
 
 Result<RunSummary> runScene(const Scene& scene, const RunOptions& options, const ProgressSink& progress) {
   const std::string dir = options.outputDirectory.value_or(scene.output.directory);
+  if (scene.output.format == "vdb" && !vdbAvailable())
+    return Error{fmt::format("{}: output.format: {}", scene.file, vdbUnavailableMessage("\"vdb\"")) };
   if (Status s = prepareDirectory(dir); !s) return s.error();
   ThreadLimit limit(options.threads);
   return scene.dimension == 2 ? runDimension<2>(scene, options, progress)
@@ -156,8 +162,10 @@ Result<std::string> describeCache(const std::string& directory) {
                                 m.value("status", "?"), m.value("frames_written", 0), m.value("frames_planned", 0));
   if (m.contains("timings")) out += fmt::format("  wall time: {:.2f} s, {:.1f} steps/s\n", m["timings"].value("wall_s", 0.0), m["timings"].value("steps_per_s", 0.0));
   const int last = m.value("frames_written", 0);
+  const std::string format = m.value("format", std::string("ply"));
+  out += fmt::format("  format: {}\n", format);
   if (last > 0) {
-    auto frame = readPly((fs::path(directory) / frameFileName(last)).string());
+    auto frame = readCacheFrame((fs::path(directory) / cacheFrameFileName(last, format)).string());
     if (!frame) return frame.error();
     out += fmt::format("  last frame: {} particles; columns:", frame->count);
     for (const PlyColumn& c : frame->columns) out += " " + c.name;

@@ -123,7 +123,7 @@ void parseModel(const ObjectReader& r, Scene& scene) {
 void parseOutput(const ObjectReader& r, OutputSettings& o) {
   o.directory = r.string("directory");
   if (o.directory.empty()) r.fail("directory", "must not be empty");
-  o.format = r.choice("format", {"ply"}, "ply");
+  o.format = r.choice("format", {"ply", "vdb"}, "ply");  // "vdb": VDB points (docs/meshing.md)
   if (r.has("preview")) {
     o.previewJson = r.object("preview").json();
     o.preview = true;

@@ -55,7 +55,7 @@ struct DomainDesc {
 
 struct OutputSettings {
   std::string directory;              ///< where frames go (relative to the working directory)
-  std::string format = "ply";
+  std::string format = "ply";        ///< "ply", or "vdb" (VDB points; needs OpenVDB, docs/meshing.md)
   bool preview = false;               ///< render a preview PNG per frame and a film at the end
   nlohmann::json previewJson;         ///< the raw "preview" section, parsed by the render layer
 };

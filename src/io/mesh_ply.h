@@ -1,0 +1,41 @@
+#pragma once
+// Surface meshes as binary little-endian PLY: a "vertex" element (x y z, then one float property
+// per sampled particle attribute: vx vy vz age temperature ...) and a "face" element of triangles
+// ("property list uchar uint vertex_indices"), wound counter-clockwise seen from outside.
+// Blender, Houdini and ParaView read it; see docs/meshing.md.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/result.h"
+#include "io/ply.h"
+
+namespace molten {
+
+struct TriangleMesh {
+  std::vector<std::array<float, 3>> vertices;            ///< m
+  std::vector<std::array<std::uint32_t, 3>> triangles;  ///< counter-clockwise seen from outside
+};
+
+struct SurfaceMesh {
+  TriangleMesh geometry;
+  std::vector<PlyColumn> vertexAttributes;  ///< one float value per vertex each
+  std::vector<std::string> comments;        ///< header comments ("frame 3", "time 0.125", ...)
+};
+
+std::string encodeMeshPly(const SurfaceMesh& mesh);
+Status writeMeshPly(const std::string& path, const SurfaceMesh& mesh);
+
+/// Volume enclosed by a closed, consistently wound mesh (divergence theorem: the sum over
+/// triangles of det(a, b, c) / 6); positive when the triangles face outwards.
+double enclosedVolume(const TriangleMesh& mesh);
+
+/// Counts of undirected edges used by a number of faces other than two, and of directed edges
+/// used twice (inconsistent winding). Both are zero for a closed, oriented 2-manifold.
+struct EdgeCheck {
+  std::size_t edges = 0, nonManifold = 0, misoriented = 0;
+};
+EdgeCheck checkEdges(const TriangleMesh& mesh);
+
+}  // namespace molten

@@ -1,0 +1,108 @@
+#include "pipeline/mesh_cache.h"
+
+#include <chrono>
+#include <filesystem>
+#include <system_error>
+
+#include <fmt/format.h>
+
+#include "core/parallel.h"
+#include "pipeline/cache_frames.h"
+#include "pipeline/render_cache.h"
+#include "pipeline/surface_sampling.h"
+
+namespace molten {
+namespace fs = std::filesystem;
+
+std::string meshFileName(int frame) { return fmt::format("surface_{:04d}.ply", frame); }
+std::string levelSetFileName(int frame) { return fmt::format("surface_{:04d}.vdb", frame); }
+
+Result<LevelSetParams> resolveSurface(const SurfaceSettings& s) {
+  if (!(s.spacing > 0.0)) return Error{fmt::format("particle spacing must be > 0 m, got {}", s.spacing)};
+  if (s.radius < 0.0 || s.voxel < 0.0) return Error{"--radius and --voxel must be > 0 m"};
+  if (s.smoothing < 0) return Error{"smoothing passes must be >= 0"};
+  LevelSetParams p;
+  p.radius = s.radius > 0.0 ? s.radius : 1.5 * s.spacing;
+  p.voxel = s.voxel > 0.0 ? s.voxel : s.spacing / 1.5;
+  p.erosion = std::max(0.0, p.radius - 0.5 * s.spacing);
+  p.smoothing = s.smoothing;
+  if (p.radius < 1.5 * p.voxel)
+    return Error{fmt::format("--radius {} m is under 1.5 voxels of {} m: raise it or lower --voxel", p.radius, p.voxel)};
+  return p;
+}
+
+Result<SurfaceMesh> meshFrame(const ParticleFrame& particles, const SurfaceSettings& settings,
+                              const std::string& levelSetPath) {
+  auto params = resolveSurface(settings);
+  if (!params) return params.error();
+  const std::vector<std::array<float, 3>> centres = framePositions(particles);
+  auto geometry = meshParticleSurface(centres, params.value(), levelSetPath);
+  if (!geometry) return geometry.error();
+  SurfaceMesh mesh;
+  mesh.geometry = std::move(geometry.value());
+  mesh.vertexAttributes = sampleParticleAttributes(particles, mesh.geometry.vertices, 2.0 * params->radius);
+  mesh.comments = particles.comments;
+  mesh.comments.push_back(fmt::format("radius {}", params->radius));
+  mesh.comments.push_back(fmt::format("voxel {}", params->voxel));
+  return mesh;
+}
+
+namespace {
+
+Result<SurfaceSettings> settingsFor(const CacheManifest& cache, const MeshOptions& options) {
+  if (cache.dimension != 3)
+    return Error{fmt::format("{}: a {}D cache has no surface to mesh (molten mesh needs a 3D scene)",
+                             cache.directory, cache.dimension)};
+  SurfaceSettings s;
+  s.spacing = cache.particleSpacing;
+  if (options.radius) s.radius = *options.radius;
+  if (options.voxel) s.voxel = *options.voxel;
+  if (auto p = resolveSurface(s); !p) return Error{fmt::format("{}: {}", cache.directory, p.error().message)};
+  return s;
+}
+
+Status meshOneFrame(const CacheManifest& cache, const SurfaceSettings& s, const MeshOptions& options,
+                    const std::string& out, int f, MeshSummary& summary) {
+  auto frame = readCacheFrame(cacheFramePath(cache, f));
+  if (!frame) return frame.error();
+  const std::string levelSet = options.levelSets ? (fs::path(out) / levelSetFileName(f)).string() : std::string();
+  auto mesh = meshFrame(frame.value(), s, levelSet);
+  if (!mesh) return Error{fmt::format("{}: {}", cacheFramePath(cache, f), mesh.error().message)};
+  if (Status w = writeMeshPly((fs::path(out) / meshFileName(f)).string(), mesh.value()); !w) return w;
+  summary.vertices = mesh->geometry.vertices.size();
+  summary.triangles = mesh->geometry.triangles.size();
+  return okStatus();
+}
+
+}  // namespace
+
+Result<MeshSummary> meshCache(const MeshOptions& options) {
+  auto cache = readCacheManifest(options.cache);
+  if (!cache) return cache.error();
+  FrameSpan span{1, cache->framesWritten};
+  if (options.frames) {
+    auto parsed = parseFrameSpan(*options.frames, cache->framesWritten);
+    if (!parsed) return parsed.error();
+    span = parsed.value();
+  }
+  auto settings = settingsFor(cache.value(), options);
+  if (!settings) return settings.error();
+  if (!vdbAvailable()) return Error{vdbUnavailableMessage("molten mesh")};
+  MeshSummary summary;
+  summary.directory = options.outputDirectory.value_or((fs::path(options.cache) / "mesh").string());
+  std::error_code ec;
+  fs::create_directories(summary.directory, ec);
+  if (ec) return Error{fmt::format("{}: cannot create output directory ({})", summary.directory, ec.message())};
+  ThreadLimit limit(options.threads);
+  const auto start = std::chrono::steady_clock::now();
+  for (int f = span.first; f <= span.last; ++f)
+    if (Status s = meshOneFrame(cache.value(), settings.value(), options, summary.directory, f, summary); !s)
+      return s.error();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary.firstFrame = span.first;
+  summary.lastFrame = span.last;
+  summary.secondsPerFrame = wall / (span.last - span.first + 1);
+  return summary;
+}
+
+}  // namespace molten
