@@ -41,7 +41,8 @@ Result<SurfaceMesh> meshFrame(const ParticleFrame& particles, const SurfaceSetti
   SurfaceMesh mesh;
   mesh.geometry = std::move(geometry.value());
   mesh.vertexAttributes = sampleParticleAttributes(particles, mesh.geometry.vertices, 2.0 * params->radius);
-  mesh.comments = particles.comments;
+  for (const std::string& c : particles.comments)  // frame and time; not the cache's own banner
+    if (c != "molten particle cache") mesh.comments.push_back(c);
   mesh.comments.push_back(fmt::format("radius {}", params->radius));
   mesh.comments.push_back(fmt::format("voxel {}", params->voxel));
   return mesh;

@@ -152,7 +152,21 @@ TEST(VdbPoints, RunWithVdbFormatWritesVdbFramesThatInfoReads) {
   ASSERT_TRUE(meshed.ok()) << meshed.error().message;
   EXPECT_GT(meshed->triangles, 100u);
   EXPECT_TRUE(fs::exists(dir + "/mesh/surface_0002.ply"));
-  EXPECT_TRUE(fs::exists(dir + "/mesh/surface_0002.vdb"));
+  ASSERT_TRUE(fs::exists(dir + "/mesh/surface_0002.vdb"));
+  {  // the level set: inside (negative) at the particles' centroid, outside (positive) far away
+    openvdb::io::File file(dir + "/mesh/surface_0002.vdb");
+    file.open();
+    auto sdf = openvdb::gridPtrCast<openvdb::FloatGrid>(file.readGrid("surface"));
+    file.close();
+    ASSERT_TRUE(sdf);
+    EXPECT_EQ(sdf->getGridClass(), openvdb::GRID_LEVEL_SET);
+    openvdb::Vec3d centroid(0.0);
+    for (std::size_t i = 0; i < frame->count; ++i)
+      for (int k = 0; k < 3; ++k) centroid[k] += frame->columns[std::size_t(k)].values[i] / double(frame->count);
+    const auto acc = sdf->getConstAccessor();
+    EXPECT_LT(acc.getValue(sdf->transform().worldToIndexCellCentered(centroid)), 0.0f);
+    EXPECT_GT(acc.getValue(sdf->transform().worldToIndexCellCentered(centroid + openvdb::Vec3d(0, 0, 5))), 0.0f);
+  }
   RenderOptions render;
   render.cache = dir;
   render.frames = "2";
