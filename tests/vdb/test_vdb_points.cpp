@@ -29,10 +29,15 @@ namespace vp = openvdb::points;
 
 constexpr float kPositionTolerance = 1e-5f;  // m: P is stored as a float offset within its voxel
 
+/// A per-process scratch directory, removed when the test program exits.
 fs::path scratch(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("molten_test_vdb_" + std::to_string(::getpid())) / name;
-  fs::create_directories(p.parent_path());
-  return p;
+  struct Dir {
+    fs::path path = fs::temp_directory_path() / ("molten_test_vdb_" + std::to_string(::getpid()));
+    Dir() { fs::create_directories(path); }
+    ~Dir() { std::error_code ec; fs::remove_all(path, ec); }
+  };
+  static const Dir dir;
+  return dir.path / name;
 }
 
 struct Stored {
@@ -175,7 +180,6 @@ TEST(VdbPoints, RunWithVdbFormatWritesVdbFramesThatInfoReads) {
   auto rendered = renderCache(render);
   ASSERT_TRUE(rendered.ok()) << rendered.error().message;
   EXPECT_TRUE(fs::exists(dir + "/preview/frame_0002.png"));
-  fs::remove_all(dir);
 }
 
 }  // namespace
