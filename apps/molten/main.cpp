@@ -109,8 +109,8 @@ int main(int argc, char** argv) {
   CLI::App* mesh = app.add_subcommand("mesh", "surface meshes (binary PLY, particle attributes on the vertices) from a 3D cache");
   mesh->add_option("cache", cache, "cache directory (manifest.json and frame_NNNN.ply or .vdb)")->required();
   mesh->add_option("-o,--output", meshOut, "directory for surface_NNNN.ply (default: CACHE/mesh)");
-  mesh->add_option("--radius", meshRadius, "sphere radius per particle, m (default: the particle spacing)")->check(CLI::PositiveNumber);
-  mesh->add_option("--voxel", meshVoxel, "voxel size, m (default: half the particle spacing)")->check(CLI::PositiveNumber);
+  mesh->add_option("--radius", meshRadius, "sphere radius per particle, m (default: 1.5 x the particle spacing)")->check(CLI::PositiveNumber);
+  mesh->add_option("--voxel", meshVoxel, "voxel size, m (default: 2/3 of the particle spacing)")->check(CLI::PositiveNumber);
   mesh->add_option("--frames", meshFrames, "frames A:B, A:, :B or A (default: all written)");
   mesh->add_flag("--vdb", levelSets, "also write each frame's level set as surface_NNNN.vdb");
   mesh->add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
