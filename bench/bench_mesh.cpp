@@ -1,5 +1,5 @@
 // Surface meshing throughput: 100k particles (a jittered 50x50x40 block at 0.02 m spacing) ->
-// OpenVDB level set (radius = spacing, voxel = spacing / 2, 2 smoothing passes) -> triangles ->
+// OpenVDB level set (the defaults: radius 1.5 x spacing, voxel 2/3 x spacing, 1 smoothing pass) -> triangles ->
 // attributes sampled on the vertices -> binary PLY bytes, at 1 and 2 threads.
 // Goal: <= 2 s per frame on 2 cores.
 //   ./build/bench/bench_mesh
