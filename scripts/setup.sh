@@ -10,6 +10,7 @@ PACKAGES=(
   libgtest-dev libbenchmark-dev
   ffmpeg
   pybind11-dev python3-dev python3-numpy python3-pytest blender xvfb xauth
+  libopenvdb-dev libboost-iostreams-dev zlib1g-dev
 )
 
 SUDO=""

@@ -13,8 +13,10 @@
 #include "io/atomic_file.h"
 #include "io/strict_json.h"
 #include "io/ply.h"
+#include "pipeline/cache_frames.h"
 #include "pipeline/preview_hook.h"
 #include "scene/simulation.h"
+#include "vdb/vdb.h"
 
 #ifndef MOLTEN_VERSION
 #define MOLTEN_VERSION "dev"
@@ -56,6 +58,7 @@ nlohmann::json newManifest(const Scene& scene, int dimension, int frames) {
   m["dimension"] = dimension;
   m["fps"] = scene.time.fps;
   m["frames_planned"] = frames;
+  m["format"] = scene.output.format;
   m["frames"] = nlohmann::json::array();
   m["frames_written"] = 0;
   m["status"] = "running";
@@ -93,15 +96,17 @@ Result<int> resumeRun(const Scene& scene, const RunOptions& options, const std::
 /// runs ahead of the frames on disk.
 template <int D>
 Status writeFrame(const Simulation<D>& sim, const FrameReport& report, int f, double wall,
-                  const std::string& dir, PreviewSession* preview, Manifest& manifest) {
+                  const std::string& dir, const std::string& format, PreviewSession* preview,
+                  Manifest& manifest) {
   ParticleFrame frame = frameFromParticles(sim.particles());
   frame.comments.push_back(fmt::format("frame {}", f));
   frame.comments.push_back(fmt::format("time {}", sim.time()));
-  if (Status s = writePly((fs::path(dir) / frameFileName(f)).string(), frame); !s) return s;
+  const std::string file = cacheFrameFileName(f, format);  // frame_NNNN.ply or .vdb
+  if (Status s = writeCacheFrame((fs::path(dir) / file).string(), frame, format); !s) return s;
   if (preview)
     if (Status s = preview->addFrame(f, frame); !s) return s;
   if (Status s = writeFileAtomic((fs::path(dir) / kCheckpoint).string(), sim.saveCheckpoint()); !s) return s;
-  manifest.json["frames"].push_back({{"frame", f}, {"file", frameFileName(f)}, {"time", sim.time()},
+  manifest.json["frames"].push_back({{"frame", f}, {"file", file}, {"time", sim.time()},
                                      {"particles", report.particles}, {"steps", report.steps},
                                      {"wall_s", wall}, {"max_speed", report.maxSpeed},
                                      {"mean_neighbors", report.last.meanNeighbors},
@@ -173,7 +178,8 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
           report.failure ? report.failure : "non-finite values", f, f - 1, dir, f - 1, resumeHint(scene, dir));
       break;
     }
-    if (Status s = writeFrame(sim, report, f, seconds(frameStart, Clock::now()), dir, preview.get(), manifest); !s)
+    if (Status s = writeFrame(sim, report, f, seconds(frameStart, Clock::now()), dir, scene.output.format,
+                              preview.get(), manifest); !s)
       return s.error();
     summary.framesWritten = f;
     summary.steps = sim.steps();
@@ -208,6 +214,8 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
 
 Result<RunSummary> runScene(const Scene& scene, const RunOptions& options, const ProgressSink& progress) {
   const std::string dir = options.outputDirectory.value_or(scene.output.directory);
+  if (scene.output.format == "vdb" && !vdbAvailable())
+    return Error{fmt::format("{}: output.format: {}", scene.file, vdbUnavailableMessage("\"vdb\"")) };
   if (Status s = prepareDirectory(dir); !s) return s.error();
   ThreadLimit limit(options.threads);
   return scene.dimension == 2 ? runDimension<2>(scene, options, progress)
@@ -227,8 +235,10 @@ Result<std::string> describeCache(const std::string& directory) {
                                 m.value("status", "?"), m.value("frames_written", 0), m.value("frames_planned", 0));
   if (m.contains("timings")) out += fmt::format("  wall time: {:.2f} s, {:.1f} steps/s\n", m["timings"].value("wall_s", 0.0), m["timings"].value("steps_per_s", 0.0));
   const int last = m.value("frames_written", 0);
+  const std::string format = m.value("format", std::string("ply"));
+  out += fmt::format("  format: {}\n", format);
   if (last > 0) {
-    auto frame = readPly((fs::path(directory) / frameFileName(last)).string());
+    auto frame = readCacheFrame((fs::path(directory) / cacheFrameFileName(last, format)).string());
     if (!frame) return frame.error();
     out += fmt::format("  last frame: {} particles; columns:", frame->count);
     for (const PlyColumn& c : frame->columns) out += " " + c.name;
