@@ -171,11 +171,15 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
     const FrameReport report = sim.advanceFrame();
     if (!report.finite) {
       summary.status = "diverged";
-      summary.message = fmt::format(
-          "the simulation diverged ({}) during frame {}; frames 1..{} in {} are intact. "
-          "Lower the time step (time.substeps) or the stiffness, then continue from frame {} with `{} "
-          "--resume-changed`, or run again.",
-          report.failure ? report.failure : "non-finite values", f, f - 1, dir, f - 1, resumeHint(scene, dir));
+      const std::string why = report.failure ? report.failure : "non-finite values";
+      summary.message =
+          f == first
+              ? fmt::format("the simulation diverged ({}) during frame {}; no new frame was written. Lower the "
+                            "time step (time.substeps) or the stiffness and run again.", why, f)
+              : fmt::format("the simulation diverged ({}) during frame {}; frames 1..{} in {} are intact. "
+                            "Lower the time step (time.substeps) or the stiffness, then continue from frame {} "
+                            "with `{} --resume-changed`, or run again.",
+                            why, f, f - 1, dir, f - 1, resumeHint(scene, dir));
       break;
     }
     if (Status s = writeFrame(sim, report, f, seconds(frameStart, Clock::now()), dir, scene.output.format,

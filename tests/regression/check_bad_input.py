@@ -131,7 +131,7 @@ with tempfile.TemporaryDirectory() as tmp:
                           "--set", "model.stiffness=1e7", "--set", "model.near_stiffness=1e7"],
                          capture_output=True, text=True)
     manifest = json.load(open(os.path.join(boom, "manifest.json")))
-    report(run.returncode == 3 and manifest["status"] == "diverged" and "--resume-changed" in run.stderr
+    report(run.returncode == 3 and manifest["status"] == "diverged" and "time.substeps" in run.stderr
            and manifest["frames_written"] < 40
            and all(os.path.exists(os.path.join(boom, e["file"])) for e in manifest["frames"]),
            f"divergence stops the run after {manifest['frames_written']} frames", run.stderr)
