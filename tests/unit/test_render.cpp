@@ -211,7 +211,8 @@ std::string capture(const std::string& command) {
 }
 
 TEST(Render, FilmDecodesToTheFramesPutIn) {
-  if (!programOnPath("ffmpeg") || !programOnPath("ffprobe")) GTEST_SKIP() << "ffmpeg not installed";
+  // scripts/setup.sh installs ffmpeg: a missing encoder is a failure here, never a skip.
+  ASSERT_TRUE(programOnPath("ffmpeg") && programOnPath("ffprobe")) << "ffmpeg/ffprobe not installed";
   const fs::path dir = scratchDirectory("film");
   Scene scene;
   scene.file = "film_test.json";
