@@ -128,6 +128,21 @@ void ParticleSet<D>::removeIf(std::span<const std::uint8_t> remove) {
 }
 
 template <int D>
+Vec<D> linearMomentum(const ParticleSet<D>& p) {
+  Vec<D> P{};
+  for (std::size_t i = 0; i < p.size(); ++i) P += p.velocities()[i] * p.masses()[i];
+  return P;
+}
+
+template <int D>
+Vec3 angularMomentum(const ParticleSet<D>& p) {
+  Vec3 L{};
+  for (std::size_t i = 0; i < p.size(); ++i)
+    L += cross(toVec3(p.positions()[i]), toVec3(p.velocities()[i])) * p.masses()[i];
+  return L;
+}
+
+template <int D>
 std::uint64_t stateHash(const ParticleSet<D>& particles) {
   std::uint64_t h = 1469598103934665603ull;
   auto mix = [&h](const void* data, std::size_t bytes) {
@@ -145,6 +160,10 @@ std::uint64_t stateHash(const ParticleSet<D>& particles) {
 template class ParticleSet<2>;
 template class ParticleSet<3>;
 template std::uint64_t stateHash(const ParticleSet<2>&);
+template Vec<2> linearMomentum(const ParticleSet<2>&);
+template Vec<3> linearMomentum(const ParticleSet<3>&);
+template Vec3 angularMomentum(const ParticleSet<2>&);
+template Vec3 angularMomentum(const ParticleSet<3>&);
 template std::uint64_t stateHash(const ParticleSet<3>&);
 
 }  // namespace molten

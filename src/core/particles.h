@@ -105,6 +105,13 @@ class ParticleSet {
 extern template class ParticleSet<2>;
 extern template class ParticleSet<3>;
 
+/// Total linear momentum sum m v, and angular momentum sum m x×v about the origin (2D: embedded in
+/// 3D, only z nonzero): the conservation diagnostics.
+template <int D>
+Vec<D> linearMomentum(const ParticleSet<D>& particles);
+template <int D>
+Vec3 angularMomentum(const ParticleSet<D>& particles);
+
 /// Order-sensitive 64-bit FNV-1a hash of positions and velocities (the determinism check).
 template <int D>
 std::uint64_t stateHash(const ParticleSet<D>& particles);

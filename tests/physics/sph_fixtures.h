@@ -46,19 +46,5 @@ Collider<D> plane(const Vec<D>& point, const Vec<D>& normal, double friction) {
   return c;
 }
 
-template <int D>
-Vec<D> linearMomentum(const ParticleSet<D>& p) {
-  Vec<D> P{};
-  for (std::size_t i = 0; i < p.size(); ++i) P += p.velocities()[i] * p.masses()[i];
-  return P;
-}
-
-template <int D>
-Vec3 angularMomentum(const ParticleSet<D>& p) {
-  Vec3 L{};
-  for (std::size_t i = 0; i < p.size(); ++i)
-    L += cross(toVec3(p.positions()[i]), toVec3(p.velocities()[i])) * p.masses()[i];
-  return L;
-}
 
 }  // namespace molten::test

@@ -11,8 +11,6 @@
 namespace molten {
 namespace {
 
-using testing::angularMomentum;
-using testing::linearMomentum;
 
 /// A spinning, randomly stirred ball of goo, no gravity, no colliders.
 ParticleSet<3> spinningBall() {

@@ -33,8 +33,8 @@ void solveOnce(double tolerance, Vec2& dP, double& dL, double& scaleP, double& s
   for (std::size_t i = 0; i < p.size(); ++i) scratch.volume.push_back(p.masses()[i] / (2700.0 * scratch.latticeSum));
   computeDensities(pairs, boundary, W, scratch);
   computeViscosities(p, pairs, settings, scratch);
-  const Vec2 P0 = test::linearMomentum(p);
-  const double L0 = test::angularMomentum(p)[2];
+  const Vec2 P0 = linearMomentum(p);
+  const double L0 = angularMomentum(p)[2];
   scaleP = 0.0;
   scaleL = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -44,8 +44,8 @@ void solveOnce(double tolerance, Vec2& dP, double& dL, double& scaleP, double& s
   const int it = solveViscosity<2>(p, pairs, boundary, {}, scratch, settings.radius, 0.05, tolerance, 2000,
                                    p.velocities(), residual);
   EXPECT_GT(it, 0);
-  dP = test::linearMomentum(p) - P0;
-  dL = test::angularMomentum(p)[2] - L0;
+  dP = linearMomentum(p) - P0;
+  dL = angularMomentum(p)[2] - L0;
 }
 
 TEST(SphViscosity, SolveConservesMomentumToSolverTolerance) {
@@ -74,7 +74,7 @@ TEST(SphViscosity, RigidRotationIsKeptOverTenViscousTimes) {
     if (norm(x) < R) p.add(x, Vec2{{-omega0 * x[1], omega0 * x[0]}}, block.masses()[i]);
   }
   auto measure = [&](double& L, double& I) {
-    L = test::angularMomentum(p)[2];
+    L = angularMomentum(p)[2];
     I = 0.0;
     for (std::size_t i = 0; i < p.size(); ++i) I += p.masses()[i] * squaredNorm(p.positions()[i]);
   };
