@@ -60,16 +60,9 @@ struct Collider {
 };
 
 template <int D>
-Vec<D> fromVec3(const Vec3& a) {
-  Vec<D> v;
-  for (int k = 0; k < D; ++k) v[k] = a[k];
-  return v;
-}
-
-template <int D>
 Vec<D> Collider<D>::toLocal(const Vec<D>& x) const {
   if (!motion.moved) return x;
-  return fromVec3<D>(motion.localFromWorld(toVec3(x)));
+  return fromComponents<D>(motion.localFromWorld(toVec3(x)));
 }
 
 /// Terrain distance below the surface z = h(x, y): (z - h) n_z, exact for a plane and first order
@@ -159,14 +152,14 @@ Vec<D> Collider<D>::outwardNormal(const Vec<D>& x) const {
   } else {
     g = g / len;
   }
-  if (motion.moved) g = fromVec3<D>(apply(motion.pose.rotation, toVec3(g)));
+  if (motion.moved) g = fromComponents<D>(apply(motion.pose.rotation, toVec3(g)));
   return inside ? -g : g;
 }
 
 template <int D>
 Vec<D> Collider<D>::velocityAt(const Vec<D>& x) const {
   if (motion.keys.empty()) return velocity;
-  return velocity + fromVec3<D>(cross(angularVelocity, toVec3(x) - motion.worldPivot()));
+  return velocity + fromComponents<D>(cross(angularVelocity, toVec3(x) - motion.worldPivot()));
 }
 
 template <int D>
@@ -182,7 +175,7 @@ void Collider<D>::advance(double dt) {
   }
   const RigidPose next = poseAt(motion.keys, motion.clock + dt);
   if (dt > 0.0) {  // the body's motion over this step, as velocities (pivot and rotation)
-    velocity = fromVec3<D>((next.translation - motion.pose.translation) / dt);
+    velocity = fromComponents<D>((next.translation - motion.pose.translation) / dt);
     angularVelocity = rotationVector(multiply(next.rotation, transposed(motion.pose.rotation))) / dt;
   }
   motion.pose = next;

@@ -53,6 +53,15 @@ constexpr Vec3 toVec3(const Vec<D>& a) {
   for (int k = 0; k < D; ++k) r.c[k] = a.c[k];
   return r;
 }
+/// The first D components of any indexable triple (a Vec3, a scene file's std::array): the
+/// inverse of toVec3 for 2D.
+template <int D, class Triple>
+constexpr Vec<D> fromComponents(const Triple& a) {
+  Vec<D> v{};
+  for (int k = 0; k < D; ++k) v.c[k] = a[k];
+  return v;
+}
+
 constexpr Vec3 cross(const Vec3& a, const Vec3& b) {
   return Vec3{{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}};
 }

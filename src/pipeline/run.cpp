@@ -25,7 +25,7 @@
 namespace molten {
 namespace fs = std::filesystem;
 
-std::string frameFileName(int frame) { return fmt::format("frame_{:04d}.ply", frame); }
+std::string frameFileName(int frame) { return cacheFrameFileName(frame, "ply"); }
 
 namespace {
 
@@ -198,7 +198,6 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
   if (summary.status.empty()) summary.status = "complete";
   summary.wallSeconds = seconds(started, Clock::now());
   summary.particles = sim.particles().size();
-  summary.particleStepsPerSecond = 0.0;
   if (preview && summary.framesWritten > 0) {
     auto film = preview->finish(scene.time.fps);
     if (!film) return film.error();

@@ -35,7 +35,6 @@ struct RunSummary {
   long steps = 0;
   std::size_t particles = 0;
   double wallSeconds = 0.0;
-  double particleStepsPerSecond = 0.0;
   std::string status;  ///< "complete", "interrupted" or "diverged"
   std::string message; ///< for interrupted/diverged runs: what happened and how to continue
   std::string film;    ///< path of the preview film, if any

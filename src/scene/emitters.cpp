@@ -10,13 +10,6 @@
 namespace molten {
 namespace {
 
-template <int D>
-Vec<D> toVec(const Vec3d& a) {
-  Vec<D> v;
-  for (int k = 0; k < D; ++k) v[k] = a[k];
-  return v;
-}
-
 /// Occupancy test against existing particles near a region (a small hash grid of cell = spacing).
 template <int D>
 class Occupancy {
@@ -71,7 +64,7 @@ Emitter<D>::Emitter(const EmitterDesc& desc, double density)
   if (desc_.kind != EmitterKind::Nozzle && desc_.kind != EmitterKind::Vent) return;
   const bool vent = desc_.kind == EmitterKind::Vent;
   // Disc or ellipse (3D) or segment (2D) of lattice offsets perpendicular to the emission direction.
-  const Vec<D> dir = toVec<D>(desc_.direction);
+  const Vec<D> dir = fromComponents<D>(desc_.direction);
   Vec<D> u{}, w{};
   if constexpr (D == 2) {
     u = Vec<D>{{-dir[1], dir[0]}};
@@ -82,7 +75,7 @@ Emitter<D>::Emitter(const EmitterDesc& desc, double density)
     a = a / norm(a);
     Vec3 b = cross(d3, a);
     // A vent's first semi-axis follows major_axis, made perpendicular to the direction.
-    const Vec3 major = toVec3(toVec<D>(desc_.majorAxis));
+    const Vec3 major = toVec3(fromComponents<D>(desc_.majorAxis));
     if (vent && norm(cross(d3, major)) > 1e-6) {
       b = cross(d3, major);
       b = b / norm(b);
@@ -126,7 +119,7 @@ std::vector<Vec<D>> Emitter<D>::candidateFill() const {
   while (true) {
     Vec<D> y;
     for (int k = 0; k < D; ++k) y[k] = lo[k] + (at[k] + 0.5) * s;
-    const bool in = desc_.kind == EmitterKind::Box || squaredNorm(y - toVec<D>(desc_.center)) <= desc_.radius * desc_.radius;
+    const bool in = desc_.kind == EmitterKind::Box || squaredNorm(y - fromComponents<D>(desc_.center)) <= desc_.radius * desc_.radius;
     Vec<D> jitter;
     for (int k = 0; k < D; ++k) jitter[k] = desc_.jitter * s * symmetricUnit(rng);
     if (in) out.push_back(y + jitter);
@@ -152,7 +145,7 @@ std::size_t Emitter<D>::fill(ParticleSet<D>& particles) {
   std::size_t added = 0;
   for (const Vec<D>& y : points) {
     if (checkOthers && occupancy.occupied(y)) continue;
-    particles.add(y, toVec<D>(desc_.velocity), mass_);
+    particles.add(y, fromComponents<D>(desc_.velocity), mass_);
     ++added;
   }
   return added;
@@ -160,7 +153,7 @@ std::size_t Emitter<D>::fill(ParticleSet<D>& particles) {
 
 template <int D>
 std::size_t Emitter<D>::emitLayer(ParticleSet<D>& particles, std::size_t wanted, double time) {
-  const Vec<D> c = toVec<D>(desc_.center), dir = toVec<D>(desc_.direction);
+  const Vec<D> c = fromComponents<D>(desc_.center), dir = fromComponents<D>(desc_.direction);
   const bool vent = desc_.kind == EmitterKind::Vent;
   const double speed = vent ? ventSpeed(desc_, D, time) : desc_.speed;
   const bool heat = desc_.temperature.has_value();

@@ -15,11 +15,11 @@ Collider<D> makeCollider(const ColliderDesc& d) {
   c.name = d.name;
   c.shape = d.shape;
   c.inside = d.inside;
-  c.point = sceneVector<D>(d.point);
-  c.normal = sceneVector<D>(d.normal);
-  c.halfExtents = sceneVector<D>(d.halfExtents);
-  c.pointB = sceneVector<D>(d.pointB);
-  c.velocity = sceneVector<D>(d.velocity);
+  c.point = fromComponents<D>(d.point);
+  c.normal = fromComponents<D>(d.normal);
+  c.halfExtents = fromComponents<D>(d.halfExtents);
+  c.pointB = fromComponents<D>(d.pointB);
+  c.velocity = fromComponents<D>(d.velocity);
   c.radius = d.radius;
   c.friction = d.friction;
   c.stickiness = d.stickiness;
@@ -59,7 +59,7 @@ std::variant<ClavetModel<D>, SeedFieldHost<D>, SphModel<D>> makeModel(const Scen
 template <int D>
 Simulation<D>::Simulation(const Scene& scene)
     : scene_(scene), model_(makeModel<D>(scene)), thermal_(makeThermal<D>(scene)),
-      gravity_(sceneVector<D>(scene.gravity)) {
+      gravity_(fromComponents<D>(scene.gravity)) {
   if (thermal_) thermal_->attach(particles_);
   for (const ColliderDesc& c : scene_.colliders) colliders_.push_back(makeCollider<D>(c));
   for (EmitterDesc& e : scene_.emitters) placeVentOnSurface<D>(e, colliders_);  // scene/vent_keys.h
@@ -69,7 +69,7 @@ Simulation<D>::Simulation(const Scene& scene)
 template <int D>
 std::size_t Simulation<D>::removeOutsideDomain() {
   if (!scene_.domain) return 0;
-  const Vec<D> lo = sceneVector<D>(scene_.domain->min), hi = sceneVector<D>(scene_.domain->max);
+  const Vec<D> lo = fromComponents<D>(scene_.domain->min), hi = fromComponents<D>(scene_.domain->max);
   const auto x = particles_.positions();
   std::vector<std::uint8_t> out(x.size(), 0);
   std::size_t count = 0;

@@ -82,12 +82,4 @@ class Simulation {
 extern template class Simulation<2>;
 extern template class Simulation<3>;
 
-/// Converts a scene vector to the simulation's dimension.
-template <int D>
-Vec<D> sceneVector(const Vec3d& a) {
-  Vec<D> v;
-  for (int k = 0; k < D; ++k) v[k] = a[k];
-  return v;
-}
-
 }  // namespace molten

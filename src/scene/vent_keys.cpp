@@ -86,7 +86,7 @@ void placeVentOnSurface(EmitterDesc& e, const std::vector<Collider<D>>& collider
   if (e.kind != EmitterKind::Vent || e.surface.empty()) return;
   for (const Collider<D>& c : colliders) {
     if (c.name != e.surface) continue;
-    Vec<D> x = fromVec3<D>(Vec3{{e.center[0], e.center[1], e.center[2]}});
+    Vec<D> x = fromComponents<D>(Vec3{{e.center[0], e.center[1], e.center[2]}});
     for (int pass = 0; pass < 16; ++pass)  // Newton steps on distance = spacing (exact for planes)
       x -= c.outwardNormal(x) * (c.distance(x) - e.spacing);
     for (int k = 0; k < D; ++k) e.center[k] = x[k];

@@ -47,4 +47,28 @@ Collider<D> plane(const Vec<D>& point, const Vec<D>& normal, double friction) {
 }
 
 
+/// Pairs, densities and per-particle viscosities of free particles (no walls), prepared as a step
+/// prepares them before the viscosity solve.
+template <int D>
+struct PreparedViscosity {
+  SphPairs<D> pairs;
+  SphBoundary<D> boundary;
+  SphScratch<D> scratch;
+};
+
+template <int D>
+PreparedViscosity<D> prepareViscosity(const ParticleSet<D>& p, const SphSettings& settings, double density,
+                                      double spacing) {
+  PreparedViscosity<D> v;
+  const CubicSplineKernel<D> W{settings.radius};
+  PairBuilder<D> builder;
+  builder.build(p.positions(), v.boundary.x, PeriodicBox<D>{}, W, v.pairs);
+  v.scratch.latticeSum = latticeKernelSum(W, spacing);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    v.scratch.volume.push_back(p.masses()[i] / (density * v.scratch.latticeSum));
+  computeDensities(v.pairs, v.boundary, W, v.scratch);
+  computeViscosities(p, v.pairs, settings, v.scratch);
+  return v;
+}
+
 }  // namespace molten::test

@@ -23,16 +23,7 @@ void solveOnce(double tolerance, Vec2& dP, double& dL, double& scaleP, double& s
     p.velocities()[i] = Vec2{{std::sin(3.0 * x[1]) + x[0] * x[1], std::cos(2.0 * x[0]) - 0.5 * x[0]}};
   }
   p.masses()[3] *= 1.7;  // unequal masses too
-  const CubicSplineKernel<2> W{settings.radius};
-  PairBuilder<2> builder;
-  SphPairs<2> pairs;
-  SphBoundary<2> boundary;
-  SphScratch<2> scratch;
-  builder.build(p.positions(), boundary.x, PeriodicBox<2>{}, W, pairs);
-  scratch.latticeSum = latticeKernelSum(W, s);
-  for (std::size_t i = 0; i < p.size(); ++i) scratch.volume.push_back(p.masses()[i] / (2700.0 * scratch.latticeSum));
-  computeDensities(pairs, boundary, W, scratch);
-  computeViscosities(p, pairs, settings, scratch);
+  auto [pairs, boundary, scratch] = test::prepareViscosity<2>(p, settings, 2700.0, s);
   const Vec2 P0 = linearMomentum(p);
   const double L0 = angularMomentum(p)[2];
   scaleP = 0.0;

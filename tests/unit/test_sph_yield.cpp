@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "../physics/sph_fixtures.h"
 #include "models/sph.h"
 
 namespace molten {
@@ -25,17 +26,7 @@ double centreViscosity(double a, double tau0, double mu, double m) {
       const std::uint32_t k = p.add(Vec2{{i * s, j * s}}, Vec2{{a * j * s, 0.0}}, 1000.0 * s * s);
       if (i == 10 && j == 10) centre = k;
     }
-  const CubicSplineKernel<2> W{settings.radius};
-  PairBuilder<2> builder;
-  SphPairs<2> pairs;
-  SphBoundary<2> boundary;
-  SphScratch<2> scratch;
-  builder.build(p.positions(), boundary.x, PeriodicBox<2>{}, W, pairs);
-  scratch.latticeSum = latticeKernelSum(W, s);
-  for (std::size_t i = 0; i < p.size(); ++i) scratch.volume.push_back(p.masses()[i] / (1000.0 * scratch.latticeSum));
-  computeDensities(pairs, boundary, W, scratch);
-  computeViscosities(p, pairs, settings, scratch);
-  return scratch.viscosity[centre];
+  return test::prepareViscosity<2>(p, settings, 1000.0, s).scratch.viscosity[centre];
 }
 
 TEST(SphYield, ShearGivesPapanastasiouViscosity) {
