@@ -1,18 +1,28 @@
 // SPH throughput on the 3D lava dam break (scenes/lava_dam_break_sph.json: mu = 1e4 Pa s,
 // rho = 2700 kg/m^3). One benchmark iteration = one frame (1/24 s simulated, CFL sub-steps inside).
 // Counters: wall seconds per simulated second, particle sub-steps per second, iterations per sub-step.
-// Run: build/bench/bench_sph --benchmark_filter=... (spacing 0.02 m: 48k particles).
+// Arguments: spacing in mm (40: 6k particles, 20: 48k), threads, settings (0: molten's defaults,
+// 1: SPlisHSPlasH's default solver tolerances: CG relative residual 1e-2, at most 100 iterations).
+// Run: build/bench/bench_sph --benchmark_counters_tabular=true [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
 
 #include <string>
+#include <vector>
 
+#include "core/parallel.h"
 #include "scene/simulation.h"
 
 namespace {
 
-void damBreak(benchmark::State& state, double spacing) {
-  auto scene = molten::loadScene(std::string(MOLTEN_SOURCE_DIR) + "/scenes/lava_dam_break_sph.json",
-                                 {"particle_spacing=" + std::to_string(spacing)});
+void damBreak(benchmark::State& state) {
+  const double spacing = 1e-3 * double(state.range(0));
+  molten::ThreadLimit limit(int(state.range(1)));
+  std::vector<std::string> sets = {"particle_spacing=" + std::to_string(spacing)};
+  if (state.range(2) == 1) {
+    sets.push_back("model.viscosity_tolerance=1e-2");
+    sets.push_back("model.max_viscosity_iterations=100");
+  }
+  auto scene = molten::loadScene(std::string(MOLTEN_SOURCE_DIR) + "/scenes/lava_dam_break_sph.json", sets);
   if (!scene) {
     state.SkipWithError(scene.error().message.c_str());
     return;
@@ -44,8 +54,10 @@ void damBreak(benchmark::State& state, double spacing) {
   state.counters["particle_sub_steps_per_s"] = benchmark::Counter(n * double(subSteps), benchmark::Counter::kIsRate);
 }
 
-BENCHMARK_CAPTURE(damBreak, spacing_0_04_6k, 0.04)->Unit(benchmark::kSecond)->Iterations(4)->UseRealTime();
-BENCHMARK_CAPTURE(damBreak, spacing_0_02_48k, 0.02)->Unit(benchmark::kSecond)->Iterations(2)->UseRealTime();
+BENCHMARK(damBreak)
+    ->ArgNames({"spacing_mm", "threads", "splishsplash_tolerances"})
+    ->Args({40, 1, 0})->Args({40, 2, 0})->Args({20, 1, 0})->Args({20, 2, 0})->Args({20, 2, 1})
+    ->Unit(benchmark::kSecond)->Iterations(3)->UseRealTime();
 
 }  // namespace
 

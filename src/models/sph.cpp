@@ -117,20 +117,24 @@ void SphModel<D>::subStep(ParticleSet<D>& p, std::span<const Collider<D>> collid
   for (std::size_t b = 0; b < boundary_.x.size(); ++b) scratch_.boundaryVelocity[b] = colliders[boundary_.collider[b]].velocity;
   computeDensities(pairs_, boundary_, kernel_, scratch_);
   recordDensityError(report);
+  warm_.prepare(p.layoutVersion(), p.size());
   double err = 0.0;
   if (s.divergenceSolve)  // Alg. 1 line 3: make v^n divergence-free
     report.divergenceIterations += solvePressure(true, pairs_, boundary_, v, dt, s.divergenceTolerance,
-                                                 s.maxPressureIterations, s.pressureRelaxation, scratch_, err);
+                                                 s.maxPressureIterations, s.pressureRelaxation, scratch_, err,
+                                                 s.warmStart ? std::span<double>(warm_.divergence) : std::span<double>{});
   // Non-pressure forces: gravity explicitly, viscosity implicitly (Weiler 2018).
   parallelFor(0, p.size(), [&](std::size_t i) { v[i] += g * dt; }, 4096);
   computeViscosities(p, pairs_, s, scratch_);
   double residual = 0.0;
   report.viscosityIterations += solveViscosity(p, pairs_, boundary_, colliders, scratch_, s.radius, dt,
-                                               s.viscosityTolerance, s.maxViscosityIterations, v, residual);
+                                               s.viscosityTolerance, s.maxViscosityIterations, v, residual,
+                                               s.warmStart ? std::span<Vec<D>>(warm_.viscousChange) : std::span<Vec<D>>{});
   report.viscosityResidual = std::max(report.viscosityResidual, residual);
   // Alg. 1 line 7: constant density.
   report.pressureIterations += solvePressure(false, pairs_, boundary_, v, dt, s.densityTolerance,
-                                             s.maxPressureIterations, s.pressureRelaxation, scratch_, err);
+                                             s.maxPressureIterations, s.pressureRelaxation, scratch_, err,
+                                             s.warmStart ? std::span<double>(warm_.pressure) : std::span<double>{});
   report.pressureResidual = std::max(report.pressureResidual, err);
   parallelFor(0, p.size(), [&](std::size_t i) {
     x[i] += v[i] * dt;

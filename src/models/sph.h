@@ -32,7 +32,8 @@ struct SphSettings {
   int maxPressureIterations = 100;
   double pressureRelaxation = 1.0;   ///< omega of the Jacobi pressure updates, (0, 1]
   bool divergenceSolve = true;       ///< DFSPH divergence-free solve (Alg. 2 of BK17)
-  double viscosityTolerance = 1e-6;  ///< CG relative residual |r| / |b|
+  bool warmStart = true;             ///< pressure and viscosity solves start from the last sub-step's
+  double viscosityTolerance = 1e-4;  ///< CG relative residual |r| / |b| (SPlisHSPlasH: 1e-2)
   int maxViscosityIterations = 1000;
   bool calibrateLaplacian = true;    ///< scale Weiler's Laplacian to be exact on the rest lattice
   double boundaryMargin = 0.5;       ///< m: infinite colliders are sampled this far around the fluid
@@ -73,12 +74,37 @@ struct SphScratch {
   std::vector<double> density;       ///< rho_i / rho0
   std::vector<double> volume;        ///< V_i = m_i / (rho0 c): rest volume, lattice-corrected
   std::vector<double> pressureDenominator;
-  std::vector<double> kappa;
+  /// per pair: V_j gradW_ij, in single precision (the pressure iterations stream it; their
+  /// tolerance is 1e-4 and more, far above float rounding)
+  std::vector<std::array<float, D>> pressureGradient;
+  std::vector<Vec<D>> boundaryGradient;  ///< per particle: sum over wall pairs of V_b gradW_ib
+  std::vector<double> boundaryRate;      ///< per particle: sum over wall pairs of V_b gradW_ib . v_b
+  std::vector<double> kappa, kappaSum;
   std::vector<Vec<D>> boundaryVelocity;
   std::vector<double> viscosity;     ///< effective mu_i, Pa s
   std::vector<double> pairWeight;    ///< Weiler 2018 pair coefficient g_ij (see sph_viscosity.cpp)
-  std::vector<double> blockInverse;  ///< D x D inverse diagonal block per particle (preconditioner)
-  std::vector<Vec<D>> rhs, residual, direction, product, preconditioned;
+  std::vector<Vec<D>> viscousVector; ///< per fluid pair: sqrt(dt g_ij) x_ij
+  std::vector<double> diagonalBlock; ///< D x D diagonal block of M + dt L per particle
+  std::vector<double> blockInverse;  ///< its inverse (the preconditioner)
+  std::vector<Vec<D>> rhs, residual, direction, product, preconditioned, vStar;
+};
+
+/// Solver state carried from one sub-step to the next (warm starts), valid while the particle
+/// layout (ParticleSet::layoutVersion) is unchanged; saved in checkpoints so a resume is exact.
+template <int D>
+struct SphWarmStart {
+  std::uint64_t layout = ~std::uint64_t(0);
+  std::vector<double> pressure;      ///< summed density-solve kappa
+  std::vector<double> divergence;    ///< summed divergence-solve kappa times dt
+  std::vector<Vec<D>> viscousChange; ///< v^{n+1} - v* of the last viscosity solve
+  /// Resets to zeros unless it was built for this layout and size.
+  void prepare(std::uint64_t layoutVersion, std::size_t n) {
+    if (layout == layoutVersion && pressure.size() == n) return;
+    layout = layoutVersion;
+    pressure.assign(n, 0.0);
+    divergence.assign(n, 0.0);
+    viscousChange.assign(n, Vec<D>{});
+  }
 };
 
 template <int D>
@@ -114,6 +140,7 @@ class SphModel {
   SphPairs<D> pairs_;
   PairBuilder<D> builder_;
   SphScratch<D> scratch_;
+  SphWarmStart<D> warm_;
 };
 
 // Sub-steps (free functions, exposed for tests and other compositions).
@@ -130,19 +157,22 @@ template <int D>
 void computeDensities(const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
                       const CubicSplineKernel<D>& W, SphScratch<D>& scratch);
 /// DFSPH pressure solve (BK17 Alg. 2 and 3). Returns iterations; error = final mean error.
+/// warm (empty: cold start): in, the previous solve's kappa (times dt for divergence); out, this one's.
 template <int D>
 int solvePressure(bool divergence, const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
                   std::span<Vec<D>> v, double dt, double tolerance, int maxIterations, double relaxation,
-                  SphScratch<D>& scratch, double& error);
+                  SphScratch<D>& scratch, double& error, std::span<double> warm = {});
 /// Effective viscosity per particle: "viscosity" attribute or the constant, plus the yield term.
 template <int D>
 void computeViscosities(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphSettings& s,
                         SphScratch<D>& scratch);
 /// Weiler 2018 implicit viscosity solve on v (in: v*, out: v^{n+1}). Returns CG iterations.
+/// warm (empty: start from v*): in, the previous viscous change v^{n+1} - v*; out, this one's.
 template <int D>
 int solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
                    std::span<const Collider<D>> colliders, SphScratch<D>& scratch, double h, double dt,
-                   double tolerance, int maxIterations, std::span<Vec<D>> v, double& residual);
+                   double tolerance, int maxIterations, std::span<Vec<D>> v, double& residual,
+                   std::span<Vec<D>> warm = {});
 
 /// Weiler's Laplacian of v = t (n.x)^2 / 2 (exact answer t, t perpendicular to n) at a site of the
 /// lattice, dotted with t (no calibration applied).

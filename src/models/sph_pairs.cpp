@@ -64,9 +64,10 @@ void PairBuilder<D>::build(std::span<const Vec<D>> fluid, std::span<const Vec<D>
   out.xij.resize(total);
   out.W.resize(total);
   out.dWr.resize(total);
+  out.fluidEnd.resize(n);
   parallelFor(0, n, [&](std::size_t i) {
     std::uint32_t k = out.offset[i];
-    for (std::uint32_t m : grid.neighbors(std::uint32_t(i))) {
+    auto put = [&](std::uint32_t m) {
       const Vec<D> x = points[i] - points[m];
       const double r = norm(x);
       out.j[k] = source[m];
@@ -74,7 +75,13 @@ void PairBuilder<D>::build(std::span<const Vec<D>> fluid, std::span<const Vec<D>
       out.W[k] = W.W(r);
       out.dWr[k] = kernelDerivativeOverR(W, r);
       ++k;
-    }
+    };
+    // Fluid neighbours (and their periodic images) first: the solver iterations run over these only.
+    for (std::uint32_t m : grid.neighbors(std::uint32_t(i)))
+      if (source[m] < n) put(m);
+    out.fluidEnd[i] = k;
+    for (std::uint32_t m : grid.neighbors(std::uint32_t(i)))
+      if (source[m] >= n) put(m);
   }, 512);
 }
 

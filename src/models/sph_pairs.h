@@ -26,12 +26,14 @@ template <int D>
 struct SphPairs {
   std::uint32_t fluidCount = 0;
   std::vector<std::uint32_t> offset;  ///< CSR over fluid particles
+  std::vector<std::uint32_t> fluidEnd;  ///< per particle: its fluid neighbours are [offset, fluidEnd)
   std::vector<std::uint32_t> j;       ///< < fluidCount: fluid particle; else boundary j - fluidCount
   std::vector<Vec<D>> xij;            ///< x_i - x_j (periodic image of j)
   std::vector<double> W, dWr;         ///< W(r) and W'(r) / r
   bool isBoundary(std::uint32_t k) const { return j[k] >= fluidCount; }
   std::uint32_t begin(std::uint32_t i) const { return offset[i]; }
   std::uint32_t end(std::uint32_t i) const { return offset[i + 1]; }
+  std::uint32_t fluidEndOf(std::uint32_t i) const { return fluidEnd[i]; }
 };
 
 /// Scratch of the pair build: all points (fluid, boundary, periodic images) and their sources.
@@ -41,7 +43,7 @@ struct PairBuilder {
   std::vector<Vec<D>> points;
   std::vector<std::uint32_t> source;
 
-  /// Lists every pair i (fluid) - j (fluid or boundary) with |x_ij| < h.
+  /// Lists every pair i (fluid) - j (fluid or boundary) with |x_ij| < h, fluid neighbours first.
   void build(std::span<const Vec<D>> fluid, std::span<const Vec<D>> boundary, const PeriodicBox<D>& box,
              const CubicSplineKernel<D>& W, SphPairs<D>& out);
   /// Points plus their periodic images within h of the box faces; source[k] = original index.

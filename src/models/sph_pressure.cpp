@@ -18,63 +18,114 @@ double neighbourVolume(const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
   return pairs.isBoundary(k) ? boundary.volume[j - pairs.fluidCount] : s.volume[j];
 }
 
-/// Drho_i/Dt / rho0 = sum_j V_j (v_i - v_j) . gradW_ij (BK17 eq. 9), boundary v_j = the collider's.
 template <int D>
-double densityRate(const SphPairs<D>& pairs, const SphBoundary<D>& boundary, const SphScratch<D>& s,
-                   std::span<const Vec<D>> v, std::uint32_t i) {
-  double rate = 0.0;
-  for (std::uint32_t k = pairs.begin(i); k < pairs.end(i); ++k) {
-    const std::uint32_t j = pairs.j[k];
-    const Vec<D> vj = pairs.isBoundary(k) ? s.boundaryVelocity[j - pairs.fluidCount] : v[j];
-    rate += neighbourVolume(pairs, boundary, s, k) * pairs.dWr[k] * dot(v[i] - vj, pairs.xij[k]);
-  }
+double dotF(const std::array<float, D>& a, const Vec<D>& b) {
+  double s = 0.0;
+  for (int k = 0; k < D; ++k) s += double(a[k]) * b[k];
+  return s;
+}
+
+/// Drho_i/Dt / rho0 = sum_j V_j (v_i - v_j) . gradW_ij (BK17 eq. 9), boundary v_j = the collider's:
+/// the fluid pairs with the stored V_j gradW_ij, the boundary pairs folded into G_i . v_i - c_i.
+template <int D>
+double densityRate(const SphPairs<D>& pairs, const SphScratch<D>& s, std::span<const Vec<D>> v, std::uint32_t i) {
+  double rate = dot(v[i], s.boundaryGradient[i]) - s.boundaryRate[i];
+  for (std::uint32_t k = pairs.begin(i); k < pairs.fluidEndOf(i); ++k)
+    rate += dotF<D>(s.pressureGradient[k], v[i] - v[pairs.j[k]]);
   return rate;
+}
+
+/// v_i -= dt sum_j V_j (kappa_i + kappa_j) gradW_ij (BK17 Alg. 2 line 8, Alg. 3 line 9); boundary
+/// particles take the fluid particle's kappa once (kappa_b = 0 in the sum, Akinci boundaries).
+template <int D>
+void applyPressure(const SphPairs<D>& pairs, const SphScratch<D>& s, std::span<const double> kappa,
+                   std::span<Vec<D>> v, double dt) {
+  parallelFor(0, pairs.fluidCount, [&](std::size_t i) {
+    Vec<D> dv = s.boundaryGradient[i] * kappa[i];
+    for (std::uint32_t k = pairs.begin(std::uint32_t(i)); k < pairs.fluidEndOf(std::uint32_t(i)); ++k) {
+      const double f = kappa[i] + kappa[pairs.j[k]];
+      for (int c = 0; c < D; ++c) dv[c] += double(s.pressureGradient[k][c]) * f;
+    }
+    v[i] -= dv * dt;
+  }, 512);
 }
 
 }  // namespace
 
 // BK17 eq. 6 and the factor alpha_i (eq. 11) in volume form: denominator
-// |sum_j V_j gradW_ij|^2 + sum_{fluid j} V_i V_j |gradW_ij|^2.
+// |sum_j V_j gradW_ij|^2 + sum_{fluid j} V_i V_j |gradW_ij|^2. Also stores V_j gradW_ij per pair and,
+// per particle, the boundary sums G_i = sum_b V_b gradW_ib and c_i = sum_b V_b gradW_ib . v_b.
 template <int D>
 void computeDensities(const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
                       const CubicSplineKernel<D>& W, SphScratch<D>& s) {
   const std::size_t n = pairs.fluidCount;
   s.density.resize(n);
   s.pressureDenominator.resize(n);
+  s.pressureGradient.resize(pairs.j.size());
+  s.boundaryGradient.resize(n);
+  s.boundaryRate.resize(n);
+  const bool movingWalls = s.boundaryVelocity.size() == boundary.x.size();
   parallelFor(0, n, [&](std::size_t i) {
-    double rho = s.volume[i] * W.W(0.0), self = 0.0;
-    Vec<D> sum{};
+    double rho = s.volume[i] * W.W(0.0), self = 0.0, wallRate = 0.0;
+    Vec<D> sum{}, wall{};
     for (std::uint32_t k = pairs.begin(std::uint32_t(i)); k < pairs.end(std::uint32_t(i)); ++k) {
       const double V = neighbourVolume(pairs, boundary, s, k);
       rho += V * pairs.W[k];
       const Vec<D> g = pairs.xij[k] * (V * pairs.dWr[k]);
+      for (int c = 0; c < D; ++c) s.pressureGradient[k][c] = float(g[c]);
       sum += g;
-      if (!pairs.isBoundary(k)) self += s.volume[i] * V * pairs.dWr[k] * pairs.dWr[k] * squaredNorm(pairs.xij[k]);
+      if (!pairs.isBoundary(k)) {
+        self += s.volume[i] * V * pairs.dWr[k] * pairs.dWr[k] * squaredNorm(pairs.xij[k]);
+      } else {
+        wall += g;
+        if (movingWalls) wallRate += dot(g, s.boundaryVelocity[pairs.j[k] - pairs.fluidCount]);
+      }
     }
     s.density[i] = rho;
     s.pressureDenominator[i] = squaredNorm(sum) + self;
+    s.boundaryGradient[i] = wall;
+    s.boundaryRate[i] = wallRate;
   }, 512);
 }
 
 // Jacobi iterations of BK17 Alg. 3 (constant density: e_i = rho*_i - 1 with rho*_i = rho_i + dt
 // Drho/Dt) or Alg. 2 (divergence: e_i = dt Drho/Dt). Only compression is corrected (free surface).
 // kappa_i = e_i / (dt^2 denominator_i); v_i -= dt sum_j V_j (kappa_i + kappa_j) gradW_ij.
+// Warm start (BK17 Sec. 4.4, as in SPlisHSPlasH): half the previous sub-step's summed kappa, in its
+// step-size independent form, is applied first where the particle is predicted compressed (zero
+// elsewhere). The density kappa is a pressure over rho^2 (it balances g whatever dt); the
+// divergence kappa removes a rate, so kappa dt is invariant. The halving and the reset keep the
+// sum from growing without bound (increments are never negative).
+// 1.0 left pressure oscillations in the 3D dam break (max compression 1.3 %, velocity noise half the
+// mean speed); 0.5, SPlisHSPlasH's choice, stays within 0.1 % of the cold-started result there.
+constexpr double kWarmStartFactor = 0.5;
 template <int D>
-int solvePressure(bool divergence, const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
+int solvePressure(bool divergence, const SphPairs<D>& pairs, const SphBoundary<D>&,
                   std::span<Vec<D>> v, double dt, double tolerance, int maxIterations, double relaxation,
-                  SphScratch<D>& s, double& error) {
+                  SphScratch<D>& s, double& error, std::span<double> warm) {
   const std::size_t n = pairs.fluidCount;
+  const double scale = divergence ? dt : 1.0;
+  auto predictedError = [&](std::size_t i) {
+    const double rate = densityRate<D>(pairs, s, std::span<const Vec<D>>(v), std::uint32_t(i));
+    const double predicted = s.density[i] + dt * rate;
+    // Divergence: only particles that would end compressed (not the thin free surface).
+    return divergence ? (predicted > 1.0 ? dt * std::max(rate, 0.0) : 0.0) : std::max(predicted - 1.0, 0.0);
+  };
   s.kappa.assign(n, 0.0);
+  s.kappaSum.assign(n, 0.0);
+  const bool warmStart = warm.size() == n;
+  if (warmStart && n > 0) {
+    parallelFor(0, n, [&](std::size_t i) {
+      s.kappaSum[i] = predictedError(i) > 0.0 ? kWarmStartFactor * warm[i] / scale : 0.0;
+    }, 512);
+    applyPressure<D>(pairs, s, s.kappaSum, v, dt);
+  }
   const int minIterations = divergence ? 1 : 2;
   int it = 0;
   error = 0.0;
   for (; it < maxIterations; ++it) {
     const double sumError = parallelSum<double>(n, 0.0, [&](std::size_t i) {
-      const double rate = densityRate<D>(pairs, boundary, s, std::span<const Vec<D>>(v), std::uint32_t(i));
-      const double predicted = s.density[i] + dt * rate;
-      // Divergence: only particles that would end compressed (not the thin free surface).
-      const double e = divergence ? (predicted > 1.0 ? dt * std::max(rate, 0.0) : 0.0)
-                                  : std::max(predicted - 1.0, 0.0);
+      const double e = predictedError(i);
       const double denom = s.pressureDenominator[i];
       s.kappa[i] = denom > 1e-300 ? relaxation * e / (dt * dt * denom) : 0.0;
       return e;
@@ -82,16 +133,10 @@ int solvePressure(bool divergence, const SphPairs<D>& pairs, const SphBoundary<D
     error = n ? sumError / double(n) : 0.0;
     if (!std::isfinite(error)) return it;
     if (it >= minIterations && error <= tolerance) break;
-    parallelFor(0, n, [&](std::size_t i) {
-      Vec<D> dv{};
-      for (std::uint32_t k = pairs.begin(std::uint32_t(i)); k < pairs.end(std::uint32_t(i)); ++k) {
-        const std::uint32_t j = pairs.j[k];
-        const double kj = pairs.isBoundary(k) ? 0.0 : s.kappa[j];
-        dv += pairs.xij[k] * (neighbourVolume(pairs, boundary, s, k) * (s.kappa[i] + kj) * pairs.dWr[k]);
-      }
-      v[i] -= dv * dt;
-    }, 512);
+    applyPressure<D>(pairs, s, s.kappa, v, dt);
+    parallelFor(0, n, [&](std::size_t i) { s.kappaSum[i] += s.kappa[i]; }, 4096);
   }
+  if (warmStart) parallelFor(0, n, [&](std::size_t i) { warm[i] = s.kappaSum[i] * scale; }, 4096);
   return it;
 }
 
@@ -99,7 +144,7 @@ int solvePressure(bool divergence, const SphPairs<D>& pairs, const SphBoundary<D
   template void computeDensities<D>(const SphPairs<D>&, const SphBoundary<D>&,                          \
                                     const CubicSplineKernel<D>&, SphScratch<D>&);                       \
   template int solvePressure<D>(bool, const SphPairs<D>&, const SphBoundary<D>&, std::span<Vec<D>>,     \
-                                double, double, int, double, SphScratch<D>&, double&);
+                                double, double, int, double, SphScratch<D>&, double&, std::span<double>);
 
 MOLTEN_INSTANTIATE_SPH_PRESSURE(2)
 MOLTEN_INSTANTIATE_SPH_PRESSURE(3)

@@ -59,6 +59,8 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
   const auto xi = p.positions();
   const double eps = 0.01 * h * h, factor = 2.0 * (D + 2) * s.laplacianCalibration;
   s.pairWeight.resize(pairs.j.size());
+  s.viscousVector.resize(pairs.j.size());
+  s.diagonalBlock.resize(n * D * D);
   s.blockInverse.resize(n * D * D);
   s.rhs.resize(n);
   parallelFor(0, n, [&](std::size_t i) {
@@ -81,29 +83,31 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
         g = factor * mu * Vi * (s.volume[j] / s.density[j]) * kernel;
       }
       s.pairWeight[k] = g;
+      if (!pairs.isBoundary(k)) s.viscousVector[k] = x * std::sqrt(dt * g);
       for (int r = 0; r < D; ++r)
         for (int c = 0; c < D; ++c) block[r * D + c] += dt * g * x[r] * x[c];
     }
     for (int r = 0; r < D; ++r) block[r * D + r] += m[i];
+    std::copy(block, block + D * D, &s.diagonalBlock[i * D * D]);
     invertBlock<D>(block, &s.blockInverse[i * D * D]);
     s.rhs[i] = rhs;
   }, 512);
 }
 
-/// y = (M + dt L) x over fluid particles (boundary velocities live in the right-hand side).
+/// y = (M + dt L) x over fluid particles (boundary velocities live in the right-hand side): with
+/// a_ij = sqrt(dt g_ij) x_ij, y_i = A_ii x_i - sum_{fluid j} a_ij (a_ij . x_j), A_ii the diagonal
+/// block (wall pairs only add to it). Returns sum_i x_i . y_i (the CG step's d . A d).
 template <int D>
-void multiply(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphScratch<D>& s, double dt,
-              std::span<const Vec<D>> x, std::span<Vec<D>> y) {
-  const auto m = p.masses();
-  parallelFor(0, pairs.fluidCount, [&](std::size_t i) {
-    Vec<D> sum = x[i] * m[i];
-    for (std::uint32_t k = pairs.begin(std::uint32_t(i)); k < pairs.end(std::uint32_t(i)); ++k) {
-      const Vec<D>& e = pairs.xij[k];
-      const Vec<D> xj = pairs.isBoundary(k) ? Vec<D>{} : x[pairs.j[k]];
-      sum += e * (dt * s.pairWeight[k] * dot(e, x[i] - xj));
+double multiply(const SphPairs<D>& pairs, const SphScratch<D>& s, std::span<const Vec<D>> x, std::span<Vec<D>> y) {
+  return parallelSum<double>(pairs.fluidCount, 0.0, [&](std::size_t i) {
+    Vec<D> sum = applyBlock<D>(&s.diagonalBlock[i * D * D], x[i]);
+    for (std::uint32_t k = pairs.begin(std::uint32_t(i)); k < pairs.fluidEndOf(std::uint32_t(i)); ++k) {
+      const Vec<D>& a = s.viscousVector[k];
+      sum -= a * dot(a, x[pairs.j[k]]);
     }
     y[i] = sum;
-  }, 512);
+    return dot(x[i], sum);
+  });
 }
 
 template <int D>
@@ -148,12 +152,19 @@ void computeViscosities(const ParticleSet<D>& p, const SphPairs<D>& pairs, const
 template <int D>
 int solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
                    std::span<const Collider<D>> colliders, SphScratch<D>& s, double h, double dt,
-                   double tolerance, int maxIterations, std::span<Vec<D>> v, double& residual) {
+                   double tolerance, int maxIterations, std::span<Vec<D>> v, double& residual,
+                   std::span<Vec<D>> warm) {
   const std::size_t n = pairs.fluidCount;
   assembleViscosity(p, pairs, boundary, colliders, s, h, dt, std::span<const Vec<D>>(v));
+  // Warm start (as SPlisHSPlasH's Weiler solver): v* plus the previous sub-step's viscous change.
+  const bool warmStart = warm.size() == n;
+  if (warmStart) {
+    s.vStar.assign(v.begin(), v.end());
+    parallelFor(0, n, [&](std::size_t i) { v[i] += warm[i]; }, 4096);
+  }
   s.residual.resize(n); s.direction.resize(n); s.product.resize(n); s.preconditioned.resize(n);
   auto& r = s.residual; auto& d = s.direction; auto& q = s.product; auto& z = s.preconditioned;
-  multiply<D>(p, pairs, s, dt, v, q);
+  multiply<D>(pairs, s, v, q);
   parallelFor(0, n, [&](std::size_t i) {
     r[i] = s.rhs[i] - q[i];
     z[i] = applyBlock<D>(&s.blockInverse[i * D * D], r[i]);
@@ -163,21 +174,25 @@ int solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphB
   double rz = dotAll<D>(r, z);
   residual = bNorm > 0.0 ? std::sqrt(dotAll<D>(r, r)) / bNorm : 0.0;
   int it = 0;
+  // Preconditioned CG; each iteration is three passes: q = A d (with d . q), the updates of v, r, z
+  // (with r . z and r . r), and the new direction.
   while (it < maxIterations && residual > tolerance && std::isfinite(residual)) {
-    multiply<D>(p, pairs, s, dt, d, q);
-    const double alpha = rz / dotAll<D>(d, q);
-    parallelFor(0, n, [&](std::size_t i) {
+    const double alpha = rz / multiply<D>(pairs, s, d, q);
+    double rr = 0.0;
+    const double rzNew = parallelSum<double>(n, 0.0, [&](std::size_t i) {
       v[i] += d[i] * alpha;
       r[i] -= q[i] * alpha;
       z[i] = applyBlock<D>(&s.blockInverse[i * D * D], r[i]);
-    }, 4096);
-    const double rzNew = dotAll<D>(r, z);
+      return dot(r[i], z[i]);
+    });
+    rr = dotAll<D>(r, r);
     const double beta = rzNew / rz;
     rz = rzNew;
     parallelFor(0, n, [&](std::size_t i) { d[i] = z[i] + d[i] * beta; }, 4096);
-    residual = std::sqrt(dotAll<D>(r, r)) / bNorm;
+    residual = std::sqrt(rr) / bNorm;
     ++it;
   }
+  if (warmStart) parallelFor(0, n, [&](std::size_t i) { warm[i] = v[i] - s.vStar[i]; }, 4096);
   return it;
 }
 
@@ -186,7 +201,7 @@ int solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphB
                                       SphScratch<D>&);                                                      \
   template int solveViscosity<D>(const ParticleSet<D>&, const SphPairs<D>&, const SphBoundary<D>&,           \
                                  std::span<const Collider<D>>, SphScratch<D>&, double, double, double, int, \
-                                 std::span<Vec<D>>, double&);
+                                 std::span<Vec<D>>, double&, std::span<Vec<D>>);
 
 MOLTEN_INSTANTIATE_SPH_VISCOSITY(2)
 MOLTEN_INSTANTIATE_SPH_VISCOSITY(3)

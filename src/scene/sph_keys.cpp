@@ -16,6 +16,7 @@ const std::vector<FieldSpec<SphSettings>>& sphKeys() {
       {"max_pressure_iterations", &S::maxPressureIterations, "", Range{1, 10000}, "per solve and sub-step"},
       {"pressure_relaxation", &S::pressureRelaxation, "1", Range{0.0, 1.0, true, false}, "Jacobi omega; lower it for radius > 3 spacings"},
       {"divergence_solve", &S::divergenceSolve, "", kAny, "DFSPH divergence-free solve on"},
+      {"warm_start", &S::warmStart, "", kAny, "start the pressure and viscosity solves from the previous sub-step's solution"},
       {"viscosity_tolerance", &S::viscosityTolerance, "1", Range{1e-12, 0.1}, "CG relative residual"},
       {"max_viscosity_iterations", &S::maxViscosityIterations, "", Range{1, 100000}, "CG iterations per sub-step"},
       {"calibrate_laplacian", &S::calibrateLaplacian, "", kAny, "scale Weiler's Laplacian to be exact on the rest lattice"},
