@@ -42,8 +42,13 @@ int runCommand(const std::string& file, const std::vector<std::string>& sets,
   const int every = std::max(1, frames / 20);
   auto progress = [&](const molten::RunProgress& p) {
     if (!tty && p.frame % every != 0 && p.frame != p.frames) return;
-    fmt::print(stderr, "{}frame {:>4}/{}  particles {:>8}  {:>7.1f} steps/s  {:>6.1f} neighbours  elapsed {}  ETA {}{}",
-               tty ? "\r" : "", p.frame, p.frames, p.particles, p.stepsPerSecond, p.meanNeighbors,
+    const std::string solver =  // SPH: sub-steps, iterations per sub-step, worst compression
+        p.subSteps == 0 ? std::string()
+                        : fmt::format("  {} sub-steps  {:.0f} pressure + {:.0f} viscosity its  density err {:.2f} %",
+                                      p.subSteps, p.pressureIterations, p.viscosityIterations,
+                                      100.0 * p.maxDensityError);
+    fmt::print(stderr, "{}frame {:>4}/{}  particles {:>8}  {:>7.1f} steps/s  {:>6.1f} neighbours{}  elapsed {}  ETA {}{}",
+               tty ? "\r" : "", p.frame, p.frames, p.particles, p.stepsPerSecond, p.meanNeighbors, solver,
                duration(p.elapsedSeconds), duration(p.etaSeconds), tty ? "   " : "\n");
   };
   auto result = molten::runScene(scene.value(), options, progress);

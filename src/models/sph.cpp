@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/byte_stream.h"
 #include "core/parallel.h"
 
 namespace molten {
@@ -183,6 +184,41 @@ StepReport SphModel<D>::step(ParticleSet<D>& particles, std::span<const Collider
   report.maxSpeed = std::sqrt(top);
   report.finite = std::isfinite(top) && report.failure == nullptr;
   return report;
+}
+
+template <int D>
+std::string SphModel<D>::saveState() const {
+  ByteWriter w;
+  w.pod<std::uint8_t>(boundary_.sampled);
+  w.array(std::span<const Vec<D>>(boundary_.x));
+  w.array(std::span<const double>(boundary_.volume));
+  w.array(std::span<const std::uint32_t>(boundary_.collider));
+  w.array(std::span<const double>(warm_.pressure));
+  w.array(std::span<const double>(warm_.divergence));
+  w.array(std::span<const Vec<D>>(warm_.viscousChange));
+  return std::move(w.out);
+}
+
+template <int D>
+bool SphModel<D>::loadState(std::string_view bytes, std::size_t particles, std::uint64_t layoutVersion) {
+  if (bytes.empty()) return true;  // a checkpoint written before any step
+  ByteReader r(bytes);
+  std::uint8_t sampled = 0;
+  SphBoundary<D> boundary;
+  SphWarmStart<D> warm;
+  if (!r.pod(sampled) || !r.array(boundary.x) || !r.array(boundary.volume) || !r.array(boundary.collider) ||
+      !r.array(warm.pressure) || !r.array(warm.divergence) || !r.array(warm.viscousChange) || !r.done())
+    return false;
+  const std::size_t nb = boundary.x.size();
+  if (boundary.volume.size() != nb || boundary.collider.size() != nb) return false;
+  const std::size_t nw = warm.pressure.size();
+  if (nw != 0 && nw != particles) return false;
+  if (warm.divergence.size() != nw || warm.viscousChange.size() != nw) return false;
+  boundary.sampled = sampled != 0;
+  warm.layout = nw ? layoutVersion : ~std::uint64_t(0);
+  boundary_ = std::move(boundary);
+  warm_ = std::move(warm);
+  return true;
 }
 
 template double laplacianLatticeResponse<2>(const CubicSplineKernel<2>&, double, const Vec<2>&, const Vec<2>&);

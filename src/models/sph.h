@@ -9,6 +9,8 @@
 //  - CFL-adaptive sub-steps inside step(dt); dt never depends on the viscosity.
 #include <array>
 #include <span>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/collider.h"
@@ -122,6 +124,10 @@ class SphModel {
   /// Sum of W over an ideal lattice of the particle spacing times spacing^D (the kernel's lattice
   /// normalisation c; rest volumes are m / (rho0 c) so a lattice has density exactly rho0).
   double latticeSum() const { return latticeSum_; }
+  /// Solver state carried between steps (boundary particles, warm starts) for checkpoints; a
+  /// resumed run continues bit for bit. loadState changes nothing and returns false on a mismatch.
+  std::string saveState() const;
+  bool loadState(std::string_view bytes, std::size_t particles, std::uint64_t layoutVersion);
   /// 1 / (response of Weiler's Laplacian to a unit quadratic shear on the rest lattice, averaged
   /// over an axis-aligned and a diagonal shear direction); see docs/sph.md.
   double laplacianCalibration() const { return laplacianCalibration_; }

@@ -74,14 +74,15 @@ Result<int> resumeRun(const Scene& scene, const RunOptions& options, const std::
   } catch (const SettingsError& e) {
     return Error{fmt::format("--resume: {}", e.what())};
   }
-  if (manifest.json.value("scene", nlohmann::json()) != scene.source && !options.resumeChanged)
+  const bool changed = manifest.json.value("scene", nlohmann::json()) != scene.source;
+  if (changed && !options.resumeChanged)
     return Error{fmt::format("--resume: the scene differs from the one that wrote {}; add --resume-changed to "
                              "continue with the new settings anyway", dir)};
   const std::string path = (fs::path(dir) / kCheckpoint).string();
   std::ifstream in(path, std::ios::binary);
   if (!in) return Error{fmt::format("{}: no checkpoint to resume from", path)};
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (Status s = sim.loadCheckpoint(bytes, path); !s) return s.error();
+  if (Status s = sim.loadCheckpoint(bytes, path, !changed); !s) return s.error();
   const int done = sim.frame();
   auto& list = manifest.json["frames"];
   while (!list.empty() && list.back().value("frame", 0) > done) list.erase(list.size() - 1);
@@ -131,6 +132,12 @@ RunProgress progressAt(int f, int first, int frames, long steps, Clock::time_poi
   p.etaSeconds = p.elapsedSeconds / (f - first + 1) * (frames - f);
   p.meanNeighbors = report.last.meanNeighbors;
   p.maxSpeed = report.maxSpeed;
+  p.subSteps = report.subSteps;
+  if (report.subSteps > 0) {
+    p.pressureIterations = double(report.pressureIterations) / report.subSteps;
+    p.viscosityIterations = double(report.viscosityIterations) / report.subSteps;
+    p.maxDensityError = report.maxDensityError;
+  }
   return p;
 }
 

@@ -27,6 +27,11 @@ struct RunProgress {
   double stepsPerSecond = 0.0;
   double elapsedSeconds = 0.0, etaSeconds = 0.0;
   double meanNeighbors = 0.0, maxSpeed = 0.0;
+  // SPH (zero for other models): the frame's CFL sub-steps, solver iterations per sub-step and
+  // the worst density error
+  int subSteps = 0;
+  double pressureIterations = 0.0, viscosityIterations = 0.0;
+  double maxDensityError = 0.0;
 };
 
 struct RunSummary {

@@ -5,55 +5,17 @@
 
 #include <fmt/format.h>
 
+#include "core/byte_stream.h"
 #include "scene/simulation.h"
 
 namespace molten {
 namespace {
 
 constexpr char kMagic[8] = {'M', 'O', 'L', 'T', 'C', 'K', 'P', 'T'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;  // 2: model state (SPH boundary and warm starts) at the end
 
-class Writer {
- public:
-  template <class T>
-  void pod(const T& v) {
-    static_assert(std::is_trivially_copyable_v<T>);
-    out.append(reinterpret_cast<const char*>(&v), sizeof(T));
-  }
-  template <class T>
-  void array(std::span<const T> v) {
-    pod<std::uint64_t>(v.size());
-    out.append(reinterpret_cast<const char*>(v.data()), v.size_bytes());
-  }
-  void text(const std::string& s) { array<char>({s.data(), s.size()}); }
-  std::string out;
-};
-
-class Reader {
- public:
-  explicit Reader(std::string_view in) : in_(in) {}
-  template <class T>
-  bool pod(T& v) {
-    if (in_.size() - at_ < sizeof(T)) return false;
-    std::memcpy(&v, in_.data() + at_, sizeof(T));
-    at_ += sizeof(T);
-    return true;
-  }
-  template <class T>
-  bool array(std::vector<T>& v) {
-    std::uint64_t n = 0;
-    if (!pod(n) || n > (in_.size() - at_) / std::max<std::size_t>(sizeof(T), 1)) return false;
-    v.resize(n);
-    std::memcpy(v.data(), in_.data() + at_, n * sizeof(T));
-    at_ += n * sizeof(T);
-    return true;
-  }
-  bool done() const { return at_ == in_.size(); }
-
- private:
-  std::string_view in_;
-  std::size_t at_ = 0;
-};
+using Writer = ByteWriter;
+using Reader = ByteReader;
 
 }  // namespace
 
@@ -89,11 +51,16 @@ std::string Simulation<D>::saveCheckpoint() const {
     w.pod(c.point);
     w.pod(c.pointB);
   }
+  std::string model;  // solver state a model carries between steps (SPH: boundary, warm starts)
+  std::visit([&](const auto& m) {
+    if constexpr (requires { m.saveState(); }) model = m.saveState();
+  }, model_);
+  w.text(model);
   return std::move(w.out);
 }
 
 template <int D>
-Status Simulation<D>::loadCheckpoint(std::string_view bytes, const std::string& what) {
+Status Simulation<D>::loadCheckpoint(std::string_view bytes, const std::string& what, bool modelState) {
   auto bad = [&](const char* why) { return Error{fmt::format("{}: not a usable checkpoint ({})", what, why)}; };
   if (bytes.size() < sizeof(kMagic) || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0) return bad("bad magic");
   Reader r(bytes.substr(sizeof(kMagic)));
@@ -101,7 +68,7 @@ Status Simulation<D>::loadCheckpoint(std::string_view bytes, const std::string& 
   std::int32_t frame = 0;
   std::int64_t steps = 0;
   double time = 0.0;
-  if (!r.pod(version) || version != kVersion) return bad("unknown version");
+  if (!r.pod(version) || (version != kVersion && version != 1)) return bad("unknown version");
   if (!r.pod(dim) || dim != D) return bad("dimension differs from the scene");
   if (!r.pod(time) || !r.pod(frame) || !r.pod(steps)) return bad("truncated");
   std::vector<Vec<D>> x, v, prev;
@@ -143,7 +110,15 @@ Status Simulation<D>::loadCheckpoint(std::string_view bytes, const std::string& 
   std::vector<std::pair<Vec<D>, Vec<D>>> placed(colliders);
   for (auto& c : placed)
     if (!r.pod(c.first) || !r.pod(c.second)) return bad("truncated colliders");
+  std::vector<char> model;
+  if (version >= 2 && !r.array(model)) return bad("truncated model state");
   if (!r.done()) return bad("trailing bytes");
+  bool modelOk = true;
+  std::visit([&](auto& m) {
+    if constexpr (requires { m.loadState(std::string_view{}, std::size_t{}, std::uint64_t{}); })
+      if (modelState) modelOk = m.loadState(std::string_view(model.data(), model.size()), p.size(), p.layoutVersion());
+  }, model_);
+  if (!modelOk) return bad("model state does not match the particles");
   // Everything parsed: commit.
   p.reserveIds(nextId);  // ids of removed particles are never handed out again
   particles_ = std::move(p);
@@ -163,7 +138,7 @@ Status Simulation<D>::loadCheckpoint(std::string_view bytes, const std::string& 
 
 template std::string Simulation<2>::saveCheckpoint() const;
 template std::string Simulation<3>::saveCheckpoint() const;
-template Status Simulation<2>::loadCheckpoint(std::string_view, const std::string&);
-template Status Simulation<3>::loadCheckpoint(std::string_view, const std::string&);
+template Status Simulation<2>::loadCheckpoint(std::string_view, const std::string&, bool);
+template Status Simulation<3>::loadCheckpoint(std::string_view, const std::string&, bool);
 
 }  // namespace molten

@@ -56,9 +56,10 @@ class Simulation {
   const ThermalReport& thermalReport() const { return thermalReport_; }
 
   /// Full state as bytes (particles, springs, emitters, colliders, clock): `--resume` continues
-  /// from it exactly. Implemented in checkpoint.cpp.
+  /// from it exactly. Implemented in checkpoint.cpp. modelState false drops the model's solver
+  /// state (SPH boundary particles and warm starts are rebuilt: the scene may have changed).
   std::string saveCheckpoint() const;
-  Status loadCheckpoint(std::string_view bytes, const std::string& what);
+  Status loadCheckpoint(std::string_view bytes, const std::string& what, bool modelState = true);
 
  private:
   std::size_t removeOutsideDomain();

@@ -120,6 +120,17 @@ with tempfile.TemporaryDirectory() as tmp:
     same = again.returncode == 0 and (open(os.path.join(half, "frame_0006.ply"), "rb").read() ==
                                       open(os.path.join(full, "frame_0006.ply"), "rb").read())
     report(same, "--resume with springs (1 thread, then 2) reproduces frame 6 exactly", again.stderr)
+    # SPH: boundary particles and the solvers' warm starts are in the checkpoint too.
+    sph = os.path.join(scenes, "lava_dam_break_sph.json")
+    shalf, sfull = os.path.join(tmp, "sph_half"), os.path.join(tmp, "sph_full")
+    coarse = ["--set", "particle_spacing=0.06"]
+    subprocess.run([molten, "run", sph, "-o", shalf, "--frames", "3"] + coarse, capture_output=True, check=True)
+    again = subprocess.run([molten, "run", sph, "-o", shalf, "--frames", "6", "--resume"] + coarse,
+                           capture_output=True, text=True)
+    subprocess.run([molten, "run", sph, "-o", sfull, "--frames", "6"] + coarse, capture_output=True, check=True)
+    same = again.returncode == 0 and (open(os.path.join(shalf, "frame_0006.ply"), "rb").read() ==
+                                      open(os.path.join(sfull, "frame_0006.ply"), "rb").read())
+    report(same, "--resume of an SPH run (boundary, warm starts) reproduces frame 6 exactly", again.stderr)
     changed = subprocess.run([molten, "run", scene, "-o", half, "--frames", "8", "--resume", "--set",
                               "model.linear_viscosity=9"], capture_output=True, text=True)
     report(changed.returncode != 0 and "--resume-changed" in changed.stderr,
