@@ -101,14 +101,45 @@ double Emitter<D>::particleRate(double time) const {
   return desc_.particleRate > 0.0 ? desc_.particleRate : desc_.flowRate / std::pow(desc_.spacing, D);
 }
 
+namespace {
+
+/// Axis-aligned bounds of a fill region (box, sphere or cylinder).
+template <int D>
+void fillBounds(const EmitterDesc& e, Vec<D>& lo, Vec<D>& hi) {
+  for (int k = 0; k < D; ++k) {
+    if (e.kind == EmitterKind::Box) {
+      lo[k] = e.min[k];
+      hi[k] = e.max[k];
+    } else if (e.kind == EmitterKind::Sphere) {
+      lo[k] = e.center[k] - e.radius;
+      hi[k] = e.center[k] + e.radius;
+    } else {  // cylinder: both end discs, each reaching r sqrt(1 - a_k^2) across axis k
+      const double top = e.center[k] + e.height * e.axis[k];
+      const double across = e.radius * std::sqrt(std::max(0.0, 1.0 - e.axis[k] * e.axis[k]));
+      lo[k] = std::min(e.center[k], top) - across;
+      hi[k] = std::max(e.center[k], top) + across;
+    }
+  }
+}
+
+/// Whether a lattice point lies in the fill region (bounds already hold for a box).
+template <int D>
+bool insideFill(const EmitterDesc& e, const Vec<D>& y) {
+  const Vec<D> rel = y - fromComponents<D>(e.center);
+  if (e.kind == EmitterKind::Sphere) return squaredNorm(rel) <= e.radius * e.radius;
+  if (e.kind != EmitterKind::Cylinder) return true;
+  const Vec<D> axis = fromComponents<D>(e.axis);
+  const double along = dot(rel, axis);
+  return along >= 0.0 && along <= e.height && squaredNorm(rel - axis * along) <= e.radius * e.radius;
+}
+
+}  // namespace
+
 template <int D>
 std::vector<Vec<D>> Emitter<D>::candidateFill() const {
   const double s = desc_.spacing;
   Vec<D> lo, hi;
-  for (int k = 0; k < D; ++k) {
-    lo[k] = desc_.kind == EmitterKind::Box ? desc_.min[k] : desc_.center[k] - desc_.radius;
-    hi[k] = desc_.kind == EmitterKind::Box ? desc_.max[k] : desc_.center[k] + desc_.radius;
-  }
+  fillBounds<D>(desc_, lo, hi);
   int count[D];
   for (int k = 0; k < D; ++k) count[k] = std::max(0, int(std::floor((hi[k] - lo[k]) / s + 1e-9)));
   std::mt19937 rng(desc_.seed);
@@ -119,7 +150,7 @@ std::vector<Vec<D>> Emitter<D>::candidateFill() const {
   while (true) {
     Vec<D> y;
     for (int k = 0; k < D; ++k) y[k] = lo[k] + (at[k] + 0.5) * s;
-    const bool in = desc_.kind == EmitterKind::Box || squaredNorm(y - fromComponents<D>(desc_.center)) <= desc_.radius * desc_.radius;
+    const bool in = insideFill<D>(desc_, y);
     Vec<D> jitter;
     for (int k = 0; k < D; ++k) jitter[k] = desc_.jitter * s * symmetricUnit(rng);
     if (in) out.push_back(y + jitter);

@@ -1,5 +1,5 @@
 #pragma once
-// Emitters: lattice fills of a box or sphere at t = 0, and nozzles/vents that emit disc layers of
+// Emitters: lattice fills of a box, sphere or cylinder at t = 0, and nozzles/vents that emit disc layers of
 // particles at a rate. No emitter places a particle into occupied space.
 #include <vector>
 

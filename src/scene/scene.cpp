@@ -35,7 +35,7 @@ EmitterDesc parseEmitter(const ObjectReader& r, const Scene& scene, std::size_t 
   EmitterDesc e;
   const int dim = scene.dimension;
   e.name = r.string("name", fmt::format("emitter{}", index));
-  const std::string type = r.choice("type", {"box", "sphere", "nozzle", "vent"});
+  const std::string type = r.choice("type", {"box", "sphere", "cylinder", "nozzle", "vent"});
   e.spacing = r.number("spacing", scene.particleSpacing, kPositive);
   e.velocity = r.vector("velocity", dim, Vec3d{});
   e.jitter = r.number("jitter", 0.0, Range{0.0, 0.5});
@@ -53,6 +53,14 @@ EmitterDesc parseEmitter(const ObjectReader& r, const Scene& scene, std::size_t 
     e.kind = EmitterKind::Sphere;
     e.center = r.vector("center", dim);
     e.radius = r.number("radius", kPositive);
+  } else if (type == "cylinder") {  // in 2D: the rectangle that is the cylinder's section through its axis
+    e.kind = EmitterKind::Cylinder;
+    e.center = r.vector("base", dim);
+    Vec3d up{};
+    up[dim - 1] = 1.0;
+    e.axis = normalised(r, "axis", r.vector("axis", dim, up), dim);
+    e.radius = r.number("radius", kPositive);
+    e.height = r.number("height", kPositive);
   } else if (type == "vent") {
     readVent(r, dim, e);
   } else {

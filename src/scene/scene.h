@@ -26,14 +26,16 @@ struct TimeSettings {
   int substeps = 8;      ///< fixed steps per frame, >= 1
 };
 
-enum class EmitterKind { Box, Sphere, Nozzle, Vent };
+enum class EmitterKind { Box, Sphere, Cylinder, Nozzle, Vent };
 
 struct EmitterDesc {
   std::string name;
   EmitterKind kind = EmitterKind::Box;
   Vec3d min{}, max{};            ///< box corners, m
-  Vec3d center{};                ///< sphere / nozzle centre, m
-  double radius = 0.0;           ///< sphere / nozzle radius, m
+  Vec3d center{};                ///< sphere / nozzle centre, cylinder base (bottom disc centre), m
+  double radius = 0.0;           ///< sphere / nozzle / cylinder radius, m
+  Vec3d axis{0, 0, 1};           ///< cylinder axis from the base, unit (normalised on load)
+  double height = 0.0;           ///< cylinder height along the axis, m
   Vec3d velocity{};              ///< initial velocity (fills), m/s
   double spacing = 0.0;          ///< lattice spacing, m (defaults to the scene's particle_spacing)
   double jitter = 0.0;           ///< lattice jitter as a fraction of spacing, [0, 0.5]
