@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "pipeline/mesh_cache.h"
+#include "pipeline/probe.h"
 #include "pipeline/render_cache.h"
 #include "pipeline/run.h"
 #include "scene/scene.h"
@@ -120,6 +121,20 @@ int main(int argc, char** argv) {
   mesh->add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
   // end mesh
 
+  // probe: the front of a release per frame, from a cache
+  std::string probeAxis = "x", probeFrames;
+  molten::ProbeOptions probeOptions;
+  bool probeCsv = false;
+  CLI::App* probe = app.add_subcommand("probe", "per frame: time, particle count and the front (max coordinate or radial distance)");
+  probe->add_option("cache", probeOptions.cache, "cache directory (manifest.json and frame_NNNN.ply or .vdb)")->required();
+  probe->add_option("--axis", probeAxis, "front along this axis: its largest coordinate (default x)")->check(CLI::IsMember({"x", "y", "z"}));
+  probe->add_flag("--radial", probeOptions.radial, "front = largest horizontal distance from --center (axisymmetric releases)");
+  probe->add_option("--center", probeOptions.center, "radial centre x,y[,z] in m (default: the first frame's centroid)")->delimiter(',');
+  probe->add_option("--quantile", probeOptions.quantile, "use this quantile of the particles instead of the max, e.g. 0.99 (default 1)");
+  probe->add_option("--frames", probeFrames, "frames A:B, A:, :B or A (default: all written)");
+  probe->add_flag("--csv", probeCsv, "comma-separated output instead of an aligned table");
+  // end probe
+
   app.add_subcommand("keys", "print the reference of model keys (units, ranges, defaults)");
 
   CLI11_PARSE(app, argc, argv);
@@ -179,6 +194,14 @@ int main(int argc, char** argv) {
                done->lastFrame, done->directory, done->secondsPerFrame, done->vertices, done->triangles);
     return 0;
   }  // end mesh handler
+  if (probe->parsed()) {  // probe handler
+    probeOptions.axis = int(probeAxis[0] - 'x');
+    if (!probeFrames.empty()) probeOptions.frames = probeFrames;
+    auto result = molten::probeCache(probeOptions);
+    if (!result) return fail(result.error().message);
+    fmt::print("{}", molten::formatProbe(result.value(), probeOptions, probeCsv));
+    return 0;
+  }  // end probe handler
   fmt::print("{}", molten::sceneKeyReference());
   return 0;
 }

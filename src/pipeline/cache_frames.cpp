@@ -27,6 +27,12 @@ Result<CacheManifest> readCacheManifest(const std::string& directory) {
     const nlohmann::json scene = m.value("scene", nlohmann::json::object());
     info.particleSpacing = scene.value("particle_spacing", info.particleSpacing);
     if (scene.contains("output") && scene["output"].contains("preview")) info.preview = scene["output"]["preview"];
+    const nlohmann::json frames = m.value("frames", nlohmann::json::array());
+    for (int k = 1; k <= info.framesWritten; ++k) {
+      const std::size_t at = std::size_t(k - 1);
+      const bool listed = frames.is_array() && at < frames.size() && frames[at].value("frame", 0) == k;
+      info.frameTimes.push_back(listed ? frames[at].value("time", k / info.fps) : k / info.fps);
+    }
   } catch (const std::exception& e) {
     return Error{fmt::format("{}: not a molten cache ({})", directory, e.what())};
   }

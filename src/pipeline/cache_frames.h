@@ -4,6 +4,7 @@
 // (`molten info`, `molten render`, `molten mesh`) go through here and so read both.
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -19,6 +20,7 @@ struct CacheManifest {
   double particleSpacing = 0.05;    ///< m, the cached scene's particle_spacing
   double fps = 24.0;
   int framesWritten = 0;
+  std::vector<double> frameTimes;   ///< s, frames[k].time of frames 1..framesWritten (else k / fps)
   std::string format = "ply";       ///< "ply" or "vdb"
   nlohmann::json preview;           ///< the cached scene's output.preview (null if none)
 };

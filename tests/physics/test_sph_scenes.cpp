@@ -1,5 +1,6 @@
 // SPH scenes in SI units through the scene layer: density error of the 3D lava dam break
-// (mu = 1e4 Pa s, rho = 2700 kg/m^3), and the 2D viscous release read back from its PLY cache.
+// (mu = 1e4 Pa s, rho = 2700 kg/m^3), and the 2D and 3D viscous releases read back from their PLY
+// caches (directly and through the probe, pipeline/probe.h).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -7,6 +8,7 @@
 #include <filesystem>
 
 #include "io/ply.h"
+#include "pipeline/probe.h"
 #include "pipeline/run.h"
 #include "scene/simulation.h"
 
@@ -55,6 +57,50 @@ TEST(SphScenes, ReleaseFrontIsReadableFromTheCache) {
     previous = std::max(previous, front);
   }
   EXPECT_GT(previous, 0.2 + 0.01);
+}
+
+/// Runs a release scene into a temporary cache and probes it.
+Result<ProbeResult> probedRelease(const std::string& file, const std::vector<std::string>& sets, ProbeOptions probe) {
+  auto scene = loadScene(kScenes + file, sets);
+  if (!scene) return scene.error();
+  RunOptions options;
+  options.outputDirectory = (std::filesystem::temp_directory_path() / ("molten_probe_" + file)).string();
+  auto summary = runScene(scene.value(), options, {});
+  if (!summary) return summary.error();
+  if (summary->status != "complete") return Error{summary->message};
+  probe.cache = *options.outputDirectory;
+  return probeCache(probe);
+}
+
+/// The front starts at the fill's edge (within one spacing) and never moves back.
+void expectMonotoneFrontFrom(const ProbeResult& r, double edge, double spacing, const char* what) {
+  ASSERT_FALSE(r.rows.empty());
+  EXPECT_NEAR(r.rows.front().front, edge, spacing) << what;
+  for (std::size_t k = 0; k < r.rows.size(); ++k) {
+    std::printf("%s frame %d t %.2f s: front %.5f m\n", what, r.rows[k].frame, r.rows[k].time, r.rows[k].front);
+    if (k > 0) {
+      EXPECT_GE(r.rows[k].front, r.rows[k - 1].front) << what << " frame " << r.rows[k].frame;
+    }
+  }
+}
+
+TEST(SphScenes, ProbedFrontOfThe2DReleaseStartsAtTheBlockFaceAndAdvances) {
+  // 20 fps: frame 1 is 0.05 s after the release, before the face has moved a spacing.
+  auto r = probedRelease("lava_release_2d.json", {"time.frames=8", "time.fps=20"}, ProbeOptions{});
+  ASSERT_TRUE(r) << r.error().message;
+  expectMonotoneFrontFrom(r.value(), 0.2, 0.01, "2D release");
+  EXPECT_GT(r->rows.back().front, 0.2 + 0.01);
+}
+
+TEST(SphScenes, ProbedRadialFrontOfThe3DReleaseStartsAtTheCylinderRimAndAdvances) {
+  ProbeOptions probe;
+  probe.radial = true;
+  auto r = probedRelease("lava_release_3d.json", {"time.frames=8", "time.fps=20"}, probe);
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_NEAR(r->center[0], 0.0, 1e-3);  // the lattice is symmetric about the axis
+  EXPECT_NEAR(r->center[1], 0.0, 1e-3);
+  expectMonotoneFrontFrom(r.value(), 0.1, 0.01, "3D release");
+  EXPECT_GT(r->rows.back().front, 0.1 + 0.005);
 }
 
 }  // namespace

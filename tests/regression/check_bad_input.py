@@ -75,6 +75,11 @@ with tempfile.TemporaryDirectory() as tmp:
                                        os.path.join(blocker, "out")], [blocker, "cannot create"],
                  os.path.join(blocker, "out"))
     expect_error("validate reports too", ["validate", nan_path], [nan_path], out)
+    # --- probe: a missing cache or manifest (docs/sph.md, "Reading a front from the cache") ---
+    expect_error("probe of a missing directory", ["probe", os.path.join(tmp, "no_cache")],
+                 [os.path.join(tmp, "no_cache"), "no such cache directory"], out)
+    expect_error("probe of a directory without manifest", ["probe", tmp], [tmp, "no manifest.json"], out)
+    # --- end probe ---
 
     # Ctrl-C: SIGINT during a run stops after the current frame; all written frames are intact.
     cache = os.path.join(tmp, "interrupted")

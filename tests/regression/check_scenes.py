@@ -32,6 +32,13 @@ def check(molten, scene, out):
         ages = columns["age"]
         assert not ages or (max(ages) <= entry["time"] + 1e-4 and min(ages) >= 0.0)
     assert count > 0, "no particles by the last frame"
+    probe = subprocess.run([molten, "probe", out, "--csv"], capture_output=True, text=True, timeout=60)
+    assert probe.returncode == 0, f"molten probe: exit {probe.returncode}: {probe.stderr}"
+    rows = [line.split(",") for line in probe.stdout.splitlines()]
+    assert rows[0] == ["frame", "time_s", "particles", "front_x_m"], rows[0]
+    assert [int(r[2]) for r in rows[1:]] == [e["particles"] for e in manifest["frames"]], "probe particle counts"
+    assert [float(r[1]) for r in rows[1:]] == [e["time"] for e in manifest["frames"]], "probe times"
+    assert float(rows[-1][3]) == max(columns["x"]), "probe front is not the largest x"
     return count, sorted(columns)
 
 
