@@ -84,7 +84,9 @@ template <int D>
 SphModel<D>::SphModel(const SphSettings& settings)
     : settings_(settings), kernel_{settings.radius},
       latticeSum_(latticeKernelSum(kernel_, settings.particleSpacing)),
-      laplacianCalibration_(settings.calibrateLaplacian ? laplacianCalibrationOf(kernel_, settings.particleSpacing) : 1.0) {}
+      laplacianCalibration_(settings.calibrateLaplacian ? laplacianCalibrationOf(kernel_, settings.particleSpacing) : 1.0),
+      relaxation_(settings.pressureRelaxation > 0.0 ? settings.pressureRelaxation
+                                                    : automaticRelaxation(settings.radius, settings.particleSpacing)) {}
 
 // CFL condition (BK17 Sec. 6): dt <= cfl spacing / v_max, with v_max including what gravity adds
 // over the step; split the remaining frame time evenly. The viscosity never enters.
@@ -118,11 +120,15 @@ void SphModel<D>::subStep(ParticleSet<D>& p, std::span<const Collider<D>> collid
   for (std::size_t b = 0; b < boundary_.x.size(); ++b) scratch_.boundaryVelocity[b] = colliders[boundary_.collider[b]].velocity;
   computeDensities(pairs_, boundary_, kernel_, scratch_);
   recordDensityError(report);
+  {  // the density at x^n into the cache (kg/m^3): where the fluid is compressed
+    auto rho = p.addAttribute("density", float(s.restDensity));
+    parallelFor(0, p.size(), [&](std::size_t i) { rho[i] = float(s.restDensity * scratch_.density[i]); }, 4096);
+  }
   warm_.prepare(p.layoutVersion(), p.size());
   double err = 0.0;
   if (s.divergenceSolve)  // Alg. 1 line 3: make v^n divergence-free
     report.divergenceIterations += solvePressure(true, pairs_, boundary_, v, dt, s.divergenceTolerance,
-                                                 s.maxPressureIterations, s.pressureRelaxation, scratch_, err,
+                                                 s.maxPressureIterations, relaxation_, scratch_, err,
                                                  s.warmStart ? std::span<double>(warm_.divergence) : std::span<double>{});
   // Non-pressure forces: gravity explicitly, viscosity implicitly (Weiler 2018).
   parallelFor(0, p.size(), [&](std::size_t i) { v[i] += g * dt; }, 4096);
@@ -134,7 +140,7 @@ void SphModel<D>::subStep(ParticleSet<D>& p, std::span<const Collider<D>> collid
   report.viscosityResidual = std::max(report.viscosityResidual, residual);
   // Alg. 1 line 7: constant density.
   report.pressureIterations += solvePressure(false, pairs_, boundary_, v, dt, s.densityTolerance,
-                                             s.maxPressureIterations, s.pressureRelaxation, scratch_, err,
+                                             s.maxPressureIterations, relaxation_, scratch_, err,
                                              s.warmStart ? std::span<double>(warm_.pressure) : std::span<double>{});
   report.pressureResidual = std::max(report.pressureResidual, err);
   parallelFor(0, p.size(), [&](std::size_t i) {

@@ -7,7 +7,9 @@
 //    scaled by the collider friction (0 free-slip, 1 no-slip),
 //  - optional yield stress (Papanastasiou 1987 regularised Bingham),
 //  - CFL-adaptive sub-steps inside step(dt); dt never depends on the viscosity.
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <span>
 #include <string>
 #include <string_view>
@@ -32,7 +34,7 @@ struct SphSettings {
   double densityTolerance = 1e-3;    ///< mean relative compression after the density solve
   double divergenceTolerance = 1e-3; ///< mean dt Drho/Dt / rho0 after the divergence solve
   int maxPressureIterations = 100;
-  double pressureRelaxation = 1.0;   ///< omega of the Jacobi pressure updates, (0, 1]
+  double pressureRelaxation = 0.0;   ///< omega of the Jacobi pressure updates, [0, 2); 0: automaticRelaxation()
   bool divergenceSolve = true;       ///< DFSPH divergence-free solve (Alg. 2 of BK17)
   bool warmStart = true;             ///< pressure and viscosity solves start from the last sub-step's
   double viscosityTolerance = 1e-4;  ///< CG relative residual |r| / |b| (SPlisHSPlasH: 1e-2)
@@ -47,6 +49,12 @@ struct SphSettings {
   bool boundaryRegionSet = false;    ///< sample colliders inside boundaryMin..boundaryMax
   std::array<double, 3> boundaryMin{}, boundaryMax{};
 };
+
+/// Jacobi omega for `radius / spacing` (measured in the 3D lava dam break: 1.5 converges 4x faster
+/// than 1.0 at 2 spacings; at 3 spacings 1.5 diverges and 1.0 holds; at 4, 1.0 diverges and 0.5 holds).
+inline double automaticRelaxation(double radius, double spacing) {
+  return std::min(1.5, 1.5 * std::pow(2.0 * spacing / radius, 1.6));
+}
 
 template <int D>
 PeriodicBox<D> periodicBoxOf(const SphSettings& s) {
@@ -142,6 +150,7 @@ class SphModel {
   CubicSplineKernel<D> kernel_;
   double latticeSum_ = 1.0;
   double laplacianCalibration_ = 1.0;
+  double relaxation_ = 1.0;          ///< the Jacobi omega in use
   SphBoundary<D> boundary_;
   SphPairs<D> pairs_;
   PairBuilder<D> builder_;

@@ -14,7 +14,7 @@ const std::vector<FieldSpec<SphSettings>>& sphKeys() {
       {"density_tolerance", &S::densityTolerance, "1", Range{1e-7, 0.1}, "mean compression left by the density solve"},
       {"divergence_tolerance", &S::divergenceTolerance, "1", Range{1e-7, 0.1}, "mean dt Drho/Dt / rho0 left by the divergence solve"},
       {"max_pressure_iterations", &S::maxPressureIterations, "", Range{1, 10000}, "per solve and sub-step"},
-      {"pressure_relaxation", &S::pressureRelaxation, "1", Range{0.0, 1.0, true, false}, "Jacobi omega; lower it for radius > 3 spacings"},
+      {"pressure_relaxation", &S::pressureRelaxation, "1", Range{0.0, 2.0, false, true}, "Jacobi omega; 0: automatic, 1.5 (2 / (radius/spacing))^1.6, at most 1.5"},
       {"divergence_solve", &S::divergenceSolve, "", kAny, "DFSPH divergence-free solve on"},
       {"warm_start", &S::warmStart, "", kAny, "start the pressure and viscosity solves from the previous sub-step's solution"},
       {"viscosity_tolerance", &S::viscosityTolerance, "1", Range{1e-12, 0.1}, "CG relative residual"},
