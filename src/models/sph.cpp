@@ -10,15 +10,19 @@
 namespace molten {
 namespace {
 
-/// Keeps particles on the fluid side of every collider (a safety net behind the boundary
-/// particles, which do the physics): project out, remove the approaching normal velocity.
+/// Keeps particles from leaking through a collider (a safety net behind the boundary particles,
+/// which do the physics): a particle more than `tolerance` behind a surface is put back onto it
+/// and its approaching normal velocity removed. Shallower crossings are left to the boundary
+/// pressure: projecting them made the 3D dam break's edge particles sit on the surface, half a
+/// spacing from the first wall layer, at 2-3 % compression (0.5-1.4 % without).
 template <int D>
-void projectOutOfColliders(std::span<Vec<D>> x, std::span<Vec<D>> v, std::span<const Collider<D>> colliders) {
+void projectOutOfColliders(std::span<Vec<D>> x, std::span<Vec<D>> v, std::span<const Collider<D>> colliders,
+                           double tolerance) {
   if (colliders.empty()) return;
   parallelFor(0, x.size(), [&](std::size_t i) {
     for (const Collider<D>& c : colliders) {
       const double d = c.distance(x[i]);
-      if (d >= 0.0) continue;
+      if (d >= -tolerance) continue;
       const Vec<D> N = c.outwardNormal(x[i]);
       x[i] -= N * d;
       const double vn = dot(v[i] - c.velocity, N);
@@ -147,7 +151,7 @@ void SphModel<D>::subStep(ParticleSet<D>& p, std::span<const Collider<D>> collid
     x[i] += v[i] * dt;
     box.wrap(x[i]);
   }, 4096);
-  projectOutOfColliders<D>(x, v, colliders);
+  projectOutOfColliders<D>(x, v, colliders, 0.5 * s.particleSpacing);
   for (std::size_t b = 0; b < boundary_.x.size(); ++b) boundary_.x[b] += scratch_.boundaryVelocity[b] * dt;
   if (!std::isfinite(residual) || residual > s.viscosityTolerance * 1e6)
     report.failure = "the implicit viscosity solve diverged (CG residual not finite or growing)";
