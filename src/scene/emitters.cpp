@@ -183,8 +183,9 @@ std::size_t Emitter<D>::fill(ParticleSet<D>& particles) {
 }
 
 template <int D>
-std::size_t Emitter<D>::emitLayer(ParticleSet<D>& particles, std::size_t wanted, double time) {
-  const Vec<D> c = fromComponents<D>(desc_.center), dir = fromComponents<D>(desc_.direction);
+std::size_t Emitter<D>::emitLayer(ParticleSet<D>& particles, std::size_t wanted, double time, double downstream) {
+  const Vec<D> dir = fromComponents<D>(desc_.direction);
+  const Vec<D> c = fromComponents<D>(desc_.center) + dir * downstream;
   const bool vent = desc_.kind == EmitterKind::Vent;
   const double speed = vent ? ventSpeed(desc_, D, time) : desc_.speed;
   const bool heat = desc_.temperature.has_value();
@@ -220,10 +221,15 @@ std::size_t Emitter<D>::emit(ParticleSet<D>& particles, double time, double dt) 
   // Owed particles accumulate at the rate; a layer goes out when a whole one is due. What the
   // occupancy test refuses stays owed (capped at two layers so a blocked vent does not burst).
   const double mid = std::max(time, desc_.start) + 0.5 * active;  // midpoint rule: exact for linear keys
-  owed_ = std::min(owed_ + particleRate(mid) * active, 2.0 * double(layer_.size()));
+  // Several layers due in one step go out together, one spacing apart along the jet (the earlier
+  // ones farther out, where they would have travelled), so the rate holds at any step size. The
+  // layer at the opening goes first: when it is blocked, nothing leaves.
+  const double layer = double(layer_.size()), due = particleRate(mid) * active;
+  owed_ = std::min(owed_ + due, (std::ceil(due / layer) + 1.0) * layer);
   std::size_t total = 0;
-  while (owed_ >= double(layer_.size())) {
-    const std::size_t n = emitLayer(particles, layer_.size(), mid);
+  const int layers = int(std::floor(owed_ / layer + 1e-9));
+  for (int k = 0; k < layers; ++k) {
+    const std::size_t n = emitLayer(particles, layer_.size(), mid, k * desc_.spacing);
     owed_ -= double(n);
     total += n;
     if (n < layer_.size()) break;

@@ -37,7 +37,8 @@ class Emitter {
 
  private:
   std::size_t fill(ParticleSet<D>& particles);
-  std::size_t emitLayer(ParticleSet<D>& particles, std::size_t wanted, double time);
+  /// One disc layer, `downstream` metres out along the jet from the nozzle centre.
+  std::size_t emitLayer(ParticleSet<D>& particles, std::size_t wanted, double time, double downstream);
   std::vector<Vec<D>> candidateFill() const;
 
   EmitterDesc desc_;

@@ -2,7 +2,10 @@
 // the emitted particles, and no emission into occupied space.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <vector>
 
 #include "scene/emitters.h"
 #include "scene/simulation.h"
@@ -122,6 +125,46 @@ TEST(Vent, SitsOnItsSurfaceAlongTheNormal) {
   const Result<Scene> bad = parseScene(j, "v.json");
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.error().message, "v.json: emitters[0].surface: no collider named \"ground\"");
+}
+
+}  // namespace
+}  // namespace molten
+
+namespace molten {
+namespace {
+
+// A nozzle asked for more than one layer per step (1 m/s through 1 cm layers, 1/24 s steps: 4.2
+// layers a step) must still emit its flow rate, the layers one spacing apart along the jet.
+TEST(Nozzle, SeveralLayersPerStepKeepTheRateAndTheSpacing) {
+  EmitterDesc e;
+  e.kind = EmitterKind::Nozzle;
+  e.center = {0.0, 0.0, 1.0};
+  e.direction = {0.0, 0.0, -1.0};
+  e.radius = 0.05;
+  e.spacing = 0.01;
+  e.speed = 1.0;
+  e.flowRate = M_PI * 0.05 * 0.05 * 1.0;  // the disc at the exit speed: m^3/s
+  Emitter<3> nozzle(e, 1000.0);
+  ParticleSet<3> p;
+  const double dt = 1.0 / 24.0;
+  for (int k = 0; k < 24; ++k) {
+    nozzle.emit(p, k * dt, dt);
+    for (std::size_t i = 0; i < p.size(); ++i) p.positions()[i] += p.velocities()[i] * dt;  // the jet moves on
+  }
+  const double volume = double(p.size()) * std::pow(0.01, 3), layer = double(p.size()) / 100.0;
+  std::printf("nozzle: %zu particles in 1 s, volume %.6f m^3 (asked %.6f)\n", p.size(), volume, e.flowRate);
+  EXPECT_NEAR(volume, e.flowRate, 2.0 * layer * std::pow(0.01, 3) + 0.02 * e.flowRate);
+  // Layers along the jet: the heights present are one spacing apart (to the 5 % jitter).
+  std::vector<double> z;
+  for (const Vec3& x : p.positions()) z.push_back(x[2]);
+  std::sort(z.begin(), z.end());
+  std::vector<double> levels = {z[0]};
+  for (double v : z)
+    if (v - levels.back() > 0.5 * e.spacing) levels.push_back(v);
+  double worst = 0.0;
+  for (std::size_t k = 1; k < levels.size(); ++k) worst = std::max(worst, std::abs(levels[k] - levels[k - 1] - e.spacing));
+  std::printf("nozzle: %zu layers, largest deviation from one spacing %.4f m\n", levels.size(), worst);
+  EXPECT_LT(worst, 0.2 * e.spacing);
 }
 
 }  // namespace
