@@ -118,7 +118,9 @@ double dotAll(std::span<const Vec<D>> a, std::span<const Vec<D>> b) {
 }  // namespace
 
 // Papanastasiou 1987: mu_eff = mu + tau0 (1 - exp(-m gamma)) / gamma, gamma = sqrt(2 D:D) from the
-// SPH velocity gradient sum_j V_j (v_j - v_i) gradW_ij^T; capped at maxViscosity.
+// SPH velocity gradient sum_j V_j (v_j - v_i) gradW_ij^T, wall pairs included (collider velocity,
+// lattice volume m_i/(rho0 c): without them the rate near a no-slip wall is too low and the yield
+// stress acts too strongly at the base); capped at maxViscosity.
 template <int D>
 void computeViscosities(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphSettings& st,
                         SphScratch<D>& s) {
@@ -131,9 +133,10 @@ void computeViscosities(const ParticleSet<D>& p, const SphPairs<D>& pairs, const
     if (st.yieldStress > 0.0) {
       double grad[D][D] = {};
       for (std::uint32_t k = pairs.begin(std::uint32_t(i)); k < pairs.end(std::uint32_t(i)); ++k) {
-        if (pairs.isBoundary(k)) continue;
         const std::uint32_t j = pairs.j[k];
-        const Vec<D> dv = (v[j] - v[i]) * (s.volume[j] / s.density[j] * pairs.dWr[k]);
+        const Vec<D> dv = pairs.isBoundary(k)
+            ? (s.boundaryVelocity[j - pairs.fluidCount] - v[i]) * (s.volume[i] * pairs.dWr[k])
+            : (v[j] - v[i]) * (s.volume[j] / s.density[j] * pairs.dWr[k]);
         for (int r = 0; r < D; ++r)
           for (int c = 0; c < D; ++c) grad[r][c] += dv[r] * pairs.xij[k][c];
       }
