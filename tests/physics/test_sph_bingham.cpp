@@ -1,0 +1,105 @@
+// Bingham slump (scenes/bingham_slump_2d.json): a 0.1 x 0.2 m block of lava (rho = 2700, plastic
+// viscosity 100 Pa s, tau0 = 200 Pa, Papanastasiou m = 1000 s) against a no-slip wall on a no-slip
+// floor, released. Reference: the shallow-layer final shape of a Bingham fluid on a horizontal
+// plane (Liu & Mei 1989, J. Fluid Mech. 207; Balmforth et al. 2000; Coussot, Rheometry of pastes,
+// 2005): at rest the basal stress rho g h |h'| equals tau0, so h(x) = sqrt(2 tau0 (L - x)/(rho g)),
+// the area per unit width q = int_0^L h dx = (2/3) sqrt(2 tau0/(rho g)) L^(3/2) and
+// L = (3 q / (2 sqrt(2 tau0/(rho g))))^(2/3) (0.391 m here, height at the wall 0.077 m: L/h = 5,
+// 7.7 spacings at s = 0.01). "Stopped" for a regularised model: unyielded material creeps at a rate
+// below tau0 / (mu + tau0 m) ~ 1/m = 1e-3 /s, i.e. < 0.1 mm/s over the deposit's height.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "scene/simulation.h"
+
+namespace molten {
+namespace {
+
+const std::string kScene = std::string(MOLTEN_SOURCE_DIR) + "/scenes/bingham_slump_2d.json";
+
+struct Slump {
+  std::vector<double> front;  ///< max x per frame
+  double quantileFront = 0.0; ///< 0.99 quantile of x at the end
+  double maxSpeed = 0.0;      ///< at the end, m/s
+  double seconds = 0.0;       ///< simulated time
+};
+
+Slump runSlump(const std::vector<std::string>& sets, int frames) {
+  auto scene = loadScene(kScene, sets);
+  EXPECT_TRUE(scene) << scene.error().message;
+  Slump r;
+  if (!scene) return r;
+  Simulation<2> sim(scene.value());
+  for (int f = 0; f < frames; ++f) {
+    const FrameReport report = sim.advanceFrame();
+    EXPECT_TRUE(report.finite) << (report.failure ? report.failure : "non-finite");
+    double front = 0.0;
+    for (const Vec2& x : sim.particles().positions()) front = std::max(front, x[0]);
+    r.front.push_back(front);
+  }
+  std::vector<double> xs;
+  for (const Vec2& x : sim.particles().positions()) xs.push_back(x[0]);
+  std::sort(xs.begin(), xs.end());
+  r.quantileFront = xs[std::size_t(std::ceil(0.99 * xs.size())) - 1];
+  for (const Vec2& v : sim.particles().velocities()) r.maxSpeed = std::max(r.maxSpeed, norm(v));
+  r.seconds = frames / 10.0;  // the scene's 10 fps
+  return r;
+}
+
+double analyticRunOut() {
+  const double tau0 = 200.0, rho = 2700.0, g = 9.81, q = 0.1 * 0.2;
+  return std::pow(3.0 * q / (2.0 * std::sqrt(2.0 * tau0 / (rho * g))), 2.0 / 3.0);
+}
+
+void print(const char* what, const Slump& r, double spacing) {
+  const double La = analyticRunOut();
+  const std::size_t n = r.front.size();
+  std::printf("%s at %.0f s: front max %.4f m (%+.1f %% of analytic %.4f m), 0.99 quantile %.4f m, "
+              "moved %.2f spacings over the last 2 s, max speed %.2e m/s\n",
+              what, r.seconds, r.front.back(), 100.0 * (r.front.back() / La - 1.0), La, r.quantileFront,
+              (r.front[n - 1] - r.front[n - 21]) / spacing, r.maxSpeed);
+}
+
+// The yield stress is what holds the deposit back: the same block without it has spread farther.
+TEST(SphBingham, YieldStressHoldsTheSlumpBack) {
+  const Slump bingham = runSlump({}, 100);
+  const Slump newtonian = runSlump({"model.yield_stress=0"}, 100);
+  print("Bingham tau0 = 200 Pa", bingham, 0.01);
+  print("Newtonian (tau0 = 0)", newtonian, 0.01);
+  EXPECT_GT(newtonian.front.back(), bingham.front.back() + 0.05);  // measured 0.52 vs 0.41 m
+  // and its front still advances faster (3.2 vs 1.9 spacings over the last 2 s). Not the max speed:
+  // the Bingham deposit's is not smaller (1.9 vs 1.7 cm/s at 10 s), see the disabled test below.
+  const std::size_t n = bingham.front.size();
+  EXPECT_GT(newtonian.front[n - 1] - newtonian.front[n - 21], bingham.front[n - 1] - bingham.front[n - 21]);
+}
+
+// The test the yield stress model should pass and does not yet (see docs/sph.md, yield stress):
+// the deposit does not stop. At 10 s the whole deposit still moves at ~5-10 mm/s (max speed 1.9
+// cm/s at s = 0.01, 3.6 cm/s at s = 0.005), the front creeps ~1 spacing/s, and the spreading is the same for m = 100, 1000 and
+// 1e4 s, so it is not the regularisation's creep (which would scale as 1/m) but a shear rate the
+// SPH gradient sees in a deposit that should be rigid (particle noise), which keeps
+// tau0 (1 - exp(-m gamma))/gamma far below the plug viscosity tau0 m. The front passes the
+// analytic run-out at ~8 s (+4.5 % at 10 s, +5.7 % at s = 0.005) and goes on: a number that is
+// near the analytic one only by when it is read. Run with --gtest_also_run_disabled_tests (4 s).
+TEST(SphBingham, DISABLED_SlumpStopsAtTheAnalyticRunOut) {
+  const double La = analyticRunOut();
+  for (double s : {0.01, 0.005}) {
+    std::vector<std::string> sets;
+    if (s != 0.01)
+      sets = {"particle_spacing=" + std::to_string(s), "model.radius=" + std::to_string(2 * s),
+              "model.max_time_step=" + std::to_string(s)};
+    const Slump r = runSlump(sets, 100);
+    print(s == 0.01 ? "Bingham s = 0.01" : "Bingham s = 0.005", r, s);
+    const std::size_t n = r.front.size();
+    EXPECT_LT(r.maxSpeed, 1e-3);                                 // stopped: well below 1 mm/s
+    EXPECT_LT(std::abs(r.front[n - 1] - r.front[n - 21]), 0.25 * s);  // < s/4 over the last 2 s
+    EXPECT_NEAR(r.front.back() / La, 1.0, 0.15);                 // max-x front within 15 %
+  }
+}
+
+}  // namespace
+}  // namespace molten
