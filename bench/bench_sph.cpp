@@ -2,10 +2,12 @@
 // rho = 2700 kg/m^3). One benchmark iteration = one frame (1/24 s simulated, CFL sub-steps inside).
 // Counters: wall seconds per simulated second, particle sub-steps per second, iterations per sub-step.
 // Arguments: spacing in mm (40: 6k particles, 20: 48k), threads, settings (0: molten's defaults,
-// 1: SPlisHSPlasH's default solver tolerances: CG relative residual 1e-2, at most 100 iterations).
+// 1: SPlisHSPlasH's default solver tolerances: CG relative residual 1e-2, at most 100 iterations),
+// log10 of the viscosity in Pa s (4: the scene's 1e4; 3: 1e3, the SPlisHSPlasH figure).
 // Run: build/bench/bench_sph --benchmark_counters_tabular=true [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -18,6 +20,7 @@ void damBreak(benchmark::State& state) {
   const double spacing = 1e-3 * double(state.range(0));
   molten::ThreadLimit limit(int(state.range(1)));
   std::vector<std::string> sets = {"particle_spacing=" + std::to_string(spacing)};
+  sets.push_back("model.viscosity=" + std::to_string(std::pow(10.0, double(state.range(3)))));
   if (state.range(2) == 1) {
     sets.push_back("model.viscosity_tolerance=1e-2");
     sets.push_back("model.max_viscosity_iterations=100");
@@ -55,8 +58,9 @@ void damBreak(benchmark::State& state) {
 }
 
 BENCHMARK(damBreak)
-    ->ArgNames({"spacing_mm", "threads", "splishsplash_tolerances"})
-    ->Args({40, 1, 0})->Args({40, 2, 0})->Args({20, 1, 0})->Args({20, 2, 0})->Args({20, 2, 1})
+    ->ArgNames({"spacing_mm", "threads", "splishsplash_tolerances", "log10_mu"})
+    ->Args({40, 1, 0, 4})->Args({40, 2, 0, 4})->Args({20, 1, 0, 4})->Args({20, 2, 0, 4})->Args({20, 2, 1, 4})
+    ->Args({20, 2, 0, 3})->Args({20, 2, 1, 3})->Args({13, 2, 0, 3})->Args({13, 2, 1, 3})
     ->Unit(benchmark::kSecond)->Iterations(3)->UseRealTime();
 
 }  // namespace
