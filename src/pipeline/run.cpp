@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <system_error>
 
 #include <fmt/format.h>
@@ -116,9 +117,35 @@ Status writeFrame(const Simulation<D>& sim, const FrameReport& report, int f, do
                                      {"pressure_iterations", report.pressureIterations},
                                      {"viscosity_iterations", report.viscosityIterations},
                                      {"sub_steps", report.subSteps},
+                                     {"min_dt", report.minDt},
+                                     {"viscosity_residual", report.viscosityResidual},
+                                     {"density_residual", report.densityResidual},
                                      {"neighbor_builds", report.neighborBuilds}});
   manifest.json["frames_written"] = f;
   return manifest.write();
+}
+
+/// Run-level figures of the models that report solver numerics (SPH): worst and mean density errors,
+/// iterations per sub-step, the smallest step, over every frame in the manifest (resumed runs too).
+void writeSolverSummary(nlohmann::json& m) {
+  long subSteps = 0, pressure = 0, viscosity = 0;
+  double worstMax = 0.0, worstMean = 0.0, minDt = std::numeric_limits<double>::infinity(), residual = 0.0;
+  int worstFrame = 0;
+  for (const auto& f : m["frames"]) {
+    subSteps += f.value("sub_steps", 0L);
+    pressure += f.value("pressure_iterations", 0L);
+    viscosity += f.value("viscosity_iterations", 0L);
+    if (f.value("max_density_error", 0.0) > worstMax) { worstMax = f.value("max_density_error", 0.0); worstFrame = f.value("frame", 0); }
+    worstMean = std::max(worstMean, f.value("mean_density_error", 0.0));
+    if (f.value("min_dt", 0.0) > 0.0) minDt = std::min(minDt, f.value("min_dt", 0.0));
+    residual = std::max(residual, f.value("viscosity_residual", 0.0));
+  }
+  if (subSteps == 0) { m.erase("solver"); return; }
+  m["solver"] = {{"sub_steps", subSteps}, {"min_dt", minDt},
+                 {"pressure_iterations_per_sub_step", double(pressure) / double(subSteps)},
+                 {"viscosity_iterations_per_sub_step", double(viscosity) / double(subSteps)},
+                 {"worst_max_density_error", worstMax}, {"worst_max_density_error_frame", worstFrame},
+                 {"worst_mean_density_error", worstMean}, {"worst_viscosity_residual", residual}};
 }
 
 RunProgress progressAt(int f, int first, int frames, long steps, Clock::time_point started,
@@ -214,6 +241,7 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
   manifest.json["status"] = summary.status;
   if (!summary.message.empty()) manifest.json["message"] = summary.message;
   else manifest.json.erase("message");
+  writeSolverSummary(manifest.json);
   manifest.json["timings"] = {{"wall_s", summary.wallSeconds}, {"steps", summary.steps - stepsBefore},
                               {"steps_per_s", (summary.steps - stepsBefore) / std::max(summary.wallSeconds, 1e-9)}};
   if (Status s = manifest.write(); !s) return s.error();
@@ -244,6 +272,14 @@ Result<std::string> describeCache(const std::string& directory) {
                                 directory, m.value("scene_file", "?"), m.value("molten_version", "?"),
                                 m.value("status", "?"), m.value("frames_written", 0), m.value("frames_planned", 0));
   if (m.contains("timings")) out += fmt::format("  wall time: {:.2f} s, {:.1f} steps/s\n", m["timings"].value("wall_s", 0.0), m["timings"].value("steps_per_s", 0.0));
+  if (m.contains("solver")) {
+    const auto& v = m["solver"];
+    out += fmt::format("  solver: {} sub-steps (smallest {:.3g} s), {:.1f} pressure + {:.1f} viscosity iterations per "
+                       "sub-step, density error max {:.3f} % (frame {}), mean {:.4f} %\n",
+                       v.value("sub_steps", 0L), v.value("min_dt", 0.0), v.value("pressure_iterations_per_sub_step", 0.0),
+                       v.value("viscosity_iterations_per_sub_step", 0.0), 100.0 * v.value("worst_max_density_error", 0.0),
+                       v.value("worst_max_density_error_frame", 0), 100.0 * v.value("worst_mean_density_error", 0.0));
+  }
   const int last = m.value("frames_written", 0);
   const std::string format = m.value("format", std::string("ply"));
   out += fmt::format("  format: {}\n", format);

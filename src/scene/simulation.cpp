@@ -135,6 +135,9 @@ FrameReport Simulation<D>::advanceFrame() {
     f.pressureIterations += f.last.pressureIterations + f.last.divergenceIterations;
     f.viscosityIterations += f.last.viscosityIterations;
     f.subSteps += f.last.subSteps;
+    f.minDt = f.steps == 1 ? f.last.dt : std::min(f.minDt, f.last.dt);
+    f.viscosityResidual = std::max(f.viscosityResidual, f.last.viscosityResidual);
+    f.densityResidual = std::max(f.densityResidual, f.last.pressureResidual);
     if (!f.last.finite) {
       f.failure = f.last.failure;
       f.finite = false;

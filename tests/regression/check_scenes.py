@@ -32,6 +32,15 @@ def check(molten, scene, out):
         ages = columns["age"]
         assert not ages or (max(ages) <= entry["time"] + 1e-4 and min(ages) >= 0.0)
     assert count > 0, "no particles by the last frame"
+    sub_steps = sum(e["sub_steps"] for e in manifest["frames"])
+    if sub_steps:  # SPH: the run-level solver summary agrees with the frames
+        solver = manifest["solver"]
+        assert solver["sub_steps"] == sub_steps, (solver["sub_steps"], sub_steps)
+        assert solver["worst_max_density_error"] == max(e["max_density_error"] for e in manifest["frames"])
+        assert 0.0 < solver["min_dt"] <= min(e["min_dt"] for e in manifest["frames"])
+        assert "density" in columns, "SPH caches carry the density column"
+    else:
+        assert "solver" not in manifest, "a solver summary for a model without sub-steps"
     probe = subprocess.run([molten, "probe", out, "--csv"], capture_output=True, text=True, timeout=60)
     assert probe.returncode == 0, f"molten probe: exit {probe.returncode}: {probe.stderr}"
     rows = [line.split(",") for line in probe.stdout.splitlines()]
