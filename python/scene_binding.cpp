@@ -6,6 +6,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.h"
+#include "pipeline/probe.h"
 #include "pipeline/run.h"
 #include "scene/scene.h"
 
@@ -110,6 +111,29 @@ void bindScene(py::module_& m) {
         },
         py::arg("path"), py::arg("overrides") = std::vector<std::string>{},
         "Loads and validates a scene file; overrides are 'a.b=value' strings as for `molten run --set`.");
+  m.def("probe",
+        [](const std::string& cache, const std::string& axis, bool radial, std::vector<double> center,
+           double quantile, std::optional<std::string> frames) {
+          if (axis != "x" && axis != "y" && axis != "z") throw MoltenError("probe: axis must be 'x', 'y' or 'z'");
+          ProbeOptions o;
+          o.cache = cache;
+          o.axis = axis[0] - 'x';
+          o.radial = radial;
+          o.center = std::move(center);
+          o.quantile = quantile;
+          o.frames = std::move(frames);
+          const ProbeResult r = unwrap(probeCache(o));
+          py::list rows;
+          for (const ProbeRow& row : r.rows)
+            rows.append(py::dict(py::arg("frame") = row.frame, py::arg("time") = row.time,
+                                 py::arg("particles") = row.particles, py::arg("front") = row.front));
+          return rows;
+        },
+        py::arg("cache"), py::arg("axis") = "x", py::arg("radial") = false, py::arg("center") = std::vector<double>{},
+        py::arg("quantile") = 1.0, py::arg("frames") = py::none(),
+        "The front of a release per frame of a cache, like `molten probe`: a list of dicts with frame,\n"
+        "time (s), particles and front (m; the largest coordinate along axis, or with radial=True the\n"
+        "largest horizontal distance from center, default the first frame's centroid).");
   m.def("parse_scene", &parseSceneText, py::arg("text"), py::arg("file") = "<string>",
         "Validates a scene given as JSON text (errors name `file`).");
 }

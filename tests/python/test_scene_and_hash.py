@@ -62,3 +62,21 @@ def test_parse_scene_accepts_what_load_scene_accepts(scenes_dir):
     path = os.path.join(scenes_dir, "seed_lava.json")
     scene = molten.parse_scene(open(path).read(), path)
     assert (scene.name, scene.dimension, scene.model, scene.fps, scene.substeps) == ("seed_lava", 3, "seed_field", 24.0, 4)
+
+
+def test_probe_reads_the_front_of_a_release(scenes_dir, tmp_path):
+    out = tmp_path / "release"
+    scene = molten.load_scene(os.path.join(scenes_dir, "lava_release_2d.json"))
+    assert scene.run(str(out), frames=3)["status"] == "complete"
+    rows = molten.probe(str(out))
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert [r["frame"] for r in rows] == [1, 2, 3]
+    assert [r["particles"] for r in rows] == [f["particles"] for f in manifest["frames"]]
+    assert [r["time"] for r in rows] == [f["time"] for f in manifest["frames"]]
+    # The block's face starts at x = 0.2 m (spacing 0.01 m) and the front never retreats.
+    assert abs(rows[0]["front"] - 0.2) < 0.01
+    assert all(b["front"] >= a["front"] - 0.005 for a, b in zip(rows, rows[1:]))
+    with pytest.raises(molten.Error, match="axis"):
+        molten.probe(str(out), axis="w")
+    with pytest.raises(molten.Error, match="no such cache directory"):
+        molten.probe(str(tmp_path / "nowhere"))
