@@ -57,10 +57,15 @@ void damBreak(benchmark::State& state) {
   state.counters["particle_sub_steps_per_s"] = benchmark::Counter(n * double(subSteps), benchmark::Counter::kIsRate);
 }
 
+// 12 timed frames (0.5 s: the collapse and the start of the spreading); the 171k rows 3 frames.
 BENCHMARK(damBreak)
     ->ArgNames({"spacing_mm", "threads", "splishsplash_tolerances", "log10_mu"})
     ->Args({40, 1, 0, 4})->Args({40, 2, 0, 4})->Args({20, 1, 0, 4})->Args({20, 2, 0, 4})->Args({20, 2, 1, 4})
-    ->Args({20, 2, 0, 3})->Args({20, 2, 1, 3})->Args({13, 2, 0, 3})->Args({13, 2, 1, 3})
+    ->Args({20, 2, 0, 3})->Args({20, 2, 1, 3})
+    ->Unit(benchmark::kSecond)->Iterations(12)->UseRealTime();
+BENCHMARK(damBreak)
+    ->ArgNames({"spacing_mm", "threads", "splishsplash_tolerances", "log10_mu"})
+    ->Args({13, 2, 0, 3})->Args({13, 2, 1, 3})
     ->Unit(benchmark::kSecond)->Iterations(3)->UseRealTime();
 
 }  // namespace

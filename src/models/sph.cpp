@@ -136,7 +136,16 @@ void SphModel<D>::subStep(ParticleSet<D>& p, std::span<const Collider<D>> collid
                                                  s.warmStart ? std::span<double>(warm_.divergence) : std::span<double>{});
   // Non-pressure forces: gravity explicitly, viscosity implicitly (Weiler 2018).
   parallelFor(0, p.size(), [&](std::size_t i) { v[i] += g * dt; }, 4096);
+  // The last sub-step's pressure (the density solve's warm start) goes in with gravity, before the
+  // viscosity solve, as in incremental pressure-correction schemes (Goda 1979; van Kan 1986): the
+  // viscosity step then no longer carries the fluid's weight on the no-slip walls only for the
+  // density solve to move it back (noise of about g dt at the walls). In the 48k lava dam break this
+  // halved the worst compression, brought the result at dt = 0.0083 s to within 0.2 spacings of
+  // the dt = 0.005 s run (one spacing before) and cut the run's wall time by 18 %.
+  // The yield-stress viscosities come from v* before that push: after it, the Bingham slump's
+  // run-out depended on dt by 9 % (0.46 m at dt = 0.01 s, 0.42 m at 0.0025 s); before it, by 0.6 %.
   computeViscosities(p, pairs_, s, scratch_);
+  if (s.warmStart) warmStartPressure<D>(false, pairs_, v, dt, scratch_, std::span<const double>(warm_.pressure));
   double residual = 0.0;
   report.viscosityIterations += solveViscosity(p, pairs_, boundary_, colliders, scratch_, s.radius, dt,
                                                s.viscosityTolerance, s.maxViscosityIterations, v, residual,
@@ -145,7 +154,7 @@ void SphModel<D>::subStep(ParticleSet<D>& p, std::span<const Collider<D>> collid
   // Alg. 1 line 7: constant density.
   report.pressureIterations += solvePressure(false, pairs_, boundary_, v, dt, s.densityTolerance,
                                              s.maxPressureIterations, relaxation_, scratch_, err,
-                                             s.warmStart ? std::span<double>(warm_.pressure) : std::span<double>{});
+                                             s.warmStart ? std::span<double>(warm_.pressure) : std::span<double>{}, s.warmStart);
   report.pressureResidual = std::max(report.pressureResidual, err);
   parallelFor(0, p.size(), [&](std::size_t i) {
     x[i] += v[i] * dt;

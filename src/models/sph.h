@@ -176,7 +176,13 @@ void computeDensities(const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
 template <int D>
 int solvePressure(bool divergence, const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
                   std::span<Vec<D>> v, double dt, double tolerance, int maxIterations, double relaxation,
-                  SphScratch<D>& scratch, double& error, std::span<double> warm = {});
+                  SphScratch<D>& scratch, double& error, std::span<double> warm = {},
+                  bool warmApplied = false);
+/// The warm start of solvePressure on its own (scratch.kappaSum = the applied kappa), so that a
+/// step can apply the last pressure before other sub-steps; then solvePressure(..., warmApplied).
+template <int D>
+void warmStartPressure(bool divergence, const SphPairs<D>& pairs, std::span<Vec<D>> v, double dt,
+                       SphScratch<D>& scratch, std::span<const double> warm);
 /// Effective viscosity per particle: "viscosity" attribute or the constant, plus the yield term.
 template <int D>
 void computeViscosities(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphSettings& s,

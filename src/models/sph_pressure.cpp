@@ -99,33 +99,47 @@ void computeDensities(const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
 // 1.0 left pressure oscillations in the 3D dam break (max compression 1.3 %, velocity noise half the
 // mean speed); 0.5, SPlisHSPlasH's choice, stays within 0.1 % of the cold-started result there.
 constexpr double kWarmStartFactor = 0.5;
+namespace {
+/// e_i of BK17 Alg. 3 (density: rho*_i - 1) or Alg. 2 (divergence: dt Drho/Dt), compression only.
+template <int D>
+double predictedError(bool divergence, const SphPairs<D>& pairs, const SphScratch<D>& s,
+                      std::span<const Vec<D>> v, double dt, std::size_t i) {
+  const double rate = densityRate<D>(pairs, s, v, std::uint32_t(i));
+  const double predicted = s.density[i] + dt * rate;
+  // Divergence: only particles that would end compressed (not the thin free surface).
+  return divergence ? (predicted > 1.0 ? dt * std::max(rate, 0.0) : 0.0) : std::max(predicted - 1.0, 0.0);
+}
+}  // namespace
+
+template <int D>
+void warmStartPressure(bool divergence, const SphPairs<D>& pairs, std::span<Vec<D>> v, double dt,
+                       SphScratch<D>& s, std::span<const double> warm) {
+  const std::size_t n = pairs.fluidCount;
+  const double scale = divergence ? dt : 1.0;
+  s.kappaSum.assign(n, 0.0);
+  if (warm.size() != n || n == 0) return;
+  parallelFor(0, n, [&](std::size_t i) {
+    const bool compressed = predictedError<D>(divergence, pairs, s, std::span<const Vec<D>>(v), dt, i) > 0.0;
+    s.kappaSum[i] = compressed ? kWarmStartFactor * warm[i] / scale : 0.0;
+  }, 512);
+  applyPressure<D>(pairs, s, s.kappaSum, v, dt);
+}
+
 template <int D>
 int solvePressure(bool divergence, const SphPairs<D>& pairs, const SphBoundary<D>&,
                   std::span<Vec<D>> v, double dt, double tolerance, int maxIterations, double relaxation,
-                  SphScratch<D>& s, double& error, std::span<double> warm) {
+                  SphScratch<D>& s, double& error, std::span<double> warm, bool warmApplied) {
   const std::size_t n = pairs.fluidCount;
   const double scale = divergence ? dt : 1.0;
-  auto predictedError = [&](std::size_t i) {
-    const double rate = densityRate<D>(pairs, s, std::span<const Vec<D>>(v), std::uint32_t(i));
-    const double predicted = s.density[i] + dt * rate;
-    // Divergence: only particles that would end compressed (not the thin free surface).
-    return divergence ? (predicted > 1.0 ? dt * std::max(rate, 0.0) : 0.0) : std::max(predicted - 1.0, 0.0);
-  };
   s.kappa.assign(n, 0.0);
-  s.kappaSum.assign(n, 0.0);
+  if (!warmApplied) warmStartPressure<D>(divergence, pairs, v, dt, s, warm);
   const bool warmStart = warm.size() == n;
-  if (warmStart && n > 0) {
-    parallelFor(0, n, [&](std::size_t i) {
-      s.kappaSum[i] = predictedError(i) > 0.0 ? kWarmStartFactor * warm[i] / scale : 0.0;
-    }, 512);
-    applyPressure<D>(pairs, s, s.kappaSum, v, dt);
-  }
   const int minIterations = divergence ? 1 : 2;
   int it = 0;
   error = 0.0;
   for (; it < maxIterations; ++it) {
     const double sumError = parallelSum<double>(n, 0.0, [&](std::size_t i) {
-      const double e = predictedError(i);
+      const double e = predictedError<D>(divergence, pairs, s, std::span<const Vec<D>>(v), dt, i);
       const double denom = s.pressureDenominator[i];
       s.kappa[i] = denom > 1e-300 ? relaxation * e / (dt * dt * denom) : 0.0;
       return e;
@@ -144,7 +158,9 @@ int solvePressure(bool divergence, const SphPairs<D>& pairs, const SphBoundary<D
   template void computeDensities<D>(const SphPairs<D>&, const SphBoundary<D>&,                          \
                                     const CubicSplineKernel<D>&, SphScratch<D>&);                       \
   template int solvePressure<D>(bool, const SphPairs<D>&, const SphBoundary<D>&, std::span<Vec<D>>,     \
-                                double, double, int, double, SphScratch<D>&, double&, std::span<double>);
+                                double, double, int, double, SphScratch<D>&, double&, std::span<double>, bool); \
+  template void warmStartPressure<D>(bool, const SphPairs<D>&, std::span<Vec<D>>, double, SphScratch<D>&,        \
+                                     std::span<const double>);
 
 MOLTEN_INSTANTIATE_SPH_PRESSURE(2)
 MOLTEN_INSTANTIATE_SPH_PRESSURE(3)
