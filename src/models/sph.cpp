@@ -124,14 +124,10 @@ void SphModel<D>::subStep(ParticleSet<D>& p, std::span<const Collider<D>> collid
   for (std::size_t b = 0; b < boundary_.x.size(); ++b) scratch_.boundaryVelocity[b] = colliders[boundary_.collider[b]].velocity;
   computeDensities(pairs_, boundary_, kernel_, scratch_);
   recordDensityError(report);
-  {  // the density at x^n into the cache (kg/m^3): where the fluid is compressed
-    auto rho = p.addAttribute("density", float(s.restDensity));
-    parallelFor(0, p.size(), [&](std::size_t i) { rho[i] = float(s.restDensity * scratch_.density[i]); }, 4096);
-  }
   warm_.prepare(p.layoutVersion(), p.size());
   double err = 0.0;
   if (s.divergenceSolve)  // Alg. 1 line 3: make v^n divergence-free
-    report.divergenceIterations += solvePressure(true, pairs_, boundary_, v, dt, s.divergenceTolerance,
+    report.divergenceIterations += solvePressure(true, pairs_, v, dt, s.divergenceTolerance,
                                                  s.maxPressureIterations, relaxation_, scratch_, err,
                                                  s.warmStart ? std::span<double>(warm_.divergence) : std::span<double>{});
   // Non-pressure forces: gravity explicitly, viscosity implicitly (Weiler 2018).
@@ -152,7 +148,7 @@ void SphModel<D>::subStep(ParticleSet<D>& p, std::span<const Collider<D>> collid
                                                s.warmStart ? std::span<Vec<D>>(warm_.viscousChange) : std::span<Vec<D>>{});
   report.viscosityResidual = std::max(report.viscosityResidual, residual);
   // Alg. 1 line 7: constant density.
-  report.pressureIterations += solvePressure(false, pairs_, boundary_, v, dt, s.densityTolerance,
+  report.pressureIterations += solvePressure(false, pairs_, v, dt, s.densityTolerance,
                                              s.maxPressureIterations, relaxation_, scratch_, err,
                                              s.warmStart ? std::span<double>(warm_.pressure) : std::span<double>{}, s.warmStart);
   report.pressureResidual = std::max(report.pressureResidual, err);
@@ -197,6 +193,10 @@ StepReport SphModel<D>::step(ParticleSet<D>& particles, std::span<const Collider
     if (report.failure) break;
   }
   if (report.subSteps == 0) report.dt = dt;
+  if (report.subSteps > 0) {  // the last sub-step's density at its start, kg/m^3, into the cache
+    auto rho = particles.addAttribute("density", float(settings_.restDensity));
+    parallelFor(0, particles.size(), [&](std::size_t i) { rho[i] = float(settings_.restDensity * scratch_.density[i]); }, 4096);
+  }
   report.particles = particles.size();
   report.meanNeighbors = particles.empty() ? 0.0 : double(pairs_.j.size()) / double(particles.size());
   const double top = maxSpeedSquared<D>(particles.velocities(), particles.positions());

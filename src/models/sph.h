@@ -92,7 +92,6 @@ struct SphScratch {
   std::vector<double> kappa, kappaSum;
   std::vector<Vec<D>> boundaryVelocity;
   std::vector<double> viscosity;     ///< effective mu_i, Pa s
-  std::vector<double> pairWeight;    ///< Weiler 2018 pair coefficient g_ij (see sph_viscosity.cpp)
   std::vector<Vec<D>> viscousVector; ///< per fluid pair: sqrt(dt g_ij) x_ij
   std::vector<double> diagonalBlock; ///< D x D diagonal block of M + dt L per particle
   std::vector<double> blockInverse;  ///< its inverse (the preconditioner)
@@ -174,8 +173,8 @@ void computeDensities(const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
 /// DFSPH pressure solve (BK17 Alg. 2 and 3). Returns iterations; error = final mean error.
 /// warm (empty: cold start): in, the previous solve's kappa (times dt for divergence); out, this one's.
 template <int D>
-int solvePressure(bool divergence, const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
-                  std::span<Vec<D>> v, double dt, double tolerance, int maxIterations, double relaxation,
+int solvePressure(bool divergence, const SphPairs<D>& pairs, std::span<Vec<D>> v, double dt, double tolerance,
+                  int maxIterations, double relaxation,
                   SphScratch<D>& scratch, double& error, std::span<double> warm = {},
                   bool warmApplied = false);
 /// The warm start of solvePressure on its own (scratch.kappaSum = the applied kappa), so that a

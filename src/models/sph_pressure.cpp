@@ -126,8 +126,7 @@ void warmStartPressure(bool divergence, const SphPairs<D>& pairs, std::span<Vec<
 }
 
 template <int D>
-int solvePressure(bool divergence, const SphPairs<D>& pairs, const SphBoundary<D>&,
-                  std::span<Vec<D>> v, double dt, double tolerance, int maxIterations, double relaxation,
+int solvePressure(bool divergence, const SphPairs<D>& pairs, std::span<Vec<D>> v, double dt, double tolerance, int maxIterations, double relaxation,
                   SphScratch<D>& s, double& error, std::span<double> warm, bool warmApplied) {
   const std::size_t n = pairs.fluidCount;
   const double scale = divergence ? dt : 1.0;
@@ -157,7 +156,7 @@ int solvePressure(bool divergence, const SphPairs<D>& pairs, const SphBoundary<D
 #define MOLTEN_INSTANTIATE_SPH_PRESSURE(D)                                                              \
   template void computeDensities<D>(const SphPairs<D>&, const SphBoundary<D>&,                          \
                                     const CubicSplineKernel<D>&, SphScratch<D>&);                       \
-  template int solvePressure<D>(bool, const SphPairs<D>&, const SphBoundary<D>&, std::span<Vec<D>>,     \
+  template int solvePressure<D>(bool, const SphPairs<D>&, std::span<Vec<D>>,     \
                                 double, double, int, double, SphScratch<D>&, double&, std::span<double>, bool); \
   template void warmStartPressure<D>(bool, const SphPairs<D>&, std::span<Vec<D>>, double, SphScratch<D>&,        \
                                      std::span<const double>);

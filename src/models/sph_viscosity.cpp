@@ -48,7 +48,7 @@ inline double morrisFactor(double fluidDistance, double wallDepth) {
   return 1.0 + (fluidDistance > 0.0 ? std::min(wallDepth / fluidDistance, kBetaMax) : kBetaMax);
 }
 
-/// Pair weights g_ij, the right-hand side M v* + dt sum_b g_ib x_ib (x_ib . v_b) and the inverse
+/// The CG pair vectors a_ij = sqrt(dt g_ij) x_ij, the right-hand side M v* + dt sum_b g_ib x_ib (x_ib . v_b) and the inverse
 /// diagonal blocks m_i I + dt sum_j g_ij x_ij x_ij^T. Wall pairs use mu_b = friction mu_i.
 template <int D>
 void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
@@ -58,7 +58,6 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
   const auto m = p.masses();
   const auto xi = p.positions();
   const double eps = 0.01 * h * h, factor = 2.0 * (D + 2) * s.laplacianCalibration;
-  s.pairWeight.resize(pairs.j.size());
   s.viscousVector.resize(pairs.j.size());
   s.diagonalBlock.resize(n * D * D);
   s.blockInverse.resize(n * D * D);
@@ -82,7 +81,6 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
         const double mu = 0.5 * (s.viscosity[i] + s.viscosity[j]);  // pair average
         g = factor * mu * Vi * (s.volume[j] / s.density[j]) * kernel;
       }
-      s.pairWeight[k] = g;
       if (!pairs.isBoundary(k)) s.viscousVector[k] = x * std::sqrt(dt * g);
       for (int r = 0; r < D; ++r)
         for (int c = 0; c < D; ++c) block[r * D + c] += dt * g * x[r] * x[c];
@@ -181,18 +179,17 @@ int solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphB
   // (with r . z and r . r), and the new direction.
   while (it < maxIterations && residual > tolerance && std::isfinite(residual)) {
     const double alpha = rz / multiply<D>(pairs, s, d, q);
-    double rr = 0.0;
-    const double rzNew = parallelSum<double>(n, 0.0, [&](std::size_t i) {
+    struct Dots { double rz = 0.0, rr = 0.0; };
+    const Dots dots = parallelReduce(n, Dots{}, [&](std::size_t i) {
       v[i] += d[i] * alpha;
       r[i] -= q[i] * alpha;
       z[i] = applyBlock<D>(&s.blockInverse[i * D * D], r[i]);
-      return dot(r[i], z[i]);
-    });
-    rr = dotAll<D>(r, r);
-    const double beta = rzNew / rz;
-    rz = rzNew;
+      return Dots{dot(r[i], z[i]), dot(r[i], r[i])};
+    }, [](const Dots& a, const Dots& b) { return Dots{a.rz + b.rz, a.rr + b.rr}; });
+    const double beta = dots.rz / rz;
+    rz = dots.rz;
     parallelFor(0, n, [&](std::size_t i) { d[i] = z[i] + d[i] * beta; }, 4096);
-    residual = std::sqrt(rr) / bNorm;
+    residual = std::sqrt(dots.rr) / bNorm;
     ++it;
   }
   if (warmStart) parallelFor(0, n, [&](std::size_t i) { warm[i] = v[i] - s.vStar[i]; }, 4096);

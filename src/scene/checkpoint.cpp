@@ -14,14 +14,11 @@ namespace {
 constexpr char kMagic[8] = {'M', 'O', 'L', 'T', 'C', 'K', 'P', 'T'};
 constexpr std::uint32_t kVersion = 2;  // 2: model state (SPH boundary and warm starts) at the end
 
-using Writer = ByteWriter;
-using Reader = ByteReader;
-
 }  // namespace
 
 template <int D>
 std::string Simulation<D>::saveCheckpoint() const {
-  Writer w;
+  ByteWriter w;
   w.out.append(kMagic, sizeof(kMagic));
   w.pod(kVersion);
   w.pod<std::uint32_t>(D);
@@ -63,7 +60,7 @@ template <int D>
 Status Simulation<D>::loadCheckpoint(std::string_view bytes, const std::string& what, bool modelState) {
   auto bad = [&](const char* why) { return Error{fmt::format("{}: not a usable checkpoint ({})", what, why)}; };
   if (bytes.size() < sizeof(kMagic) || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0) return bad("bad magic");
-  Reader r(bytes.substr(sizeof(kMagic)));
+  ByteReader r(bytes.substr(sizeof(kMagic)));
   std::uint32_t version = 0, dim = 0, nextId = 0;
   std::int32_t frame = 0;
   std::int64_t steps = 0;
