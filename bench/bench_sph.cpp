@@ -33,7 +33,7 @@ void damBreak(benchmark::State& state) {
   molten::Simulation<3> sim(scene.value());
   sim.advanceFrame();  // the release: boundary sampling and the first, stiffest steps
   double simulated = 0.0;
-  long subSteps = 0, pressure = 0, viscosity = 0;
+  long subSteps = 0, pressure = 0, divergence = 0, viscosity = 0;
   for (auto _ : state) {
     const double t0 = sim.time();
     const molten::FrameReport r = sim.advanceFrame();
@@ -44,12 +44,14 @@ void damBreak(benchmark::State& state) {
     simulated += sim.time() - t0;
     subSteps += r.subSteps;
     pressure += r.pressureIterations;
+    divergence += r.divergenceIterations;
     viscosity += r.viscosityIterations;
   }
   const double n = double(sim.particles().size());
   state.counters["particles"] = n;
   state.counters["sub_steps_per_frame"] = double(subSteps) / double(state.iterations());
   state.counters["pressure_its_per_sub_step"] = double(pressure) / double(subSteps);
+  state.counters["divergence_its_per_sub_step"] = double(divergence) / double(subSteps);
   state.counters["viscosity_its_per_sub_step"] = double(viscosity) / double(subSteps);
   state.counters["simulated_s"] = simulated;
   state.counters["wall_s_per_simulated_s"] =

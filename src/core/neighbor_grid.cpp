@@ -50,7 +50,6 @@ void NeighborGrid<D>::binParticles(std::span<const Vec<D>> x) {
       }
   if (n == 0 || lo[0] > hi[0])
     for (int k = 0; k < D; ++k) lo[k] = hi[k] = 0.0;
-  origin_ = lo;
   // Dense cells over the bounding box; a sparse, far-flung set gets larger cells (still >= radius,
   // so the +-1 cell search stays exact) rather than an unbounded cell array.
   const double maxCells = std::max<double>(8.0 * double(n), 4096.0);
@@ -59,20 +58,26 @@ void NeighborGrid<D>::binParticles(std::span<const Vec<D>> x) {
   cellSize_ = radius_ * (1.0 + 1e-9);
   for (int attempt = 0; attempt < 64; ++attempt) {
     double cells = 1.0;
-    for (int k = 0; k < D; ++k) cells *= std::floor((hi[k] - lo[k]) / cellSize_) + 1.0;
+    for (int k = 0; k < D; ++k) cells *= std::floor((hi[k] - lo[k]) / cellSize_) + 1.0 + kBlockCells;
     if (cells <= maxCells) break;
     cellSize_ *= std::max(1.01, std::pow(cells / maxCells, 1.0 / D));
   }
+  // The origin on a lattice of block widths: two grids of one cell size (the spatial sort's and a
+  // model's) then have the same blocks, so particles sorted by one lie block by block in the other.
+  const double blockWidth = cellSize_ * kBlockCells;
   std::size_t cellCount = 1;
   for (int k = 0; k < D; ++k) {
-    dims_[k] = int(std::floor((hi[k] - lo[k]) / cellSize_)) + 1;
+    origin_[k] = std::floor(lo[k] / blockWidth) * blockWidth;
+    if (!(origin_[k] <= lo[k])) origin_[k] = lo[k];  // huge coordinates: keep every particle >= origin
+    blockDims_[k] = int(std::floor((hi[k] - origin_[k]) / blockWidth)) + 1;
+    dims_[k] = blockDims_[k] * kBlockCells;
     cellCount *= std::size_t(dims_[k]);
   }
   cellOf_.resize(n);
   parallelFor(0, n, [&](std::size_t i) {
-    std::size_t c = 0;
-    for (int k = D - 1; k >= 0; --k) c = c * std::size_t(dims_[k]) + std::size_t(cellCoord(x[i][k], k));
-    cellOf_[i] = std::uint32_t(c);
+    int c[D];
+    for (int k = 0; k < D; ++k) c[k] = cellCoord(x[i][k], k);
+    cellOf_[i] = cellIndex(c);
   }, 4096);
   // Counting sort (stable): cell populations, prefix sums, scatter.
   cellStart_.assign(cellCount + 1, 0);
@@ -87,39 +92,45 @@ void NeighborGrid<D>::binParticles(std::span<const Vec<D>> x) {
   colourBlocks();
 }
 
+// Cells are numbered block by block (block-major, then the cell within its block), so each block
+// is a contiguous range of cells and the cell-sorted order keeps a block's particles together.
+template <int D>
+std::uint32_t NeighborGrid<D>::cellIndex(const int (&c)[D]) const {
+  std::size_t block = 0, local = 0;
+  for (int k = D - 1; k >= 0; --k) {
+    block = block * std::size_t(blockDims_[k]) + std::size_t(c[k] / kBlockCells);
+    local = local * kBlockCells + std::size_t(c[k] % kBlockCells);
+  }
+  return std::uint32_t(block * kCellsPerBlock + local);
+}
+
+template <int D>
+void NeighborGrid<D>::cellCoords(std::uint32_t cell, int (&c)[D]) const {
+  std::size_t block = cell / kCellsPerBlock, local = cell % kCellsPerBlock;
+  for (int k = 0; k < D; ++k) {
+    c[k] = int(block % std::size_t(blockDims_[k])) * kBlockCells + int(local % kBlockCells);
+    block /= std::size_t(blockDims_[k]);
+    local /= kBlockCells;
+  }
+}
+
 template <int D>
 void NeighborGrid<D>::colourBlocks() {
-  int blockDims[D];
   std::size_t blocks = 1;
-  for (int k = 0; k < D; ++k) {
-    blockDims[k] = (dims_[k] + kBlockCells - 1) / kBlockCells;
-    blocks *= std::size_t(blockDims[k]);
-  }
-  // Non-empty cells are visited in ascending order, so each block's cells come out ascending.
-  std::vector<std::uint32_t> blockOf(occupied_.size());
+  for (int k = 0; k < D; ++k) blocks *= std::size_t(blockDims_[k]);
+  // Non-empty cells ascending are block by block, each block's cells ascending.
   blockStart_.assign(blocks + 1, 0);
-  for (std::size_t o = 0; o < occupied_.size(); ++o) {
-    std::size_t rest = occupied_[o], block = 0, scale = 1;
-    for (int k = 0; k < D; ++k) {
-      block += (rest % std::size_t(dims_[k])) / kBlockCells * scale;
-      rest /= std::size_t(dims_[k]);
-      scale *= std::size_t(blockDims[k]);
-    }
-    blockOf[o] = std::uint32_t(block);
-    ++blockStart_[block + 1];
-  }
+  for (std::uint32_t cell : occupied_) ++blockStart_[cell / kCellsPerBlock + 1];
   for (std::size_t b = 0; b < blocks; ++b) blockStart_[b + 1] += blockStart_[b];
-  blockCells_.resize(occupied_.size());
-  std::vector<std::uint32_t> fill(blockStart_.begin(), blockStart_.end() - 1);
-  for (std::size_t o = 0; o < occupied_.size(); ++o) blockCells_[fill[blockOf[o]]++] = occupied_[o];
+  blockCells_.assign(occupied_.begin(), occupied_.end());
   for (auto& list : colourBlocks_) list.clear();
   for (std::size_t b = 0; b < blocks; ++b) {
     if (blockStart_[b] == blockStart_[b + 1]) continue;
     std::size_t rest = b;
     int colour = 0;
     for (int k = 0; k < D; ++k) {
-      colour |= int(rest % std::size_t(blockDims[k]) % 2) << k;
-      rest /= std::size_t(blockDims[k]);
+      colour |= int(rest % std::size_t(blockDims_[k]) % 2) << k;
+      rest /= std::size_t(blockDims_[k]);
     }
     colourBlocks_[colour].push_back(std::uint32_t(b));
   }
@@ -198,18 +209,15 @@ void NeighborGrid<D>::gatherCandidates(std::span<const Vec<D>> x, std::uint32_t 
                                        std::vector<double> (&cx)[D]) const {
   candidate.clear();
   for (auto& c : cx) c.clear();
-  int at[D], lo[D], hi[D];
-  std::size_t rest = cell;
+  int at[D], lo[D], hi[D], c[D];
+  cellCoords(cell, c);
   for (int k = 0; k < D; ++k) {
-    const int c = int(rest % std::size_t(dims_[k]));
-    rest /= std::size_t(dims_[k]);
-    lo[k] = std::max(c - 1, 0);
-    hi[k] = std::min(c + 1, dims_[k] - 1);
+    lo[k] = std::max(c[k] - 1, 0);
+    hi[k] = std::min(c[k] + 1, dims_[k] - 1);
     at[k] = lo[k];
   }
   while (true) {
-    std::size_t id = 0;
-    for (int k = D - 1; k >= 0; --k) id = id * std::size_t(dims_[k]) + std::size_t(at[k]);
+    const std::uint32_t id = cellIndex(at);
     for (std::uint32_t s = cellStart_[id]; s < cellStart_[id + 1]; ++s) {
       const std::uint32_t j = sorted_[s];
       candidate.push_back(j);

@@ -6,6 +6,9 @@
 // common neighbour, and a sweep over one colour may update a particle and its neighbours in place,
 // in parallel, race-free and independent of the thread count. (Blocks rather than single cells:
 // 2^D compact passes instead of 3^D passes that each stream all particle data.)
+// Cells are numbered block by block and the origin sits on a lattice of block widths, so the
+// cell-sorted order keeps each block's particles contiguous, also for another grid of the same
+// cell size built on other points (the spatial sort against a model's grid).
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -19,6 +22,7 @@ class NeighborGrid {
  public:
   static constexpr int kColours = 1 << D;
   static constexpr int kBlockCells = 4;  ///< block width in cells (>= 2 keeps same-colour blocks apart)
+  static constexpr std::size_t kCellsPerBlock = D == 2 ? 16 : 64;  ///< kBlockCells^D
 
   /// Bins x into cells and, if withLists, builds the lists of all j != i with |x_i - x_j| < radius.
   void build(std::span<const Vec<D>> x, double radius, bool withLists = true);
@@ -36,6 +40,12 @@ class NeighborGrid {
   std::span<const std::uint32_t> cellsInBlock(std::uint32_t block) const {
     return {blockCells_.data() + blockStart_[block], blockStart_[block + 1] - blockStart_[block]};
   }
+  /// The particles of a block (its cells' particles, cell by cell: one contiguous range).
+  std::span<const std::uint32_t> particlesInBlock(std::uint32_t block) const {
+    const auto cells = cellsInBlock(block);
+    if (cells.empty()) return {};
+    return {sorted_.data() + cellStart_[cells.front()], cellStart_[cells.back() + 1] - cellStart_[cells.front()]};
+  }
   /// The particles of a non-empty cell, in index order.
   std::span<const std::uint32_t> particlesInCell(std::uint32_t cell) const {
     return {sorted_.data() + cellStart_[cell], cellStart_[cell + 1] - cellStart_[cell]};
@@ -48,12 +58,15 @@ class NeighborGrid {
   void colourBlocks();
   void buildLists(std::span<const Vec<D>> x);
   int cellCoord(double value, int axis) const;
+  std::uint32_t cellIndex(const int (&c)[D]) const;
+  void cellCoords(std::uint32_t cell, int (&c)[D]) const;
   void gatherCandidates(std::span<const Vec<D>> x, std::uint32_t cell, std::vector<std::uint32_t>& candidate,
                         std::vector<double> (&cx)[D]) const;
 
   double radius_ = 0.0, cellSize_ = 0.0;
   Vec<D> origin_{};
-  int dims_[D] = {};
+  int dims_[D] = {};                       // cells per axis, whole blocks
+  int blockDims_[D] = {};
   std::vector<std::uint32_t> cellOf_;      // cell number per particle
   std::vector<std::uint32_t> cellStart_;   // CSR over cells into sorted_
   std::vector<std::uint32_t> sorted_;

@@ -90,7 +90,9 @@ SphModel<D>::SphModel(const SphSettings& settings)
       latticeSum_(latticeKernelSum(kernel_, settings.particleSpacing)),
       laplacianCalibration_(settings.calibrateLaplacian ? laplacianCalibrationOf(kernel_, settings.particleSpacing) : 1.0),
       relaxation_(settings.pressureRelaxation > 0.0 ? settings.pressureRelaxation
-                                                    : automaticRelaxation(settings.radius, settings.particleSpacing)) {}
+                  : settings.pressureSolver == PressureSolver::GaussSeidel
+                      ? kGaussSeidelRelaxation
+                      : automaticRelaxation(settings.radius, settings.particleSpacing)) {}
 
 // CFL condition (BK17 Sec. 6): dt <= cfl spacing / v_max, with v_max including what gravity adds
 // over the step; split the remaining frame time evenly. The viscosity never enters.
@@ -127,9 +129,8 @@ void SphModel<D>::subStep(ParticleSet<D>& p, std::span<const Collider<D>> collid
   warm_.prepare(p.layoutVersion(), p.size());
   double err = 0.0;
   if (s.divergenceSolve)  // Alg. 1 line 3: make v^n divergence-free
-    report.divergenceIterations += solvePressure(true, pairs_, v, dt, s.divergenceTolerance,
-                                                 s.maxPressureIterations, relaxation_, scratch_, err,
-                                                 s.warmStart ? std::span<double>(warm_.divergence) : std::span<double>{});
+    report.divergenceIterations += pressureSolve(true, v, dt, s.divergenceTolerance, err,
+                                                 s.warmStart ? std::span<double>(warm_.divergence) : std::span<double>{}, false);
   // Non-pressure forces: gravity explicitly, viscosity implicitly (Weiler 2018).
   parallelFor(0, p.size(), [&](std::size_t i) { v[i] += g * dt; }, 4096);
   // The last sub-step's pressure (the density solve's warm start) goes in with gravity, before the
@@ -148,8 +149,7 @@ void SphModel<D>::subStep(ParticleSet<D>& p, std::span<const Collider<D>> collid
                                                s.warmStart ? std::span<Vec<D>>(warm_.viscousChange) : std::span<Vec<D>>{});
   report.viscosityResidual = std::max(report.viscosityResidual, residual);
   // Alg. 1 line 7: constant density.
-  report.pressureIterations += solvePressure(false, pairs_, v, dt, s.densityTolerance,
-                                             s.maxPressureIterations, relaxation_, scratch_, err,
+  report.pressureIterations += pressureSolve(false, v, dt, s.densityTolerance, err,
                                              s.warmStart ? std::span<double>(warm_.pressure) : std::span<double>{}, s.warmStart);
   report.pressureResidual = std::max(report.pressureResidual, err);
   parallelFor(0, p.size(), [&](std::size_t i) {
@@ -162,6 +162,22 @@ void SphModel<D>::subStep(ParticleSet<D>& p, std::span<const Collider<D>> collid
     report.failure = "the implicit viscosity solve diverged (CG residual not finite or growing)";
   else if (!std::isfinite(err) || err > 0.1)
     report.failure = "the density solve diverged (compression above 10 %)";
+}
+
+template <int D>
+int SphModel<D>::pressureSolve(bool divergence, std::span<Vec<D>> v, double dt, double tolerance, double& error,
+                               std::span<double> warm, bool warmApplied) {
+  const SphSettings& s = settings_;
+  if (s.pressureSolver == PressureSolver::Jacobi)
+    return solvePressure(divergence, pairs_, v, dt, tolerance, s.maxPressureIterations, relaxation_, scratch_, error,
+                         warm, warmApplied);
+  // Gauss-Seidel needs g_ji = -g_ij, i.e. equal rest volumes (one particle mass); else Jacobi.
+  const auto [lo, hi] = std::minmax_element(scratch_.volume.begin(), scratch_.volume.end());
+  if (lo != scratch_.volume.end() && *hi - *lo > 1e-12 * *hi)
+    return solvePressure(divergence, pairs_, v, dt, tolerance, s.maxPressureIterations, relaxation_, scratch_, error,
+                         warm, warmApplied);
+  return solvePressureGS(divergence, pairs_, builder_.grid, periodicBoxOf<D>(s).any(), v, dt, tolerance,
+                         s.maxPressureIterations, relaxation_, scratch_, error, warm, warmApplied);
 }
 
 template <int D>

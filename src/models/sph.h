@@ -24,6 +24,9 @@
 
 namespace molten {
 
+/// How the DFSPH pressure systems are relaxed: Gauss-Seidel/SOR sweeps or BK17's Jacobi iterations.
+enum class PressureSolver { GaussSeidel, Jacobi };
+
 struct SphSettings {
   double radius = 0.1;               ///< h, m, > 0: kernel support (2 particle spacings typical)
   double particleSpacing = 0.05;     ///< m, > 0: the emitters' lattice spacing (CFL length)
@@ -34,7 +37,9 @@ struct SphSettings {
   double densityTolerance = 1e-3;    ///< mean relative compression after the density solve
   double divergenceTolerance = 1e-3; ///< mean dt Drho/Dt / rho0 after the divergence solve
   int maxPressureIterations = 100;
-  double pressureRelaxation = 0.0;   ///< omega of the Jacobi pressure updates, [0, 2); 0: automaticRelaxation()
+  double pressureRelaxation = 0.0;   ///< omega of the pressure updates, [0, 2); 0: automatic
+                                     ///< (Gauss-Seidel: kGaussSeidelRelaxation; Jacobi: automaticRelaxation())
+  PressureSolver pressureSolver = PressureSolver::GaussSeidel;
   bool divergenceSolve = true;       ///< DFSPH divergence-free solve (Alg. 2 of BK17)
   bool warmStart = true;             ///< pressure and viscosity solves start from the last sub-step's
   double viscosityTolerance = 1e-4;  ///< CG relative residual |r| / |b| (SPlisHSPlasH: 1e-2)
@@ -49,6 +54,12 @@ struct SphSettings {
   bool boundaryRegionSet = false;    ///< sample colliders inside boundaryMin..boundaryMax
   std::array<double, 3> boundaryMin{}, boundaryMax{};
 };
+
+/// SOR omega of the Gauss-Seidel pressure sweeps. Converges for any omega in (0, 2) (the system is
+/// symmetric positive semi-definite); near SOR's optimum 2 / (1 + sin(pi / N)) for columns N = 30-60
+/// particles deep. In the 48k lava dam break (40 deep), sweeps per sub-step: 76 at 1.0, 37 at 1.5,
+/// 21 at 1.8, 18 at 1.9.
+inline constexpr double kGaussSeidelRelaxation = 1.9;
 
 /// Jacobi omega for `radius / spacing` (measured in the 3D lava dam break: 1.5 converges 4x faster
 /// than 1.0 at 2 spacings; at 3 spacings 1.5 diverges and 1.0 holds; at 4, 1.0 diverges and 0.5 holds).
@@ -90,6 +101,8 @@ struct SphScratch {
   std::vector<Vec<D>> boundaryGradient;  ///< per particle: sum over wall pairs of V_b gradW_ib
   std::vector<double> boundaryRate;      ///< per particle: sum over wall pairs of V_b gradW_ib . v_b
   std::vector<double> kappa, kappaSum;
+  std::vector<Vec<D>> pressureSum;   ///< per particle: sum over all pairs of V_j gradW_ij (d v_i / d kappa_i / -dt)
+  std::vector<double> blockError;    ///< per cell block of one colour: the Gauss-Seidel sweep's error sum
   std::vector<Vec<D>> boundaryVelocity;
   std::vector<double> viscosity;     ///< effective mu_i, Pa s
   std::vector<Vec<D>> viscousVector; ///< per fluid pair: sqrt(dt g_ij) x_ij
@@ -106,6 +119,18 @@ struct SphWarmStart {
   std::vector<double> pressure;      ///< summed density-solve kappa
   std::vector<double> divergence;    ///< summed divergence-solve kappa times dt
   std::vector<Vec<D>> viscousChange; ///< v^{n+1} - v* of the last viscosity solve
+  /// Follows a reorder of the particle set (new k = old order[k]) that gave it layoutVersion.
+  void permute(std::span<const std::uint32_t> order, std::uint64_t layoutBefore, std::uint64_t layoutVersion) {
+    if (layout != layoutBefore || pressure.size() != order.size()) return;
+    auto gather = [&](auto& values) {
+      auto old = values;
+      for (std::size_t k = 0; k < order.size(); ++k) values[k] = old[order[k]];
+    };
+    gather(pressure);
+    gather(divergence);
+    gather(viscousChange);
+    layout = layoutVersion;
+  }
   /// Resets to zeros unless it was built for this layout and size.
   void prepare(std::uint64_t layoutVersion, std::size_t n) {
     if (layout == layoutVersion && pressure.size() == n) return;
@@ -125,6 +150,13 @@ class SphModel {
   StepReport step(ParticleSet<D>& particles, std::span<const Collider<D>> colliders,
                   const Vec<D>& gravity, double dt);
 
+  /// The particle set was reordered (spatial sort: new k = old order[k]); the warm starts follow.
+  void permuted(std::span<const std::uint32_t> order, std::uint64_t layoutBefore, std::uint64_t layoutVersion) {
+    warm_.permute(order, layoutBefore, layoutVersion);
+  }
+  /// Steps between spatial sorts: every step, as a step holds many CFL sub-steps and the
+  /// Gauss-Seidel sweeps walk the particles block by block in memory order.
+  static constexpr long sortInterval() { return 1; }
   const SphSettings& settings() const { return settings_; }
   SphSettings& settings() { return settings_; }
   const SphBoundary<D>& boundary() const { return boundary_; }
@@ -142,6 +174,9 @@ class SphModel {
  private:
   double cflTimeStep(const ParticleSet<D>& particles, const Vec<D>& gravity, double remaining) const;
   void recordDensityError(StepReport& report) const;
+  /// The divergence or density solve with the configured pressure solver.
+  int pressureSolve(bool divergence, std::span<Vec<D>> v, double dt, double tolerance, double& error,
+                    std::span<double> warm, bool warmApplied);
   void subStep(ParticleSet<D>& particles, std::span<const Collider<D>> colliders, const Vec<D>& gravity,
                double dt, StepReport& report);
 
@@ -177,6 +212,14 @@ int solvePressure(bool divergence, const SphPairs<D>& pairs, std::span<Vec<D>> v
                   int maxIterations, double relaxation,
                   SphScratch<D>& scratch, double& error, std::span<double> warm = {},
                   bool warmApplied = false);
+/// solvePressure by projected Gauss-Seidel / SOR sweeps (relaxation = omega) over the colours of
+/// grid's cell blocks (the pair builder's grid: fluid particle i is its point i); periodic: serial.
+/// Needs equal rest volumes (g_ji = -g_ij); SphModel falls back to solvePressure otherwise.
+/// Iterations are sweeps; error is the mean e_i met in the last sweep.
+template <int D>
+int solvePressureGS(bool divergence, const SphPairs<D>& pairs, const NeighborGrid<D>& grid, bool periodic,
+                    std::span<Vec<D>> v, double dt, double tolerance, int maxIterations, double relaxation,
+                    SphScratch<D>& scratch, double& error, std::span<double> warm = {}, bool warmApplied = false);
 /// The warm start of solvePressure on its own (scratch.kappaSum = the applied kappa), so that a
 /// step can apply the last pressure before other sub-steps; then solvePressure(..., warmApplied).
 template <int D>

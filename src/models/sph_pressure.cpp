@@ -64,6 +64,7 @@ void computeDensities(const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
   s.pressureGradient.resize(pairs.j.size());
   s.boundaryGradient.resize(n);
   s.boundaryRate.resize(n);
+  s.pressureSum.resize(n);
   const bool movingWalls = s.boundaryVelocity.size() == boundary.x.size();
   parallelFor(0, n, [&](std::size_t i) {
     double rho = s.volume[i] * W.W(0.0), self = 0.0, wallRate = 0.0;
@@ -83,6 +84,7 @@ void computeDensities(const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
     }
     s.density[i] = rho;
     s.pressureDenominator[i] = squaredNorm(sum) + self;
+    s.pressureSum[i] = sum;
     s.boundaryGradient[i] = wall;
     s.boundaryRate[i] = wallRate;
   }, 512);
@@ -153,13 +155,113 @@ int solvePressure(bool divergence, const SphPairs<D>& pairs, std::span<Vec<D>> v
   return it;
 }
 
+// Projected Gauss-Seidel / SOR on the same system (the DFSPH Jacobi update applied particle by
+// particle, in place; PSOR of Cryer 1971 for the compression-only constraint): at particle i,
+// e_i from the current velocities, delta_i = omega e_i / (dt^2 denominator_i) >= 0, then
+// v_i -= dt delta_i (G_i + sum_j g_ij) and, for every fluid neighbour, v_j -= dt delta_i g_ji with
+// g_ji = -g_ij (equal rest volumes): exactly the velocity change the Jacobi step gives for kappa_i.
+// The system is then dt^2 B^T B (B: kappa -> velocity change, B^T: the density rate), symmetric
+// positive semi-definite, for which projected SOR converges at any 0 < omega < 2 (Cryer 1971); the
+// pair data are streamed once per sweep (Jacobi: twice) and updates propagate within the sweep.
+// In parallel, one colour of cell blocks at a time (NeighborGrid: same-colour blocks share no
+// neighbours), so the sweep is race-free and independent of the thread count. Periodic images
+// join particles across the box, so periodic runs sweep the same order serially.
+namespace {
+template <int D>
+double relaxParticle(bool divergence, const SphPairs<D>& pairs, SphScratch<D>& s, std::span<Vec<D>> v, double dt,
+                     double omega, std::uint32_t i) {
+  const std::uint32_t b = pairs.begin(i), f = pairs.fluidEndOf(i);
+  const Vec<D> vi = v[i];
+  // sum_j g_ij . (v_i - v_j) with two pairs and D components in flight: in a Gauss-Seidel sweep the
+  // next particle waits for this one's update, so the sum's latency is the sweep's critical path.
+  double acc[2][D] = {};
+  std::uint32_t k = b;
+  for (; k + 1 < f; k += 2) {
+    const Vec<D>& v0 = v[pairs.j[k]];
+    const Vec<D>& v1 = v[pairs.j[k + 1]];
+    for (int c = 0; c < D; ++c) {
+      acc[0][c] += double(s.pressureGradient[k][c]) * (vi[c] - v0[c]);
+      acc[1][c] += double(s.pressureGradient[k + 1][c]) * (vi[c] - v1[c]);
+    }
+  }
+  if (k < f) {
+    const Vec<D>& v0 = v[pairs.j[k]];
+    for (int c = 0; c < D; ++c) acc[0][c] += double(s.pressureGradient[k][c]) * (vi[c] - v0[c]);
+  }
+  double rate = dot(vi, s.boundaryGradient[i]) - s.boundaryRate[i];
+  for (int c = 0; c < D; ++c) rate += acc[0][c] + acc[1][c];
+  const double predicted = s.density[i] + dt * rate;
+  const double e = divergence ? (predicted > 1.0 ? dt * std::max(rate, 0.0) : 0.0) : std::max(predicted - 1.0, 0.0);
+  const double denom = s.pressureDenominator[i];
+  if (e <= 0.0 || !(denom > 1e-300)) return e;
+  const double delta = omega * e / (dt * dt * denom);
+  s.kappaSum[i] += delta;
+  v[i] -= s.pressureSum[i] * (dt * delta);
+  const double scale = dt * delta;
+  for (std::uint32_t k = b; k < f; ++k) {
+    const std::uint32_t j = pairs.j[k];
+    for (int c = 0; c < D; ++c) v[j][c] += scale * double(s.pressureGradient[k][c]);
+  }
+  return e;
+}
+
+/// One PSOR sweep; returns the sum of e_i as met (each before its own update).
+template <int D>
+double relaxSweep(bool divergence, const SphPairs<D>& pairs, const NeighborGrid<D>& grid, bool serial,
+                  SphScratch<D>& s, std::span<Vec<D>> v, double dt, double omega) {
+  const std::uint32_t n = pairs.fluidCount;
+  double total = 0.0;
+  for (int colour = 0; colour < NeighborGrid<D>::kColours; ++colour) {
+    const auto blocks = grid.blocksOfColour(colour);
+    s.blockError.assign(blocks.size(), 0.0);
+    auto block = [&](std::size_t q) {
+      double acc = 0.0;
+      for (std::uint32_t i : grid.particlesInBlock(blocks[q]))
+        if (i < n) acc += relaxParticle<D>(divergence, pairs, s, v, dt, omega, i);
+      s.blockError[q] = acc;
+    };
+    if (serial) {
+      for (std::size_t q = 0; q < blocks.size(); ++q) block(q);
+    } else {
+      parallelFor(0, blocks.size(), block, 1);
+    }
+    for (double e : s.blockError) total += e;
+  }
+  return total;
+}
+}  // namespace
+
+template <int D>
+int solvePressureGS(bool divergence, const SphPairs<D>& pairs, const NeighborGrid<D>& grid, bool periodic,
+                    std::span<Vec<D>> v, double dt, double tolerance, int maxIterations, double relaxation,
+                    SphScratch<D>& s, double& error, std::span<double> warm, bool warmApplied) {
+  const std::size_t n = pairs.fluidCount;
+  const double scale = divergence ? dt : 1.0;
+  if (!warmApplied) warmStartPressure<D>(divergence, pairs, v, dt, s, warm);
+  const bool warmStart = warm.size() == n;
+  const int minIterations = divergence ? 1 : 2;
+  int it = 0;
+  error = 0.0;
+  while (it < maxIterations) {
+    const double sum = relaxSweep<D>(divergence, pairs, grid, periodic, s, v, dt, relaxation);
+    ++it;
+    error = n ? sum / double(n) : 0.0;
+    if (!std::isfinite(error)) break;
+    if (it >= minIterations && error <= tolerance) break;
+  }
+  if (warmStart) parallelFor(0, n, [&](std::size_t i) { warm[i] = s.kappaSum[i] * scale; }, 4096);
+  return it;
+}
+
 #define MOLTEN_INSTANTIATE_SPH_PRESSURE(D)                                                              \
   template void computeDensities<D>(const SphPairs<D>&, const SphBoundary<D>&,                          \
                                     const CubicSplineKernel<D>&, SphScratch<D>&);                       \
   template int solvePressure<D>(bool, const SphPairs<D>&, std::span<Vec<D>>,     \
                                 double, double, int, double, SphScratch<D>&, double&, std::span<double>, bool); \
   template void warmStartPressure<D>(bool, const SphPairs<D>&, std::span<Vec<D>>, double, SphScratch<D>&,        \
-                                     std::span<const double>);
+                                     std::span<const double>);                                              \
+  template int solvePressureGS<D>(bool, const SphPairs<D>&, const NeighborGrid<D>&, bool, std::span<Vec<D>>,     \
+                                  double, double, int, double, SphScratch<D>&, double&, std::span<double>, bool);
 
 MOLTEN_INSTANTIATE_SPH_PRESSURE(2)
 MOLTEN_INSTANTIATE_SPH_PRESSURE(3)

@@ -88,8 +88,13 @@ void Simulation<D>::spatialSort() {
   // neighbours are close in memory.
   const double h = std::visit([](const auto& m) { return m.settings().radius; }, model_);
   sortGrid_.build(particles_.positions(), h, false);
-  const auto order = sortGrid_.sortedOrder();
-  particles_.permute(std::vector<std::uint32_t>(order.begin(), order.end()));
+  const std::vector<std::uint32_t> order(sortGrid_.sortedOrder().begin(), sortGrid_.sortedOrder().end());
+  const std::uint64_t before = particles_.layoutVersion();
+  particles_.permute(order);
+  std::visit([&](auto& model) {
+    if constexpr (requires { model.permuted(order, before, before); })
+      model.permuted(order, before, particles_.layoutVersion());
+  }, model_);
 }
 
 template <int D>
@@ -101,7 +106,11 @@ StepReport Simulation<D>::step(double dt) {
       thermal_->initialise(particles_, before,
                            e.desc().temperature.value_or(thermal_->settings().material.eruptionTemperature));
   }
-  if (steps_ % kSortInterval == 0) spatialSort();
+  const long sortInterval = std::visit([](const auto& model) {
+    if constexpr (requires { model.sortInterval(); }) return model.sortInterval();
+    else return kSortInterval;
+  }, model_);
+  if (steps_ % sortInterval == 0) spatialSort();
   // Bodies move first: the step's collisions are resolved against their pose at time + dt, so no
   // particle is left inside a body that moved onto it during the step.
   for (Collider<D>& c : colliders_) c.advance(dt);
@@ -133,6 +142,7 @@ FrameReport Simulation<D>::advanceFrame() {
     f.neighborBuilds += f.last.neighborBuilds;
     f.meanDensityError = std::max(f.meanDensityError, f.last.meanDensityError);
     f.pressureIterations += f.last.pressureIterations + f.last.divergenceIterations;
+    f.divergenceIterations += f.last.divergenceIterations;
     f.viscosityIterations += f.last.viscosityIterations;
     f.subSteps += f.last.subSteps;
     f.minDt = f.steps == 1 ? f.last.dt : std::min(f.minDt, f.last.dt);

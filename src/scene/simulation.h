@@ -31,6 +31,7 @@ struct FrameReport {
   int neighborBuilds = 0;     ///< over the frame's steps
   double meanDensityError = 0.0;    ///< max over the frame's steps
   int pressureIterations = 0, viscosityIterations = 0, subSteps = 0;  ///< sums over the frame
+  int divergenceIterations = 0;     ///< the part of pressureIterations spent in divergence solves
   double minDt = 0.0;               ///< smallest model sub-step, s (0: no step)
   double viscosityResidual = 0.0, densityResidual = 0.0;  ///< worst final solver residuals
   const char* failure = nullptr;    ///< why a solve diverged, if one did

@@ -1,0 +1,89 @@
+// Cost of one pressure iteration of the SPH model's two solvers on a frozen state: the 3D lava dam
+// break at 48k particles (spacing 0.02 m, mu = 1e3 Pa s) after 3 frames; every benchmark iteration
+// runs 10 density-solve iterations (tolerance 0, so all 10) from the same velocities.
+// Jacobi (BK17): two sweeps over the pairs per iteration; Gauss-Seidel: one coloured in-place sweep.
+// Counter pairs_per_s: fluid pairs visited per second (pairs x iterations / time).
+// Run: build/bench/bench_sph_pressure --benchmark_counters_tabular=true
+#include <benchmark/benchmark.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/parallel.h"
+#include "models/sph.h"
+#include "scene/simulation.h"
+
+namespace {
+
+using namespace molten;
+
+struct Frozen {
+  SphSettings settings;
+  CubicSplineKernel<3> kernel{0.04};
+  SphBoundary<3> boundary;
+  PairBuilder<3> builder;
+  SphPairs<3> pairs;
+  SphScratch<3> scratch;
+  std::vector<Vec<3>> v;
+  std::size_t fluidPairs = 0;
+};
+
+const Frozen& frozen() {
+  static const std::unique_ptr<Frozen> f = [] {
+    auto out = std::make_unique<Frozen>();
+    auto scene = loadScene(std::string(MOLTEN_SOURCE_DIR) + "/scenes/lava_dam_break_sph.json",
+                           {"particle_spacing=0.02", "model.viscosity=1000"});
+    Simulation<3> sim(scene.value());
+    for (int k = 0; k < 3; ++k) sim.advanceFrame();
+    out->settings = scene.value().sph;
+    out->kernel = CubicSplineKernel<3>{out->settings.radius};
+    const auto& p = sim.particles();
+    sampleBoundary<3>(sim.colliders(), p.positions(), out->settings, out->boundary);
+    computeBoundaryVolumes(out->boundary, out->settings, out->kernel);
+    out->builder.build(p.positions(), out->boundary.x, PeriodicBox<3>{}, out->kernel, out->pairs);
+    Frozen& s = *out;
+    s.scratch.latticeSum = latticeKernelSum(s.kernel, s.settings.particleSpacing);
+    s.scratch.volume.resize(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i)
+      s.scratch.volume[i] = p.masses()[i] / (s.settings.restDensity * s.scratch.latticeSum);
+    s.scratch.boundaryVelocity.assign(s.boundary.x.size(), Vec<3>{});
+    computeDensities(s.pairs, s.boundary, s.kernel, s.scratch);
+    s.v.assign(p.velocities().begin(), p.velocities().end());
+    for (std::uint32_t i = 0; i < s.pairs.fluidCount; ++i) s.fluidPairs += s.pairs.fluidEndOf(i) - s.pairs.begin(i);
+    return out;
+  }();
+  return *f;
+}
+
+void pressureIterations(benchmark::State& state) {
+  const Frozen& f = frozen();
+  ThreadLimit limit(int(state.range(1)));
+  SphScratch<3> scratch = f.scratch;
+  std::vector<Vec<3>> v;
+  constexpr int kIterations = 10;
+  const double dt = 0.005;
+  long done = 0;
+  for (auto _ : state) {
+    v = f.v;
+    double error = 0.0;
+    if (state.range(0) == 0)
+      done += solvePressure<3>(false, f.pairs, v, dt, 0.0, kIterations, automaticRelaxation(f.settings.radius, f.settings.particleSpacing),
+                               scratch, error);
+    else
+      done += solvePressureGS<3>(false, f.pairs, f.builder.grid, false, v, dt, 0.0, kIterations, 1.0, scratch, error);
+    benchmark::DoNotOptimize(v.data());
+  }
+  state.counters["particles"] = double(f.pairs.fluidCount);
+  state.counters["pairs_per_s"] = benchmark::Counter(double(f.fluidPairs) * double(done), benchmark::Counter::kIsRate);
+  state.counters["iterations"] = double(done) / double(state.iterations());
+}
+
+BENCHMARK(pressureIterations)
+    ->ArgNames({"gauss_seidel", "threads"})
+    ->Args({0, 1})->Args({1, 1})->Args({0, 2})->Args({1, 2})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();
