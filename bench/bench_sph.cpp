@@ -1,9 +1,11 @@
 // SPH throughput on the 3D lava dam break (scenes/lava_dam_break_sph.json: mu = 1e4 Pa s,
 // rho = 2700 kg/m^3). One benchmark iteration = one frame (1/24 s simulated, CFL sub-steps inside).
 // Counters: wall seconds per simulated second, particle sub-steps per second, iterations per sub-step.
-// Arguments: spacing in mm (40: 6k particles, 20: 48k), threads, settings (0: molten's defaults,
-// 1: SPlisHSPlasH's default solver tolerances: CG relative residual 1e-2, at most 100 iterations),
-// log10 of the viscosity in Pa s (4: the scene's 1e4; 3: 1e3, the SPlisHSPlasH figure).
+// Arguments: spacing in mm (40: 6k particles, 20: 48k, 13: 171k), threads, SPlisHSPlasH settings
+// (0: molten's defaults; 1: SPlisHSPlasH's default viscosity tolerances, CG relative residual 1e-2
+// and at most 100 iterations; 2: those and its CFL rule, dt = 0.5 * 0.4 * diameter / v_max, i.e.
+// cfl 0.2 against molten's 0.4), log10 of the viscosity in Pa s (4: the scene's 1e4; 3: 1e3, the
+// issue's SPlisHSPlasH figure), pressure solver (0: Gauss-Seidel, molten's default; 1: Jacobi).
 // Run: build/bench/bench_sph --benchmark_counters_tabular=true [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
 
@@ -21,10 +23,12 @@ void damBreak(benchmark::State& state) {
   molten::ThreadLimit limit(int(state.range(1)));
   std::vector<std::string> sets = {"particle_spacing=" + std::to_string(spacing)};
   sets.push_back("model.viscosity=" + std::to_string(std::pow(10.0, double(state.range(3)))));
-  if (state.range(2) == 1) {
+  if (state.range(2) >= 1) {
     sets.push_back("model.viscosity_tolerance=1e-2");
     sets.push_back("model.max_viscosity_iterations=100");
   }
+  if (state.range(2) == 2) sets.push_back("model.cfl=0.2");
+  if (state.range(4) == 1) sets.push_back("model.pressure_solver=\"jacobi\"");
   auto scene = molten::loadScene(std::string(MOLTEN_SOURCE_DIR) + "/scenes/lava_dam_break_sph.json", sets);
   if (!scene) {
     state.SkipWithError(scene.error().message.c_str());
@@ -61,13 +65,14 @@ void damBreak(benchmark::State& state) {
 
 // 12 timed frames (0.5 s: the collapse and the start of the spreading); the 171k rows 3 frames.
 BENCHMARK(damBreak)
-    ->ArgNames({"spacing_mm", "threads", "splishsplash_tolerances", "log10_mu"})
-    ->Args({40, 1, 0, 4})->Args({40, 2, 0, 4})->Args({20, 1, 0, 4})->Args({20, 2, 0, 4})->Args({20, 2, 1, 4})
-    ->Args({20, 2, 0, 3})->Args({20, 2, 1, 3})
+    ->ArgNames({"spacing_mm", "threads", "splishsplash", "log10_mu", "jacobi"})
+    ->Args({40, 1, 0, 4, 0})->Args({40, 2, 0, 4, 0})->Args({20, 1, 0, 4, 0})->Args({20, 2, 0, 4, 0})
+    ->Args({20, 2, 1, 4, 0})->Args({20, 2, 0, 3, 0})->Args({20, 2, 0, 3, 1})->Args({20, 2, 1, 3, 0})
+    ->Args({20, 2, 2, 3, 0})
     ->Unit(benchmark::kSecond)->Iterations(12)->UseRealTime();
 BENCHMARK(damBreak)
-    ->ArgNames({"spacing_mm", "threads", "splishsplash_tolerances", "log10_mu"})
-    ->Args({13, 2, 0, 3})->Args({13, 2, 1, 3})
+    ->ArgNames({"spacing_mm", "threads", "splishsplash", "log10_mu", "jacobi"})
+    ->Args({13, 2, 0, 3, 0})->Args({13, 2, 0, 3, 1})->Args({13, 2, 1, 3, 0})->Args({13, 2, 2, 3, 0})
     ->Unit(benchmark::kSecond)->Iterations(3)->UseRealTime();
 
 }  // namespace

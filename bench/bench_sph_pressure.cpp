@@ -1,11 +1,13 @@
 // Cost of one pressure iteration of the SPH model's two solvers on a frozen state: the 3D lava dam
-// break at 48k particles (spacing 0.02 m, mu = 1e3 Pa s) after 3 frames; every benchmark iteration
+// break at 48k (spacing 20 mm) or 171k particles (13 mm), mu = 1e3 Pa s, after 3 frames; every benchmark iteration
 // runs 10 density-solve iterations (tolerance 0, so all 10) from the same velocities.
-// Jacobi (BK17): two sweeps over the pairs per iteration; Gauss-Seidel: one coloured in-place sweep.
+// Jacobi (BK17): two sweeps over the pairs per iteration; Gauss-Seidel: one coloured in-place sweep
+// (it does more per pair: the neighbours' velocities are updated in place).
 // Counter pairs_per_s: fluid pairs visited per second (pairs x iterations / time).
 // Run: build/bench/bench_sph_pressure --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -29,11 +31,14 @@ struct Frozen {
   std::size_t fluidPairs = 0;
 };
 
-const Frozen& frozen() {
-  static const std::unique_ptr<Frozen> f = [] {
+const Frozen& frozen(int spacingMm) {
+  static std::map<int, std::unique_ptr<Frozen>> cache;
+  auto& slot = cache[spacingMm];
+  if (slot) return *slot;
+  slot = [spacingMm] {
     auto out = std::make_unique<Frozen>();
     auto scene = loadScene(std::string(MOLTEN_SOURCE_DIR) + "/scenes/lava_dam_break_sph.json",
-                           {"particle_spacing=0.02", "model.viscosity=1000"});
+                           {"particle_spacing=" + std::to_string(1e-3 * spacingMm), "model.viscosity=1000"});
     Simulation<3> sim(scene.value());
     for (int k = 0; k < 3; ++k) sim.advanceFrame();
     out->settings = scene.value().sph;
@@ -53,11 +58,11 @@ const Frozen& frozen() {
     for (std::uint32_t i = 0; i < s.pairs.fluidCount; ++i) s.fluidPairs += s.pairs.fluidEndOf(i) - s.pairs.begin(i);
     return out;
   }();
-  return *f;
+  return *slot;
 }
 
 void pressureIterations(benchmark::State& state) {
-  const Frozen& f = frozen();
+  const Frozen& f = frozen(int(state.range(2)));
   ThreadLimit limit(int(state.range(1)));
   SphScratch<3> scratch = f.scratch;
   std::vector<Vec<3>> v;
@@ -71,7 +76,8 @@ void pressureIterations(benchmark::State& state) {
       done += solvePressure<3>(false, f.pairs, v, dt, 0.0, kIterations, automaticRelaxation(f.settings.radius, f.settings.particleSpacing),
                                scratch, error);
     else
-      done += solvePressureGS<3>(false, f.pairs, f.builder.grid, false, v, dt, 0.0, kIterations, 1.0, scratch, error);
+      done += solvePressureGS<3>(false, f.pairs, f.builder.grid, false, v, dt, 0.0, kIterations, kGaussSeidelRelaxation,
+                                 scratch, error);
     benchmark::DoNotOptimize(v.data());
   }
   state.counters["particles"] = double(f.pairs.fluidCount);
@@ -80,8 +86,8 @@ void pressureIterations(benchmark::State& state) {
 }
 
 BENCHMARK(pressureIterations)
-    ->ArgNames({"gauss_seidel", "threads"})
-    ->Args({0, 1})->Args({1, 1})->Args({0, 2})->Args({1, 2})
+    ->ArgNames({"gauss_seidel", "threads", "spacing_mm"})
+    ->Args({0, 1, 20})->Args({1, 1, 20})->Args({0, 2, 20})->Args({1, 2, 20})->Args({0, 2, 13})->Args({1, 2, 13})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

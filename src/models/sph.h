@@ -95,9 +95,13 @@ struct SphScratch {
   std::vector<double> density;       ///< rho_i / rho0
   std::vector<double> volume;        ///< V_i = m_i / (rho0 c): rest volume, lattice-corrected
   std::vector<double> pressureDenominator;
-  /// per pair: V_j gradW_ij, in single precision (the pressure iterations stream it; their
-  /// tolerance is 1e-4 and more, far above float rounding)
-  std::vector<std::array<float, D>> pressureGradient;
+  /// per pair: j and V_j gradW_ij in single precision, side by side (the pressure iterations stream
+  /// this one array; their tolerance is 1e-4 and more, far above float rounding)
+  struct PressurePair {
+    std::uint32_t j;
+    std::array<float, D> g;
+  };
+  std::vector<PressurePair> pressurePairs;
   std::vector<Vec<D>> boundaryGradient;  ///< per particle: sum over wall pairs of V_b gradW_ib
   std::vector<double> boundaryRate;      ///< per particle: sum over wall pairs of V_b gradW_ib . v_b
   std::vector<double> kappa, kappaSum;

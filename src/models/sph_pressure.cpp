@@ -31,7 +31,7 @@ template <int D>
 double densityRate(const SphPairs<D>& pairs, const SphScratch<D>& s, std::span<const Vec<D>> v, std::uint32_t i) {
   double rate = dot(v[i], s.boundaryGradient[i]) - s.boundaryRate[i];
   for (std::uint32_t k = pairs.begin(i); k < pairs.fluidEndOf(i); ++k)
-    rate += dotF<D>(s.pressureGradient[k], v[i] - v[pairs.j[k]]);
+    rate += dotF<D>(s.pressurePairs[k].g, v[i] - v[s.pressurePairs[k].j]);
   return rate;
 }
 
@@ -43,8 +43,9 @@ void applyPressure(const SphPairs<D>& pairs, const SphScratch<D>& s, std::span<c
   parallelFor(0, pairs.fluidCount, [&](std::size_t i) {
     Vec<D> dv = s.boundaryGradient[i] * kappa[i];
     for (std::uint32_t k = pairs.begin(std::uint32_t(i)); k < pairs.fluidEndOf(std::uint32_t(i)); ++k) {
-      const double f = kappa[i] + kappa[pairs.j[k]];
-      for (int c = 0; c < D; ++c) dv[c] += double(s.pressureGradient[k][c]) * f;
+      const auto& q = s.pressurePairs[k];
+      const double f = kappa[i] + kappa[q.j];
+      for (int c = 0; c < D; ++c) dv[c] += double(q.g[c]) * f;
     }
     v[i] -= dv * dt;
   }, 512);
@@ -61,7 +62,7 @@ void computeDensities(const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
   const std::size_t n = pairs.fluidCount;
   s.density.resize(n);
   s.pressureDenominator.resize(n);
-  s.pressureGradient.resize(pairs.j.size());
+  s.pressurePairs.resize(pairs.j.size());
   s.boundaryGradient.resize(n);
   s.boundaryRate.resize(n);
   s.pressureSum.resize(n);
@@ -73,7 +74,8 @@ void computeDensities(const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
       const double V = neighbourVolume(pairs, boundary, s, k);
       rho += V * pairs.W[k];
       const Vec<D> g = pairs.xij[k] * (V * pairs.dWr[k]);
-      for (int c = 0; c < D; ++c) s.pressureGradient[k][c] = float(g[c]);
+      s.pressurePairs[k].j = pairs.j[k];
+      for (int c = 0; c < D; ++c) s.pressurePairs[k].g[c] = float(g[c]);
       sum += g;
       if (!pairs.isBoundary(k)) {
         self += s.volume[i] * V * pairs.dWr[k] * pairs.dWr[k] * squaredNorm(pairs.xij[k]);
@@ -177,16 +179,19 @@ double relaxParticle(bool divergence, const SphPairs<D>& pairs, SphScratch<D>& s
   double acc[2][D] = {};
   std::uint32_t k = b;
   for (; k + 1 < f; k += 2) {
-    const Vec<D>& v0 = v[pairs.j[k]];
-    const Vec<D>& v1 = v[pairs.j[k + 1]];
+    const auto& q0 = s.pressurePairs[k];
+    const auto& q1 = s.pressurePairs[k + 1];
+    const Vec<D>& v0 = v[q0.j];
+    const Vec<D>& v1 = v[q1.j];
     for (int c = 0; c < D; ++c) {
-      acc[0][c] += double(s.pressureGradient[k][c]) * (vi[c] - v0[c]);
-      acc[1][c] += double(s.pressureGradient[k + 1][c]) * (vi[c] - v1[c]);
+      acc[0][c] += double(q0.g[c]) * (vi[c] - v0[c]);
+      acc[1][c] += double(q1.g[c]) * (vi[c] - v1[c]);
     }
   }
   if (k < f) {
-    const Vec<D>& v0 = v[pairs.j[k]];
-    for (int c = 0; c < D; ++c) acc[0][c] += double(s.pressureGradient[k][c]) * (vi[c] - v0[c]);
+    const auto& q0 = s.pressurePairs[k];
+    const Vec<D>& v0 = v[q0.j];
+    for (int c = 0; c < D; ++c) acc[0][c] += double(q0.g[c]) * (vi[c] - v0[c]);
   }
   double rate = dot(vi, s.boundaryGradient[i]) - s.boundaryRate[i];
   for (int c = 0; c < D; ++c) rate += acc[0][c] + acc[1][c];
@@ -199,8 +204,8 @@ double relaxParticle(bool divergence, const SphPairs<D>& pairs, SphScratch<D>& s
   v[i] -= s.pressureSum[i] * (dt * delta);
   const double scale = dt * delta;
   for (std::uint32_t k = b; k < f; ++k) {
-    const std::uint32_t j = pairs.j[k];
-    for (int c = 0; c < D; ++c) v[j][c] += scale * double(s.pressureGradient[k][c]);
+    const auto& q = s.pressurePairs[k];
+    for (int c = 0; c < D; ++c) v[q.j][c] += scale * double(q.g[c]);
   }
   return e;
 }

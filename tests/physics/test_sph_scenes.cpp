@@ -1,6 +1,7 @@
 // SPH scenes in SI units through the scene layer: density error of the 3D lava dam break
 // (mu = 1e4 Pa s, rho = 2700 kg/m^3), and the 2D and 3D viscous releases read back from their PLY
-// caches (directly and through the probe, pipeline/probe.h).
+// caches (directly and through the probe, pipeline/probe.h); bit-identical results at 1 and 2 threads
+// (the coloured Gauss-Seidel pressure sweeps and the deterministic reductions).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,6 +11,7 @@
 #include "io/ply.h"
 #include "pipeline/probe.h"
 #include "pipeline/run.h"
+#include "core/parallel.h"
 #include "scene/simulation.h"
 
 namespace molten {
@@ -34,6 +36,29 @@ TEST(SphScenes, LavaDamBreakDensityErrorBelowOnePercent) {
   EXPECT_LT(worstMax, 0.01);
   EXPECT_LT(worstMean, 0.01);
   EXPECT_GT(front, 0.575 + 0.02);  // the front row started at 0.575 m: the lava moved out
+}
+
+template <int D>
+std::uint64_t hashAfterFrames(const std::string& file, std::vector<std::string> sets, int frames, int threads) {
+  ThreadLimit limit(threads);
+  auto scene = loadScene(kScenes + file, sets);
+  EXPECT_TRUE(scene) << scene.error().message;
+  if (!scene) return 0;
+  Simulation<D> sim(scene.value());
+  for (int f = 0; f < frames; ++f) EXPECT_TRUE(sim.advanceFrame().finite);
+  return stateHash(sim.particles());
+}
+
+TEST(SphScenes, SameStateAtOneAndTwoThreads) {
+  const std::vector<std::string> dam = {"particle_spacing=0.05"};
+  const std::uint64_t one3 = hashAfterFrames<3>("lava_dam_break_sph.json", dam, 6, 1);
+  const std::uint64_t two3 = hashAfterFrames<3>("lava_dam_break_sph.json", dam, 6, 2);
+  const std::uint64_t one2 = hashAfterFrames<2>("lava_release_2d.json", {}, 4, 1);
+  const std::uint64_t two2 = hashAfterFrames<2>("lava_release_2d.json", {}, 4, 2);
+  std::printf("3D dam break: %016llx (1 thread) %016llx (2); 2D release: %016llx %016llx\n",
+              (unsigned long long)one3, (unsigned long long)two3, (unsigned long long)one2, (unsigned long long)two2);
+  EXPECT_EQ(one3, two3);
+  EXPECT_EQ(one2, two2);
 }
 
 TEST(SphScenes, ReleaseFrontIsReadableFromTheCache) {
