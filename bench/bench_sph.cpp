@@ -1,7 +1,8 @@
 // SPH throughput on the 3D lava dam break (scenes/lava_dam_break_sph.json: mu = 1e4 Pa s,
 // rho = 2700 kg/m^3). One benchmark iteration = one frame (1/24 s simulated, CFL sub-steps inside).
 // Counters: wall seconds per simulated second, particle sub-steps per second, iterations per sub-step.
-// Arguments: spacing in mm (40: 6k particles, 20: 48k, 13: 171k), threads, SPlisHSPlasH settings
+// Arguments: spacing in 0.1 mm (400: 6k particles, 200: 48k, 125: 197k; spacings that divide the
+// block, so that no half-empty layer is left against the tank walls), threads, SPlisHSPlasH settings
 // (0: molten's defaults; 1: SPlisHSPlasH's default viscosity tolerances, CG relative residual 1e-2
 // and at most 100 iterations; 2: those and its CFL rule, dt = 0.5 * 0.4 * diameter / v_max, i.e.
 // cfl 0.2 against molten's 0.4), log10 of the viscosity in Pa s (4: the scene's 1e4; 3: 1e3, the
@@ -19,7 +20,7 @@
 namespace {
 
 void damBreak(benchmark::State& state) {
-  const double spacing = 1e-3 * double(state.range(0));
+  const double spacing = 1e-4 * double(state.range(0));
   molten::ThreadLimit limit(int(state.range(1)));
   std::vector<std::string> sets = {"particle_spacing=" + std::to_string(spacing)};
   sets.push_back("model.viscosity=" + std::to_string(std::pow(10.0, double(state.range(3)))));
@@ -63,16 +64,16 @@ void damBreak(benchmark::State& state) {
   state.counters["particle_sub_steps_per_s"] = benchmark::Counter(n * double(subSteps), benchmark::Counter::kIsRate);
 }
 
-// 12 timed frames (0.5 s: the collapse and the start of the spreading); the 171k rows 3 frames.
+// 12 timed frames (0.5 s: the collapse and the start of the spreading); the 197k rows 3 frames.
 BENCHMARK(damBreak)
-    ->ArgNames({"spacing_mm", "threads", "splishsplash", "log10_mu", "jacobi"})
-    ->Args({40, 1, 0, 4, 0})->Args({40, 2, 0, 4, 0})->Args({20, 1, 0, 4, 0})->Args({20, 2, 0, 4, 0})
-    ->Args({20, 2, 1, 4, 0})->Args({20, 2, 0, 3, 0})->Args({20, 2, 0, 3, 1})->Args({20, 2, 1, 3, 0})
-    ->Args({20, 2, 2, 3, 0})
+    ->ArgNames({"spacing_0.1mm", "threads", "splishsplash", "log10_mu", "jacobi"})
+    ->Args({400, 1, 0, 4, 0})->Args({400, 2, 0, 4, 0})->Args({200, 1, 0, 4, 0})->Args({200, 2, 0, 4, 0})
+    ->Args({200, 2, 1, 4, 0})->Args({200, 2, 0, 3, 0})->Args({200, 2, 0, 3, 1})->Args({200, 2, 1, 3, 0})
+    ->Args({200, 2, 2, 3, 0})
     ->Unit(benchmark::kSecond)->Iterations(12)->UseRealTime();
 BENCHMARK(damBreak)
-    ->ArgNames({"spacing_mm", "threads", "splishsplash", "log10_mu", "jacobi"})
-    ->Args({13, 2, 0, 3, 0})->Args({13, 2, 0, 3, 1})->Args({13, 2, 1, 3, 0})->Args({13, 2, 2, 3, 0})
+    ->ArgNames({"spacing_0.1mm", "threads", "splishsplash", "log10_mu", "jacobi"})
+    ->Args({125, 2, 0, 3, 0})->Args({125, 2, 0, 3, 1})->Args({125, 2, 1, 3, 0})->Args({125, 2, 2, 3, 0})
     ->Unit(benchmark::kSecond)->Iterations(3)->UseRealTime();
 
 }  // namespace

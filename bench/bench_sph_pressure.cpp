@@ -1,6 +1,7 @@
 // Cost of one pressure iteration of the SPH model's two solvers on a frozen state: the 3D lava dam
-// break at 48k (spacing 20 mm) or 171k particles (13 mm), mu = 1e3 Pa s, after 3 frames; every benchmark iteration
-// runs 10 density-solve iterations (tolerance 0, so all 10) from the same velocities.
+// break at 48k (spacing 20 mm) or 197k particles (12.5 mm), mu = 1e3 Pa s, after 3 frames; every
+// benchmark iteration runs 10 density-solve iterations (tolerance 0, so all 10) from the same
+// velocities.
 // Jacobi (BK17): two sweeps over the pairs per iteration; Gauss-Seidel: one coloured in-place sweep
 // (it does more per pair: the neighbours' velocities are updated in place).
 // Counter pairs_per_s: fluid pairs visited per second (pairs x iterations / time).
@@ -31,14 +32,14 @@ struct Frozen {
   std::size_t fluidPairs = 0;
 };
 
-const Frozen& frozen(int spacingMm) {
+const Frozen& frozen(int spacingTenthMm) {
   static std::map<int, std::unique_ptr<Frozen>> cache;
-  auto& slot = cache[spacingMm];
+  auto& slot = cache[spacingTenthMm];
   if (slot) return *slot;
-  slot = [spacingMm] {
+  slot = [spacingTenthMm] {
     auto out = std::make_unique<Frozen>();
     auto scene = loadScene(std::string(MOLTEN_SOURCE_DIR) + "/scenes/lava_dam_break_sph.json",
-                           {"particle_spacing=" + std::to_string(1e-3 * spacingMm), "model.viscosity=1000"});
+                           {"particle_spacing=" + std::to_string(1e-4 * spacingTenthMm), "model.viscosity=1000"});
     Simulation<3> sim(scene.value());
     for (int k = 0; k < 3; ++k) sim.advanceFrame();
     out->settings = scene.value().sph;
@@ -86,8 +87,8 @@ void pressureIterations(benchmark::State& state) {
 }
 
 BENCHMARK(pressureIterations)
-    ->ArgNames({"gauss_seidel", "threads", "spacing_mm"})
-    ->Args({0, 1, 20})->Args({1, 1, 20})->Args({0, 2, 20})->Args({1, 2, 20})->Args({0, 2, 13})->Args({1, 2, 13})
+    ->ArgNames({"gauss_seidel", "threads", "spacing_0.1mm"})
+    ->Args({0, 1, 200})->Args({1, 1, 200})->Args({0, 2, 200})->Args({1, 2, 200})->Args({0, 2, 125})->Args({1, 2, 125})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
