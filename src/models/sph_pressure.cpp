@@ -172,38 +172,14 @@ namespace {
 template <int D>
 double relaxParticle(bool divergence, const SphPairs<D>& pairs, SphScratch<D>& s, std::span<Vec<D>> v, double dt,
                      double omega, std::uint32_t i) {
-  const std::uint32_t b = pairs.begin(i), f = pairs.fluidEndOf(i);
-  const Vec<D> vi = v[i];
-  // sum_j g_ij . (v_i - v_j) with two pairs and D components in flight: in a Gauss-Seidel sweep the
-  // next particle waits for this one's update, so the sum's latency is the sweep's critical path.
-  double acc[2][D] = {};
-  std::uint32_t k = b;
-  for (; k + 1 < f; k += 2) {
-    const auto& q0 = s.pressurePairs[k];
-    const auto& q1 = s.pressurePairs[k + 1];
-    const Vec<D>& v0 = v[q0.j];
-    const Vec<D>& v1 = v[q1.j];
-    for (int c = 0; c < D; ++c) {
-      acc[0][c] += double(q0.g[c]) * (vi[c] - v0[c]);
-      acc[1][c] += double(q1.g[c]) * (vi[c] - v1[c]);
-    }
-  }
-  if (k < f) {
-    const auto& q0 = s.pressurePairs[k];
-    const Vec<D>& v0 = v[q0.j];
-    for (int c = 0; c < D; ++c) acc[0][c] += double(q0.g[c]) * (vi[c] - v0[c]);
-  }
-  double rate = dot(vi, s.boundaryGradient[i]) - s.boundaryRate[i];
-  for (int c = 0; c < D; ++c) rate += acc[0][c] + acc[1][c];
-  const double predicted = s.density[i] + dt * rate;
-  const double e = divergence ? (predicted > 1.0 ? dt * std::max(rate, 0.0) : 0.0) : std::max(predicted - 1.0, 0.0);
+  const double e = predictedError<D>(divergence, pairs, s, std::span<const Vec<D>>(v), dt, i);
   const double denom = s.pressureDenominator[i];
   if (e <= 0.0 || !(denom > 1e-300)) return e;
   const double delta = omega * e / (dt * dt * denom);
-  s.kappaSum[i] += delta;
-  v[i] -= s.pressureSum[i] * (dt * delta);
   const double scale = dt * delta;
-  for (std::uint32_t k = b; k < f; ++k) {
+  s.kappaSum[i] += delta;
+  v[i] -= s.pressureSum[i] * scale;
+  for (std::uint32_t k = pairs.begin(i); k < pairs.fluidEndOf(i); ++k) {
     const auto& q = s.pressurePairs[k];
     for (int c = 0; c < D; ++c) v[q.j][c] += scale * double(q.g[c]);
   }
