@@ -118,11 +118,11 @@ template <int D>
 void NeighborGrid<D>::colourBlocks() {
   std::size_t blocks = 1;
   for (int k = 0; k < D; ++k) blocks *= std::size_t(blockDims_[k]);
-  // Non-empty cells ascending are block by block, each block's cells ascending.
+  // Non-empty cells ascending are block by block, each block's cells ascending: blockStart_ indexes
+  // occupied_ directly.
   blockStart_.assign(blocks + 1, 0);
   for (std::uint32_t cell : occupied_) ++blockStart_[cell / kCellsPerBlock + 1];
   for (std::size_t b = 0; b < blocks; ++b) blockStart_[b + 1] += blockStart_[b];
-  blockCells_.assign(occupied_.begin(), occupied_.end());
   for (auto& list : colourBlocks_) list.clear();
   for (std::size_t b = 0; b < blocks; ++b) {
     if (blockStart_[b] == blockStart_[b + 1]) continue;

@@ -22,7 +22,8 @@ class NeighborGrid {
  public:
   static constexpr int kColours = 1 << D;
   static constexpr int kBlockCells = 4;  ///< block width in cells (>= 2 keeps same-colour blocks apart)
-  static constexpr std::size_t kCellsPerBlock = D == 2 ? 16 : 64;  ///< kBlockCells^D
+  static constexpr std::size_t kCellsPerBlock =
+      D == 2 ? kBlockCells * kBlockCells : kBlockCells * kBlockCells * kBlockCells;  ///< kBlockCells^D
 
   /// Bins x into cells and, if withLists, builds the lists of all j != i with |x_i - x_j| < radius.
   void build(std::span<const Vec<D>> x, double radius, bool withLists = true);
@@ -38,7 +39,7 @@ class NeighborGrid {
   std::span<const std::uint32_t> blocksOfColour(int colour) const { return colourBlocks_[colour]; }
   /// The non-empty cells of a block, ascending.
   std::span<const std::uint32_t> cellsInBlock(std::uint32_t block) const {
-    return {blockCells_.data() + blockStart_[block], blockStart_[block + 1] - blockStart_[block]};
+    return {occupied_.data() + blockStart_[block], blockStart_[block + 1] - blockStart_[block]};
   }
   /// The particles of a block (its cells' particles, cell by cell: one contiguous range).
   std::span<const std::uint32_t> particlesInBlock(std::uint32_t block) const {
@@ -71,8 +72,8 @@ class NeighborGrid {
   std::vector<std::uint32_t> cellStart_;   // CSR over cells into sorted_
   std::vector<std::uint32_t> sorted_;
   std::vector<std::uint32_t> colourBlocks_[kColours];
-  std::vector<std::uint32_t> blockStart_, blockCells_;  // CSR: non-empty cells per block
-  std::vector<std::uint32_t> occupied_;    // non-empty cells, ascending
+  std::vector<std::uint32_t> occupied_;    // non-empty cells, ascending (so block by block)
+  std::vector<std::uint32_t> blockStart_;  // CSR over occupied_: the non-empty cells of each block
   // Neighbour lists live in per-chunk arrays (one chunk = a run of cells built by one task);
   // particle i's list is listCount_[i] entries at listStart_[i] of chunk listChunk_[i].
   std::vector<std::vector<std::uint32_t>> chunkLists_;

@@ -88,11 +88,7 @@ template <int D>
 SphModel<D>::SphModel(const SphSettings& settings)
     : settings_(settings), kernel_{settings.radius},
       latticeSum_(latticeKernelSum(kernel_, settings.particleSpacing)),
-      laplacianCalibration_(settings.calibrateLaplacian ? laplacianCalibrationOf(kernel_, settings.particleSpacing) : 1.0),
-      relaxation_(settings.pressureRelaxation > 0.0 ? settings.pressureRelaxation
-                  : settings.pressureSolver == PressureSolver::GaussSeidel
-                      ? kGaussSeidelRelaxation
-                      : automaticRelaxation(settings.radius, settings.particleSpacing)) {}
+      laplacianCalibration_(settings.calibrateLaplacian ? laplacianCalibrationOf(kernel_, settings.particleSpacing) : 1.0) {}
 
 // CFL condition (BK17 Sec. 6): dt <= cfl spacing / v_max, with v_max including what gravity adds
 // over the step; split the remaining frame time evenly. The viscosity never enters.
@@ -126,6 +122,13 @@ void SphModel<D>::subStep(ParticleSet<D>& p, std::span<const Collider<D>> collid
   for (std::size_t b = 0; b < boundary_.x.size(); ++b) scratch_.boundaryVelocity[b] = colliders[boundary_.collider[b]].velocity;
   computeDensities(pairs_, boundary_, kernel_, scratch_);
   recordDensityError(report);
+  // Gauss-Seidel needs g_ji = -g_ij, i.e. equal rest volumes (one particle mass); else Jacobi.
+  const auto [vLo, vHi] = std::minmax_element(scratch_.volume.begin(), scratch_.volume.end());
+  gaussSeidel_ = s.pressureSolver == PressureSolver::GaussSeidel &&
+                 (vLo == scratch_.volume.end() || *vHi - *vLo <= 1e-12 * *vHi);
+  relaxation_ = s.pressureRelaxation > 0.0 ? s.pressureRelaxation
+                : gaussSeidel_               ? kGaussSeidelRelaxation
+                                             : automaticRelaxation(s.radius, s.particleSpacing);
   warm_.prepare(p.layoutVersion(), p.size());
   double err = 0.0;
   if (s.divergenceSolve)  // Alg. 1 line 3: make v^n divergence-free
@@ -168,16 +171,11 @@ template <int D>
 int SphModel<D>::pressureSolve(bool divergence, std::span<Vec<D>> v, double dt, double tolerance, double& error,
                                std::span<double> warm, bool warmApplied) {
   const SphSettings& s = settings_;
-  if (s.pressureSolver == PressureSolver::Jacobi)
-    return solvePressure(divergence, pairs_, v, dt, tolerance, s.maxPressureIterations, relaxation_, scratch_, error,
-                         warm, warmApplied);
-  // Gauss-Seidel needs g_ji = -g_ij, i.e. equal rest volumes (one particle mass); else Jacobi.
-  const auto [lo, hi] = std::minmax_element(scratch_.volume.begin(), scratch_.volume.end());
-  if (lo != scratch_.volume.end() && *hi - *lo > 1e-12 * *hi)
-    return solvePressure(divergence, pairs_, v, dt, tolerance, s.maxPressureIterations, relaxation_, scratch_, error,
-                         warm, warmApplied);
-  return solvePressureGS(divergence, pairs_, builder_.grid, periodicBoxOf<D>(s).any(), v, dt, tolerance,
-                         s.maxPressureIterations, relaxation_, scratch_, error, warm, warmApplied);
+  if (gaussSeidel_)
+    return solvePressureGS(divergence, pairs_, builder_.grid, periodicBoxOf<D>(s).any(), v, dt, tolerance,
+                           s.maxPressureIterations, relaxation_, scratch_, error, warm, warmApplied);
+  return solvePressure(divergence, pairs_, v, dt, tolerance, s.maxPressureIterations, relaxation_, scratch_, error,
+                       warm, warmApplied);
 }
 
 template <int D>

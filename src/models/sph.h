@@ -188,7 +188,8 @@ class SphModel {
   CubicSplineKernel<D> kernel_;
   double latticeSum_ = 1.0;
   double laplacianCalibration_ = 1.0;
-  double relaxation_ = 1.0;          ///< the Jacobi omega in use
+  bool gaussSeidel_ = true;          ///< this sub-step's pressure solver (Jacobi where masses differ)
+  double relaxation_ = 1.0;          ///< and its omega
   SphBoundary<D> boundary_;
   SphPairs<D> pairs_;
   PairBuilder<D> builder_;

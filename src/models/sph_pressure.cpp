@@ -115,6 +115,16 @@ double predictedError(bool divergence, const SphPairs<D>& pairs, const SphScratc
 }
 }  // namespace
 
+namespace {
+/// The solve's summed kappa into the warm start (kappa dt for the divergence solve).
+template <int D>
+void storeWarmStart(bool divergence, double dt, const SphScratch<D>& s, std::span<double> warm) {
+  if (warm.size() != s.kappaSum.size()) return;
+  const double scale = divergence ? dt : 1.0;
+  parallelFor(0, warm.size(), [&](std::size_t i) { warm[i] = s.kappaSum[i] * scale; }, 4096);
+}
+}  // namespace
+
 template <int D>
 void warmStartPressure(bool divergence, const SphPairs<D>& pairs, std::span<Vec<D>> v, double dt,
                        SphScratch<D>& s, std::span<const double> warm) {
@@ -133,10 +143,8 @@ template <int D>
 int solvePressure(bool divergence, const SphPairs<D>& pairs, std::span<Vec<D>> v, double dt, double tolerance, int maxIterations, double relaxation,
                   SphScratch<D>& s, double& error, std::span<double> warm, bool warmApplied) {
   const std::size_t n = pairs.fluidCount;
-  const double scale = divergence ? dt : 1.0;
   s.kappa.assign(n, 0.0);
   if (!warmApplied) warmStartPressure<D>(divergence, pairs, v, dt, s, warm);
-  const bool warmStart = warm.size() == n;
   const int minIterations = divergence ? 1 : 2;
   int it = 0;
   error = 0.0;
@@ -153,7 +161,7 @@ int solvePressure(bool divergence, const SphPairs<D>& pairs, std::span<Vec<D>> v
     applyPressure<D>(pairs, s, s.kappa, v, dt);
     parallelFor(0, n, [&](std::size_t i) { s.kappaSum[i] += s.kappa[i]; }, 4096);
   }
-  if (warmStart) parallelFor(0, n, [&](std::size_t i) { warm[i] = s.kappaSum[i] * scale; }, 4096);
+  storeWarmStart<D>(divergence, dt, s, warm);
   return it;
 }
 
@@ -217,9 +225,7 @@ int solvePressureGS(bool divergence, const SphPairs<D>& pairs, const NeighborGri
                     std::span<Vec<D>> v, double dt, double tolerance, int maxIterations, double relaxation,
                     SphScratch<D>& s, double& error, std::span<double> warm, bool warmApplied) {
   const std::size_t n = pairs.fluidCount;
-  const double scale = divergence ? dt : 1.0;
   if (!warmApplied) warmStartPressure<D>(divergence, pairs, v, dt, s, warm);
-  const bool warmStart = warm.size() == n;
   const int minIterations = divergence ? 1 : 2;
   int it = 0;
   error = 0.0;
@@ -230,7 +236,7 @@ int solvePressureGS(bool divergence, const SphPairs<D>& pairs, const NeighborGri
     if (!std::isfinite(error)) break;
     if (it >= minIterations && error <= tolerance) break;
   }
-  if (warmStart) parallelFor(0, n, [&](std::size_t i) { warm[i] = s.kappaSum[i] * scale; }, 4096);
+  storeWarmStart<D>(divergence, dt, s, warm);
   return it;
 }
 
