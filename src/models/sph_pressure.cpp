@@ -4,6 +4,9 @@
 // take the pressure of the fluid particle they meet (kappa_b = kappa_i, BK17 Sec. 5).
 #include <algorithm>
 #include <cmath>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "core/parallel.h"
 #include "models/sph.h"
@@ -177,16 +180,64 @@ int solvePressure(bool divergence, const SphPairs<D>& pairs, std::span<Vec<D>> v
 // neighbours), so the sweep is race-free and independent of the thread count. Periodic images
 // join particles across the box, so periodic runs sweep the same order serially.
 namespace {
+#if defined(__SSE2__)
+/// densityRate for D = 3 with each velocity read as the sweep writes it (x and y in one 16-byte
+/// access, z in an 8-byte one): a read of the two halves of a 16-byte store separately cannot be
+/// forwarded from the store buffer, and every rate read follows the previous particle's writes.
+inline double sweepRate(const SphPairs<3>& pairs, const SphScratch<3>& s, std::span<const Vec<3>> v, std::uint32_t i) {
+  const __m128d vi01 = _mm_loadu_pd(v[i].c), vi2 = _mm_load_sd(v[i].c + 2);
+  __m128d acc01 = _mm_setzero_pd(), acc2 = _mm_setzero_pd();
+  for (std::uint32_t k = pairs.begin(i); k < pairs.fluidEndOf(i); ++k) {
+    const auto& q = s.pressurePairs[k];
+    const Vec<3>& vj = v[q.j];
+    const __m128d g01 = _mm_cvtps_pd(_mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(&q.g[0]))));
+    const __m128d g2 = _mm_cvtss_sd(_mm_setzero_pd(), _mm_load_ss(&q.g[2]));
+    acc01 = _mm_add_pd(acc01, _mm_mul_pd(g01, _mm_sub_pd(vi01, _mm_loadu_pd(vj.c))));
+    acc2 = _mm_add_sd(acc2, _mm_mul_sd(g2, _mm_sub_sd(vi2, _mm_load_sd(vj.c + 2))));
+  }
+  const __m128d sum = _mm_add_sd(_mm_add_sd(acc01, _mm_unpackhi_pd(acc01, acc01)), acc2);
+  return _mm_cvtsd_f64(sum) + dot(v[i], s.boundaryGradient[i]) - s.boundaryRate[i];
+}
+#endif
+
+/// e_i of the sweep (predictedError, with sweepRate in 3D).
+template <int D>
+double sweepError(bool divergence, const SphPairs<D>& pairs, const SphScratch<D>& s, std::span<const Vec<D>> v,
+                  double dt, std::uint32_t i) {
+#if defined(__SSE2__)
+  if constexpr (D == 3) {
+    const double rate = sweepRate(pairs, s, v, i);
+    const double predicted = s.density[i] + dt * rate;
+    return divergence ? (predicted > 1.0 ? dt * std::max(rate, 0.0) : 0.0) : std::max(predicted - 1.0, 0.0);
+  }
+#endif
+  return predictedError<D>(divergence, pairs, s, v, dt, i);
+}
+
 template <int D>
 double relaxParticle(bool divergence, const SphPairs<D>& pairs, SphScratch<D>& s, std::span<Vec<D>> v, double dt,
                      double omega, std::uint32_t i) {
-  const double e = predictedError<D>(divergence, pairs, s, std::span<const Vec<D>>(v), dt, i);
+  const double e = sweepError<D>(divergence, pairs, s, std::span<const Vec<D>>(v), dt, i);
   const double denom = s.pressureDenominator[i];
   if (e <= 0.0 || !(denom > 1e-300)) return e;
   const double delta = omega * e / (dt * dt * denom);
   const double scale = dt * delta;
   s.kappaSum[i] += delta;
   v[i] -= s.pressureSum[i] * scale;
+#if defined(__SSE2__)
+  if constexpr (D == 3) {  // the same access widths as sweepRate's reads
+    const __m128d f = _mm_set1_pd(scale);
+    for (std::uint32_t k = pairs.begin(i); k < pairs.fluidEndOf(i); ++k) {
+      const auto& q = s.pressurePairs[k];
+      double* vj = v[q.j].c;
+      const __m128d g01 = _mm_cvtps_pd(_mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(&q.g[0]))));
+      const __m128d g2 = _mm_cvtss_sd(_mm_setzero_pd(), _mm_load_ss(&q.g[2]));
+      _mm_storeu_pd(vj, _mm_add_pd(_mm_loadu_pd(vj), _mm_mul_pd(f, g01)));
+      _mm_store_sd(vj + 2, _mm_add_sd(_mm_load_sd(vj + 2), _mm_mul_sd(f, g2)));
+    }
+    return e;
+  }
+#endif
   for (std::uint32_t k = pairs.begin(i); k < pairs.fluidEndOf(i); ++k) {
     const auto& q = s.pressurePairs[k];
     for (int c = 0; c < D; ++c) v[q.j][c] += scale * double(q.g[c]);
