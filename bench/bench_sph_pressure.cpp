@@ -5,6 +5,7 @@
 // Jacobi (BK17): two sweeps over the pairs per iteration; Gauss-Seidel: one coloured in-place sweep
 // (it does more per pair: the neighbours' velocities are updated in place).
 // Counter pairs_per_s: fluid pairs visited per second (pairs x iterations / time).
+// Also: 10 iterations of the viscosity CG on the same state (viscosityIterations).
 // Run: build/bench/bench_sph_pressure --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
@@ -29,6 +30,8 @@ struct Frozen {
   SphPairs<3> pairs;
   SphScratch<3> scratch;
   std::vector<Vec<3>> v;
+  std::vector<Collider<3>> colliders;
+  ParticleSet<3> particles;
   std::size_t fluidPairs = 0;
 };
 
@@ -56,6 +59,9 @@ const Frozen& frozen(int spacingTenthMm) {
     s.scratch.boundaryVelocity.assign(s.boundary.x.size(), Vec<3>{});
     computeDensities(s.pairs, s.boundary, s.kernel, s.scratch);
     s.v.assign(p.velocities().begin(), p.velocities().end());
+    s.particles = p;
+    s.colliders.assign(sim.colliders().begin(), sim.colliders().end());
+    computeViscosities(s.particles, s.pairs, s.settings, s.scratch);
     for (std::uint32_t i = 0; i < s.pairs.fluidCount; ++i) s.fluidPairs += s.pairs.fluidEndOf(i) - s.pairs.begin(i);
     return out;
   }();
@@ -85,6 +91,33 @@ void pressureIterations(benchmark::State& state) {
   state.counters["pairs_per_s"] = benchmark::Counter(double(f.fluidPairs) * double(done), benchmark::Counter::kIsRate);
   state.counters["iterations"] = double(done) / double(state.iterations());
 }
+
+// 10 iterations of the implicit viscosity CG (tolerance 0) from the frozen velocities, with its
+// assembly (pair vectors, diagonal blocks) and the first residual: pairs_per_s counts the 10
+// matrix products' fluid pairs.
+void viscosityIterations(benchmark::State& state) {
+  const Frozen& f = frozen(int(state.range(1)));
+  ThreadLimit limit(int(state.range(0)));
+  SphScratch<3> scratch = f.scratch;
+  std::vector<Vec<3>> v;
+  constexpr int kIterations = 10;
+  long done = 0;
+  for (auto _ : state) {
+    v = f.v;
+    double residual = 0.0;
+    done += solveViscosity<3>(f.particles, f.pairs, f.boundary, f.colliders, scratch, f.settings.radius, 0.005, 0.0,
+                              kIterations, v, residual);
+    benchmark::DoNotOptimize(v.data());
+  }
+  state.counters["particles"] = double(f.pairs.fluidCount);
+  state.counters["pairs_per_s"] = benchmark::Counter(double(f.fluidPairs) * double(done), benchmark::Counter::kIsRate);
+  state.counters["iterations"] = double(done) / double(state.iterations());
+}
+
+BENCHMARK(viscosityIterations)
+    ->ArgNames({"threads", "spacing_0.1mm"})
+    ->Args({1, 200})->Args({2, 200})->Args({2, 125})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK(pressureIterations)
     ->ArgNames({"gauss_seidel", "threads", "spacing_0.1mm"})
