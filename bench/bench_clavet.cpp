@@ -40,7 +40,7 @@ DamBreak makeDamBreak(std::size_t n) {
   d.settings.linearViscosity = 2.0;
   // Cell order, as Simulation keeps it (it re-sorts every few steps).
   NeighborGrid<3> sorter;
-  sorter.build(d.particles.positions(), d.settings.radius, false);
+  sorter.build(d.particles.positions(), d.settings.radius, 0);
   const auto order = sorter.sortedOrder();
   d.particles.permute(std::vector<std::uint32_t>(order.begin(), order.end()));
   return d;

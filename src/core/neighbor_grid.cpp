@@ -21,10 +21,10 @@ int NeighborGrid<D>::cellCoord(double value, int axis) const {
 }
 
 template <int D>
-void NeighborGrid<D>::build(std::span<const Vec<D>> x, double radius, bool withLists) {
+void NeighborGrid<D>::build(std::span<const Vec<D>> x, double radius, std::size_t listed) {
   radius_ = radius;
   binParticles(x);
-  if (withLists) buildLists(x);
+  if (listed > 0) buildLists(x, std::min(listed, x.size()));
   else {
     chunkLists_.assign(1, {});
     listStart_.assign(x.size(), 0);
@@ -137,7 +137,7 @@ void NeighborGrid<D>::colourBlocks() {
 }
 
 template <int D>
-void NeighborGrid<D>::buildLists(std::span<const Vec<D>> x) {
+void NeighborGrid<D>::buildLists(std::span<const Vec<D>> x, std::size_t listed) {
   // Per cell: gather the candidates of the 3^D surrounding cells once into contiguous arrays, then
   // test every particle of the cell against them (a tight loop the compiler vectorises). Lists stay
   // in per-chunk arrays (no second copy: at 1M particles the lists are the largest allocation).
@@ -158,10 +158,13 @@ void NeighborGrid<D>::buildLists(std::span<const Vec<D>> x) {
     const std::size_t end = std::min(cells, (chunk + 1) * kCellChunk);
     for (std::size_t c = chunk * kCellChunk; c < end; ++c) {
       const std::uint32_t cell = occupied_[c];
+      const auto members = particlesInCell(cell);  // ascending: the listed points first
+      if (members.front() >= listed) continue;
       gatherCandidates(x, cell, candidate, cx);
       const std::size_t m = candidate.size();
       d2.resize(m);
-      for (std::uint32_t i : particlesInCell(cell)) {
+      for (std::uint32_t i : members) {
+        if (i >= listed) break;
         squaredDistances(cx, x[i], m, d2.data());
         // Branch-free compaction: write every candidate, advance only past the accepted ones.
         const std::size_t start = out.size();

@@ -25,8 +25,10 @@ class NeighborGrid {
   static constexpr std::size_t kCellsPerBlock =
       D == 2 ? kBlockCells * kBlockCells : kBlockCells * kBlockCells * kBlockCells;  ///< kBlockCells^D
 
-  /// Bins x into cells and, if withLists, builds the lists of all j != i with |x_i - x_j| < radius.
-  void build(std::span<const Vec<D>> x, double radius, bool withLists = true);
+  static constexpr std::size_t kAllPoints = ~std::size_t(0);
+  /// Bins x into cells and builds, for the points i < listed, the lists of all j != i with
+  /// |x_i - x_j| < radius (listed = 0: binning only; the other points have empty lists).
+  void build(std::span<const Vec<D>> x, double radius, std::size_t listed = kAllPoints);
 
   std::span<const std::uint32_t> neighbors(std::uint32_t i) const {
     return {chunkLists_[listChunk_[i]].data() + listStart_[i], listCount_[i]};
@@ -57,7 +59,7 @@ class NeighborGrid {
  private:
   void binParticles(std::span<const Vec<D>> x);
   void colourBlocks();
-  void buildLists(std::span<const Vec<D>> x);
+  void buildLists(std::span<const Vec<D>> x, std::size_t listed);
   int cellCoord(double value, int axis) const;
   std::uint32_t cellIndex(const int (&c)[D]) const;
   void cellCoords(std::uint32_t cell, int (&c)[D]) const;

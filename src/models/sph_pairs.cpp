@@ -54,7 +54,7 @@ void PairBuilder<D>::build(std::span<const Vec<D>> fluid, std::span<const Vec<D>
                            const PeriodicBox<D>& box, const CubicSplineKernel<D>& W, SphPairs<D>& out) {
   const double h = W.h;
   withImages(fluid, boundary, box, h);
-  grid.build(points, h);
+  grid.build(points, h, fluid.size());  // lists for the fluid particles only
   const std::uint32_t n = std::uint32_t(fluid.size());
   out.fluidCount = n;
   out.offset.assign(n + 1, 0);

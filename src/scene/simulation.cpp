@@ -87,7 +87,7 @@ void Simulation<D>::spatialSort() {
   // All particle arrays are reordered in one place (ParticleSet::permute) by grid cell, so that
   // neighbours are close in memory.
   const double h = std::visit([](const auto& m) { return m.settings().radius; }, model_);
-  sortGrid_.build(particles_.positions(), h, false);
+  sortGrid_.build(particles_.positions(), h, 0);
   const std::vector<std::uint32_t> order(sortGrid_.sortedOrder().begin(), sortGrid_.sortedOrder().end());
   const std::uint64_t before = particles_.layoutVersion();
   particles_.permute(order);

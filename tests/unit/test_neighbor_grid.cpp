@@ -22,14 +22,15 @@ std::vector<Vec<D>> randomPoints(std::size_t n, double extent, unsigned seed, do
   return x;
 }
 
+/// listed: only the points below it get lists (the others' lists are empty); all are candidates.
 template <int D>
-void expectBruteForce(const std::vector<Vec<D>>& x, double h) {
+void expectBruteForce(const std::vector<Vec<D>>& x, double h, std::size_t listed = NeighborGrid<D>::kAllPoints) {
   NeighborGrid<D> grid;
-  grid.build(x, h);
+  grid.build(x, h, listed);
   std::size_t total = 0;
   for (std::uint32_t i = 0; i < x.size(); ++i) {
     std::vector<std::uint32_t> expected;
-    for (std::uint32_t j = 0; j < x.size(); ++j)
+    for (std::uint32_t j = 0; j < x.size() && i < listed; ++j)
       if (j != i && squaredNorm(x[j] - x[i]) < h * h) expected.push_back(j);
     auto got = grid.neighbors(i);
     std::vector<std::uint32_t> sorted(got.begin(), got.end());
@@ -45,6 +46,9 @@ TEST(NeighborGrid, MatchesBruteForce3D) { expectBruteForce<3>(randomPoints<3>(30
 TEST(NeighborGrid, MatchesBruteForce2D) { expectBruteForce<2>(randomPoints<2>(3000, 1.0, 2, 0.0), 0.08); }
 TEST(NeighborGrid, CellBorderPoints3D) { expectBruteForce<3>(randomPoints<3>(2500, 1.0, 3, 0.05), 0.1); }
 TEST(NeighborGrid, CellBorderPoints2D) { expectBruteForce<2>(randomPoints<2>(2500, 1.0, 4, 0.025), 0.05); }
+// As the SPH pair build uses it: lists for the fluid points (the first 1200) among boundary points.
+TEST(NeighborGrid, ListsForTheFirstPointsOnly3D) { expectBruteForce<3>(randomPoints<3>(3000, 1.0, 5, 0.0), 0.15, 1200); }
+TEST(NeighborGrid, ListsForTheFirstPointsOnly2D) { expectBruteForce<2>(randomPoints<2>(3000, 1.0, 6, 0.0), 0.08, 1200); }
 
 TEST(NeighborGrid, SortedOrderIsAPermutationGroupedByCell) {
   auto x = randomPoints<3>(5000, 2.0, 5, 0.0);
