@@ -4,6 +4,7 @@
 // velocities.
 // Jacobi (BK17): two sweeps over the pairs per iteration; Gauss-Seidel: one coloured in-place sweep
 // (it does more per pair: the neighbours' velocities are updated in place).
+// avx2 = 0 runs the baseline (SSE2) sweep where the CPU has AVX2 (core/simd.h).
 // Counter pairs_per_s: fluid pairs visited per second (pairs x iterations / time).
 // Also: 10 iterations of the viscosity CG on the same state (viscosityIterations).
 // Run: build/bench/bench_sph_pressure --benchmark_counters_tabular=true
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "core/parallel.h"
+#include "core/simd.h"
 #include "models/sph.h"
 #include "scene/simulation.h"
 
@@ -71,6 +73,7 @@ const Frozen& frozen(int spacingTenthMm) {
 void pressureIterations(benchmark::State& state) {
   const Frozen& f = frozen(int(state.range(2)));
   ThreadLimit limit(int(state.range(1)));
+  simd::allowAvx2(state.range(3) != 0);
   SphScratch<3> scratch = f.scratch;
   std::vector<Vec<3>> v;
   constexpr int kIterations = 10;
@@ -90,6 +93,7 @@ void pressureIterations(benchmark::State& state) {
   state.counters["particles"] = double(f.pairs.fluidCount);
   state.counters["pairs_per_s"] = benchmark::Counter(double(f.fluidPairs) * double(done), benchmark::Counter::kIsRate);
   state.counters["iterations"] = double(done) / double(state.iterations());
+  simd::allowAvx2(true);
 }
 
 // 10 iterations of the implicit viscosity CG (tolerance 0) from the frozen velocities, with its
@@ -120,8 +124,9 @@ BENCHMARK(viscosityIterations)
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK(pressureIterations)
-    ->ArgNames({"gauss_seidel", "threads", "spacing_0.1mm"})
-    ->Args({0, 1, 200})->Args({1, 1, 200})->Args({0, 2, 200})->Args({1, 2, 200})->Args({0, 2, 125})->Args({1, 2, 125})
+    ->ArgNames({"gauss_seidel", "threads", "spacing_0.1mm", "avx2"})
+    ->Args({0, 1, 200, 1})->Args({1, 1, 200, 0})->Args({1, 1, 200, 1})->Args({0, 2, 200, 1})->Args({1, 2, 200, 0})
+    ->Args({1, 2, 200, 1})->Args({0, 2, 125, 1})->Args({1, 2, 125, 0})->Args({1, 2, 125, 1})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace

@@ -98,10 +98,15 @@ struct SphScratch {
   /// per pair: j and V_j gradW_ij in single precision, side by side (the pressure iterations stream
   /// this one array; their tolerance is 1e-4 and more, far above float rounding)
   struct PressurePair {
+    std::array<float, D> g;  // first: the AVX2 sweep loads g and j as one 16-byte vector
     std::uint32_t j;
-    std::array<float, D> g;
   };
   std::vector<PressurePair> pressurePairs;
+  /// The velocities during the AVX2 Gauss-Seidel sweeps (3D): 4 doubles a particle, w = 0.
+  struct alignas(32) PaddedVelocity {
+    double c[4];
+  };
+  std::vector<PaddedVelocity> paddedVelocity;
   std::vector<Vec<D>> boundaryGradient;  ///< per particle: sum over wall pairs of V_b gradW_ib
   std::vector<double> boundaryRate;      ///< per particle: sum over wall pairs of V_b gradW_ib . v_b
   std::vector<double> kappa, kappaSum;

@@ -4,11 +4,15 @@
 // take the pressure of the fluid particle they meet (kappa_b = kappa_i, BK17 Sec. 5).
 #include <algorithm>
 #include <cmath>
-#if defined(__SSE2__)
+#include <cstddef>
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#elif defined(__SSE2__)
 #include <emmintrin.h>
 #endif
 
 #include "core/parallel.h"
+#include "core/simd.h"
 #include "models/sph.h"
 
 namespace molten {
@@ -245,21 +249,65 @@ double relaxParticle(bool divergence, const SphPairs<D>& pairs, SphScratch<D>& s
   return e;
 }
 
-/// One PSOR sweep; returns the sum of e_i as met (each before its own update).
-template <int D>
-double relaxSweep(bool divergence, const SphPairs<D>& pairs, const NeighborGrid<D>& grid, bool serial,
-                  SphScratch<D>& s, std::span<Vec<D>> v, double dt, double omega) {
+#if defined(__x86_64__) && defined(__GNUC__)
+#define MOLTEN_AVX2_SWEEP 1
+/// A pair's V_j gradW_ij as 4 doubles, w = 0 (the 128-bit load takes j along in the fourth lane).
+__attribute__((target("avx2,fma"), always_inline)) inline __m256d pairGradientAvx2(const SphScratch<3>::PressurePair& q) {
+  return _mm256_cvtps_pd(_mm_blend_ps(_mm_loadu_ps(q.g.data()), _mm_setzero_ps(), 0b1000));
+}
+
+/// The 3D PSOR step of relaxParticle for a block's particles with AVX2 + FMA: a velocity is one
+/// 256-bit vector (SphScratch::PaddedVelocity, w = 0), a pair's V_j gradW_ij one 128-bit load
+/// (g, then j in the fourth lane, which is masked to zero). Returns the sum of e_i met.
+__attribute__((target("avx2,fma"))) double relaxBlockAvx2(bool divergence, const SphPairs<3>& pairs,
+                                                            SphScratch<3>& s, double dt, double omega,
+                                                            std::span<const std::uint32_t> particles) {
+  static_assert(sizeof(SphScratch<3>::PressurePair) == 16 && offsetof(SphScratch<3>::PressurePair, g) == 0);
+  using Padded = SphScratch<3>::PaddedVelocity;
+  Padded* v = s.paddedVelocity.data();
+  const auto* pp = s.pressurePairs.data();
   const std::uint32_t n = pairs.fluidCount;
+  const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
+  double total = 0.0;
+  for (const std::uint32_t i : particles) {
+    if (i >= n) continue;
+    const std::uint32_t begin = pairs.offset[i], end = pairs.fluidEnd[i];
+    const __m256d vi = _mm256_load_pd(v[i].c);
+    __m256d sum = _mm256_setzero_pd();
+    for (std::uint32_t k = begin; k < end; ++k)
+      sum = _mm256_fmadd_pd(pairGradientAvx2(pp[k]), _mm256_sub_pd(vi, _mm256_load_pd(v[pp[k].j].c)), sum);
+    const __m128d half = _mm_add_pd(_mm256_castpd256_pd128(sum), _mm256_extractf128_pd(sum, 1));
+    const Vec<3>& G = s.boundaryGradient[i];
+    const double rate = _mm_cvtsd_f64(_mm_add_sd(half, _mm_unpackhi_pd(half, half))) +
+                        (v[i].c[0] * G[0] + v[i].c[1] * G[1] + v[i].c[2] * G[2]) - s.boundaryRate[i];
+    // e_i as predictedError
+    const double predicted = s.density[i] + dt * rate;
+    const double e = divergence ? (predicted > 1.0 ? dt * std::max(rate, 0.0) : 0.0) : std::max(predicted - 1.0, 0.0);
+    total += e;
+    const double denom = s.pressureDenominator[i];
+    if (e <= 0.0 || !(denom > 1e-300)) continue;
+    const double delta = omega * e / (dt * dt * denom);
+    s.kappaSum[i] += delta;
+    const __m256d f = _mm256_set1_pd(dt * delta);
+    _mm256_store_pd(v[i].c, _mm256_fnmadd_pd(_mm256_maskload_pd(s.pressureSum[i].c, xyz), f, vi));
+    for (std::uint32_t k = begin; k < end; ++k) {
+      double* vj = v[pp[k].j].c;
+      _mm256_store_pd(vj, _mm256_fmadd_pd(f, pairGradientAvx2(pp[k]), _mm256_load_pd(vj)));
+    }
+  }
+  return total;
+}
+#endif
+
+/// One PSOR sweep, one colour of blocks at a time; relaxBlock(particles of a block) relaxes them
+/// in order and returns the sum of their e_i as met (each before its own update).
+template <int D, class RelaxBlock>
+double relaxSweep(const NeighborGrid<D>& grid, bool serial, SphScratch<D>& s, RelaxBlock&& relaxBlock) {
   double total = 0.0;
   for (int colour = 0; colour < NeighborGrid<D>::kColours; ++colour) {
     const auto blocks = grid.blocksOfColour(colour);
     s.blockError.assign(blocks.size(), 0.0);
-    auto block = [&](std::size_t q) {
-      double acc = 0.0;
-      for (std::uint32_t i : grid.particlesInBlock(blocks[q]))
-        if (i < n) acc += relaxParticle<D>(divergence, pairs, s, v, dt, omega, i);
-      s.blockError[q] = acc;
-    };
+    auto block = [&](std::size_t q) { s.blockError[q] = relaxBlock(grid.particlesInBlock(blocks[q])); };
     if (serial) {
       for (std::size_t q = 0; q < blocks.size(); ++q) block(q);
     } else {
@@ -280,13 +328,44 @@ int solvePressureGS(bool divergence, const SphPairs<D>& pairs, const NeighborGri
   const int minIterations = divergence ? 1 : 2;
   int it = 0;
   error = 0.0;
+  const std::uint32_t fluid = pairs.fluidCount;
+  auto scalarBlock = [&](std::span<const std::uint32_t> particles) {
+    double acc = 0.0;
+    for (std::uint32_t i : particles)
+      if (i < fluid) acc += relaxParticle<D>(divergence, pairs, s, v, dt, relaxation, i);
+    return acc;
+  };
+  bool wide = false;
+#if defined(MOLTEN_AVX2_SWEEP)
+  if constexpr (D == 3) {
+    wide = simd::avx2();
+    if (wide) {
+      s.paddedVelocity.resize(n);
+      parallelFor(0, n, [&](std::size_t i) { s.paddedVelocity[i] = {{v[i][0], v[i][1], v[i][2], 0.0}}; }, 4096);
+    }
+  }
+#endif
+  auto sweep = [&] {
+#if defined(MOLTEN_AVX2_SWEEP)
+    if constexpr (D == 3)
+      if (wide)
+        return relaxSweep<D>(grid, periodic, s, [&](std::span<const std::uint32_t> particles) {
+          return relaxBlockAvx2(divergence, pairs, s, dt, relaxation, particles);
+        });
+#endif
+    return relaxSweep<D>(grid, periodic, s, scalarBlock);
+  };
   while (it < maxIterations) {
-    const double sum = relaxSweep<D>(divergence, pairs, grid, periodic, s, v, dt, relaxation);
+    const double sum = sweep();
     ++it;
     error = n ? sum / double(n) : 0.0;
     if (!std::isfinite(error)) break;
     if (it >= minIterations && error <= tolerance) break;
   }
+  if (wide)
+    parallelFor(0, n, [&](std::size_t i) {
+      for (int c = 0; c < D; ++c) v[i][c] = s.paddedVelocity[i].c[c];
+    }, 4096);
   storeWarmStart<D>(divergence, dt, s, warm);
   return it;
 }

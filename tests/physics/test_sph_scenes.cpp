@@ -12,6 +12,7 @@
 #include "pipeline/probe.h"
 #include "pipeline/run.h"
 #include "core/parallel.h"
+#include "core/simd.h"
 #include "scene/simulation.h"
 
 namespace molten {
@@ -59,6 +60,38 @@ TEST(SphScenes, SameStateAtOneAndTwoThreads) {
               (unsigned long long)one3, (unsigned long long)two3, (unsigned long long)one2, (unsigned long long)two2);
   EXPECT_EQ(one3, two3);
   EXPECT_EQ(one2, two2);
+}
+
+// The AVX2 + FMA Gauss-Seidel sweep (core/simd.h) against the baseline SSE2 one: the same solve up
+// to rounding (FMA, the order of the pair sums). Over 3 frames of the 3D dam break the positions
+// differ by about 3e-13 m; the bound, 1e-9 m (2e-8 spacings), leaves room for rounding only.
+TEST(SphScenes, Avx2SweepMatchesTheBaseline) {
+  if (!simd::avx2()) GTEST_SKIP() << "this CPU has no AVX2 + FMA: only the baseline sweep exists here";
+  std::vector<Vec3> first;  // after frame 1 (the emitter fills the block in the first frame)
+  auto run = [&first](bool avx2) {
+    simd::allowAvx2(avx2);
+    auto scene = loadScene(kScenes + "lava_dam_break_sph.json", {"particle_spacing=0.05"});
+    EXPECT_TRUE(scene) << scene.error().message;
+    Simulation<3> sim(scene.value());
+    for (int f = 0; f < 3; ++f) {
+      EXPECT_TRUE(sim.advanceFrame().finite);
+      if (f == 0) first.assign(sim.particles().positions().begin(), sim.particles().positions().end());
+    }
+    simd::allowAvx2(true);
+    return std::vector<Vec3>(sim.particles().positions().begin(), sim.particles().positions().end());
+  };
+  const auto wide = run(true), base = run(false);
+  ASSERT_EQ(wide.size(), base.size());
+  ASSERT_EQ(first.size(), base.size());
+  double worst = 0.0, moved = 0.0;
+  for (std::size_t i = 0; i < wide.size(); ++i) {
+    worst = std::max(worst, norm(wide[i] - base[i]));
+    moved = std::max(moved, norm(base[i] - first[i]));
+  }
+  std::printf("AVX2 against SSE2 sweeps after 3 frames: max |dx| %.2e m (frames 2-3 moved particles up to %.3f m)\n",
+              worst, moved);
+  EXPECT_GT(moved, 0.01);             // the lava moved
+  EXPECT_LT(worst, 1e-9);
 }
 
 TEST(SphScenes, ReleaseFrontIsReadableFromTheCache) {
