@@ -113,6 +113,7 @@ struct SphScratch {
   std::vector<Vec<D>> pressureSum;   ///< per particle: sum over all pairs of V_j gradW_ij (d v_i / d kappa_i / -dt)
   std::vector<double> blockError;    ///< per cell block of one colour: the Gauss-Seidel sweep's error sum
   std::vector<Vec<D>> boundaryVelocity;
+  std::vector<double> boundaryDepth;     ///< per boundary particle: its depth behind its collider's surface
   std::vector<double> viscosity;     ///< effective mu_i, Pa s
   std::vector<Vec<D>> viscousVector; ///< per fluid pair: sqrt(dt g_ij) x_ij
   std::vector<double> diagonalBlock; ///< D x D diagonal block of M + dt L per particle

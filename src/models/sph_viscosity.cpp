@@ -62,10 +62,18 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
   s.diagonalBlock.resize(n * D * D);
   s.blockInverse.resize(n * D * D);
   s.rhs.resize(n);
+  // Wall distances once per boundary particle and, below, once per fluid particle and collider
+  // (not per pair). A periodic image of a wall particle has its original's depth.
+  s.boundaryDepth.resize(boundary.x.size());
+  parallelFor(0, boundary.x.size(), [&](std::size_t b) {
+    s.boundaryDepth[b] = -colliders[boundary.collider[b]].distance(boundary.x[b]);
+  }, 4096);
   parallelFor(0, n, [&](std::size_t i) {
     const double Vi = s.latticeSum * s.volume[i] / s.density[i];
     double block[D * D] = {};
     Vec<D> rhs = vStar[i] * m[i];
+    std::uint32_t distanceOf = ~std::uint32_t(0);  // the collider whose distance to x_i is cached
+    double distance = 0.0;
     for (std::uint32_t k = pairs.begin(std::uint32_t(i)); k < pairs.end(std::uint32_t(i)); ++k) {
       const std::uint32_t j = pairs.j[k];
       const Vec<D>& x = pairs.xij[k];
@@ -74,7 +82,11 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
       if (pairs.isBoundary(k)) {
         const std::uint32_t b = j - pairs.fluidCount;
         const Collider<D>& wall = colliders[boundary.collider[b]];
-        const double beta = morrisFactor(wall.distance(xi[i]), -wall.distance(xi[i] - x));
+        if (boundary.collider[b] != distanceOf) {
+          distanceOf = boundary.collider[b];
+          distance = wall.distance(xi[i]);
+        }
+        const double beta = morrisFactor(distance, s.boundaryDepth[b]);
         g = factor * wall.friction * s.viscosity[i] * Vi * boundary.volume[b] * kernel * beta;
         rhs += x * (dt * g * dot(x, s.boundaryVelocity[b]));
       } else {
