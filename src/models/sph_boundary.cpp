@@ -33,6 +33,30 @@ void samplingRegion(std::span<const Collider<D>> colliders, std::span<const Vec<
   }
 }
 
+/// A box container (an "inside" box at rest): its solid is the box's outside, whose offset surfaces
+/// are rounded about the edges and corners, so projecting lattice points onto them would gather the
+/// corner samples towards the corner line and leave the fluid's corner particle a softer wall there
+/// (it leaked out of the 3D dam break's tank corners at 197k particles). Instead, every lattice
+/// point within `layers` layers of the box on each axis it lies beyond is kept, moved on those
+/// axes only to the layer centre (l + 1/2) a behind the face: for faces on the lattice, the
+/// lattice's own continuation, corners included. Returns false where the collider is not such a
+/// box or x is not a sample of it.
+template <int D>
+bool containerLayers(const Collider<D>& c, const Vec<D>& x, double a, int layers, Vec<D>& y) {
+  if (c.shape != ColliderShape::Box || !c.inside || c.motion.moved) return false;
+  bool beyond = false;
+  y = x;
+  for (int k = 0; k < D; ++k) {
+    const double offset = x[k] - c.point[k], excess = std::abs(offset) - c.halfExtents[k];
+    if (excess <= 0.0) continue;
+    const double layer = std::floor(excess / a + 1e-6);
+    if (layer >= layers) return false;
+    beyond = true;
+    y[k] = c.point[k] + std::copysign(c.halfExtents[k] + (layer + 0.5) * a, offset);
+  }
+  return beyond;
+}
+
 }  // namespace
 
 // Lattice points of the region inside a collider's solid within h of its surface, projected onto
@@ -65,6 +89,13 @@ void sampleBoundary(std::span<const Collider<D>> colliders, std::span<const Vec<
       rest /= dims[k];
     }
     for (std::uint32_t c = 0; c < colliders.size(); ++c) {
+      Vec<D> y;
+      if (containerLayers(colliders[c], x, a, layers, y)) {
+        boundary.x.push_back(y);
+        boundary.collider.push_back(c);
+        continue;
+      }
+      if (colliders[c].shape == ColliderShape::Box && colliders[c].inside && !colliders[c].motion.moved) continue;
       const double d = colliders[c].distance(x);
       if (!(d <= 0.0)) continue;
       const double layer = std::floor(-d / a + 1e-6);  // bin [l a, (l + 1) a) behind the surface
