@@ -64,7 +64,7 @@ TEST(SphScenes, SameStateAtOneAndTwoThreads) {
 
 // The AVX2 + FMA Gauss-Seidel sweep (core/simd.h) against the baseline SSE2 one: the same solve up
 // to rounding (FMA, the order of the pair sums). Over 3 frames of the 3D dam break the positions
-// differ by about 3e-13 m; the bound, 1e-9 m (2e-8 spacings), leaves room for rounding only.
+// differ by 5e-14 to 3e-13 m; the bound, 1e-9 m (2e-8 spacings), leaves room for rounding only.
 TEST(SphScenes, Avx2SweepMatchesTheBaseline) {
   if (!simd::avx2()) GTEST_SKIP() << "this CPU has no AVX2 + FMA: only the baseline sweep exists here";
   std::vector<Vec3> first;  // after frame 1 (the emitter fills the block in the first frame)
