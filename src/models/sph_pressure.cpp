@@ -111,14 +111,19 @@ void computeDensities(const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
 // mean speed); 0.5, SPlisHSPlasH's choice, stays within 0.1 % of the cold-started result there.
 constexpr double kWarmStartFactor = 0.5;
 namespace {
-/// e_i of BK17 Alg. 3 (density: rho*_i - 1) or Alg. 2 (divergence: dt Drho/Dt), compression only.
+/// e_i of BK17 Alg. 3 (density: rho*_i - 1, rho*_i = rho_i + dt Drho/Dt) or Alg. 2 (divergence:
+/// dt Drho/Dt) from the rate, compression only.
+inline double compressionError(bool divergence, double density, double rate, double dt) {
+  const double predicted = density + dt * rate;
+  // Divergence: only particles that would end compressed (not the thin free surface).
+  return divergence ? (predicted > 1.0 ? dt * std::max(rate, 0.0) : 0.0) : std::max(predicted - 1.0, 0.0);
+}
+
+/// compressionError with the rate of densityRate.
 template <int D>
 double predictedError(bool divergence, const SphPairs<D>& pairs, const SphScratch<D>& s,
                       std::span<const Vec<D>> v, double dt, std::size_t i) {
-  const double rate = densityRate<D>(pairs, s, v, std::uint32_t(i));
-  const double predicted = s.density[i] + dt * rate;
-  // Divergence: only particles that would end compressed (not the thin free surface).
-  return divergence ? (predicted > 1.0 ? dt * std::max(rate, 0.0) : 0.0) : std::max(predicted - 1.0, 0.0);
+  return compressionError(divergence, s.density[i], densityRate<D>(pairs, s, v, std::uint32_t(i)), dt);
 }
 }  // namespace
 
@@ -209,11 +214,7 @@ template <int D>
 double sweepError(bool divergence, const SphPairs<D>& pairs, const SphScratch<D>& s, std::span<const Vec<D>> v,
                   double dt, std::uint32_t i) {
 #if defined(__SSE2__)
-  if constexpr (D == 3) {
-    const double rate = sweepRate(pairs, s, v, i);
-    const double predicted = s.density[i] + dt * rate;
-    return divergence ? (predicted > 1.0 ? dt * std::max(rate, 0.0) : 0.0) : std::max(predicted - 1.0, 0.0);
-  }
+  if constexpr (D == 3) return compressionError(divergence, s.density[i], sweepRate(pairs, s, v, i), dt);
 #endif
   return predictedError<D>(divergence, pairs, s, v, dt, i);
 }
@@ -280,9 +281,7 @@ __attribute__((target("avx2,fma"))) double relaxBlockAvx2(bool divergence, const
     const Vec<3>& G = s.boundaryGradient[i];
     const double rate = _mm_cvtsd_f64(_mm_add_sd(half, _mm_unpackhi_pd(half, half))) +
                         (v[i].c[0] * G[0] + v[i].c[1] * G[1] + v[i].c[2] * G[2]) - s.boundaryRate[i];
-    // e_i as predictedError
-    const double predicted = s.density[i] + dt * rate;
-    const double e = divergence ? (predicted > 1.0 ? dt * std::max(rate, 0.0) : 0.0) : std::max(predicted - 1.0, 0.0);
+    const double e = compressionError(divergence, s.density[i], rate, dt);
     total += e;
     const double denom = s.pressureDenominator[i];
     if (e <= 0.0 || !(denom > 1e-300)) continue;
