@@ -15,9 +15,11 @@ namespace {
 namespace fs = std::filesystem;
 
 /// A 3D cache: frame 1 is a row of 100 particles at x = 0, 0.01, ..., 0.99 (y = 0.2, z = 0.05);
-/// frame 2 adds a stray particle at x = 5.
+/// frame 2 adds a stray particle at x = 5. One directory per test: ctest -j runs the tests that
+/// use it in parallel processes (a shared one was removed under a running test).
 std::string handMadeCache() {
-  const fs::path dir = fs::temp_directory_path() / "molten_probe_unit";
+  const fs::path dir = fs::temp_directory_path() /
+                       (std::string("molten_probe_unit_") + ::testing::UnitTest::GetInstance()->current_test_info()->name());
   fs::remove_all(dir);
   fs::create_directories(dir);
   ParticleSet<3> p;
