@@ -83,7 +83,7 @@ int main(int argc, char** argv) {
   run->add_option("-o,--output", outDir, "output directory (default: the scene's output.directory)");
   run->add_option("--frames", frames, "number of frames (default: the scene's time.frames)")->check(CLI::PositiveNumber);
   run->add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
-  run->add_option("--set", sets, "override a scene key, e.g. --set model.radius=0.12 (repeatable)");
+  run->add_option("--set", sets, "override a scene key, e.g. --set model.radius=0.12 or --set colliders.0.friction=0 (repeatable)");
   run->add_flag("--preview", preview, "render preview PNGs and a film into OUTPUT/preview");
   bool resume = false, resumeChanged = false;
   run->add_flag("--resume", resume, "continue an interrupted or diverged run from its last checkpoint");

@@ -176,12 +176,26 @@ Status applyOverride(nlohmann::json& root, const std::string& assignment) {
     const auto dot = path.find('.', start);
     const std::string key = path.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
     if (key.empty()) return Error{fmt::format("--set {}: empty key in path", assignment)};
-    if (!node->is_object()) return Error{fmt::format("--set {}: '{}' is not inside an object", assignment, key)};
+    nlohmann::json* child = nullptr;
+    if (node->is_array()) {  // an index into a list: colliders.0.friction
+      const bool digits = key.find_first_not_of("0123456789") == std::string::npos && key.size() < 10;
+      if (!digits) return Error{fmt::format("--set {}: '{}' is a list: expected an index, not '{}'", assignment,
+                                            path.substr(0, start == 0 ? 0 : start - 1), key)};
+      const std::size_t index = std::stoul(key);
+      if (index >= node->size())
+        return Error{fmt::format("--set {}: index {} is out of range ('{}' has {} entries)", assignment, index,
+                                 path.substr(0, start - 1), node->size())};
+      child = &(*node)[index];
+    } else if (node->is_object()) {
+      child = &(*node)[key];
+    } else {
+      return Error{fmt::format("--set {}: '{}' is not inside an object or a list", assignment, key)};
+    }
     if (dot == std::string::npos) {
-      (*node)[key] = value;
+      *child = value;
       return okStatus();
     }
-    node = &(*node)[key];
+    node = child;
     if (node->is_null()) *node = nlohmann::json::object();
     start = dot + 1;
   }
