@@ -39,11 +39,14 @@ void samplingRegion(std::span<const Collider<D>> colliders, std::span<const Vec<
 /// (it leaked out of the 3D dam break's tank corners at 197k particles). Instead, every lattice
 /// point within `layers` layers of the box on each axis it lies beyond is kept, moved on those
 /// axes only to the layer centre (l + 1/2) a behind the face: for faces on the lattice, the
-/// lattice's own continuation, corners included. Returns false where the collider is not such a
-/// box or x is not a sample of it.
+/// lattice's own continuation, corners included. Returns false where x is not a sample of it.
+template <int D>
+bool isBoxContainer(const Collider<D>& c) {
+  return c.shape == ColliderShape::Box && c.inside && !c.motion.moved;
+}
+
 template <int D>
 bool containerLayers(const Collider<D>& c, const Vec<D>& x, double a, int layers, Vec<D>& y) {
-  if (c.shape != ColliderShape::Box || !c.inside || c.motion.moved) return false;
   bool beyond = false;
   y = x;
   for (int k = 0; k < D; ++k) {
@@ -89,13 +92,14 @@ void sampleBoundary(std::span<const Collider<D>> colliders, std::span<const Vec<
       rest /= dims[k];
     }
     for (std::uint32_t c = 0; c < colliders.size(); ++c) {
-      Vec<D> y;
-      if (containerLayers(colliders[c], x, a, layers, y)) {
-        boundary.x.push_back(y);
-        boundary.collider.push_back(c);
+      if (isBoxContainer(colliders[c])) {
+        Vec<D> y;
+        if (containerLayers(colliders[c], x, a, layers, y)) {
+          boundary.x.push_back(y);
+          boundary.collider.push_back(c);
+        }
         continue;
       }
-      if (colliders[c].shape == ColliderShape::Box && colliders[c].inside && !colliders[c].motion.moved) continue;
       const double d = colliders[c].distance(x);
       if (!(d <= 0.0)) continue;
       const double layer = std::floor(-d / a + 1e-6);  // bin [l a, (l + 1) a) behind the surface

@@ -219,15 +219,24 @@ double sweepError(bool divergence, const SphPairs<D>& pairs, const SphScratch<D>
   return predictedError<D>(divergence, pairs, s, v, dt, i);
 }
 
+/// The PSOR increment of particle i for its e_i: delta_i = omega e_i / (dt^2 denominator_i), added
+/// to its summed kappa; 0 (nothing to do) where e_i <= 0 or the denominator vanishes.
+template <int D>
+double relaxationIncrement(SphScratch<D>& s, double e, double dt, double omega, std::uint32_t i) {
+  const double denom = s.pressureDenominator[i];
+  if (e <= 0.0 || !(denom > 1e-300)) return 0.0;
+  const double delta = omega * e / (dt * dt * denom);
+  s.kappaSum[i] += delta;
+  return delta;
+}
+
 template <int D>
 double relaxParticle(bool divergence, const SphPairs<D>& pairs, SphScratch<D>& s, std::span<Vec<D>> v, double dt,
                      double omega, std::uint32_t i) {
   const double e = sweepError<D>(divergence, pairs, s, std::span<const Vec<D>>(v), dt, i);
-  const double denom = s.pressureDenominator[i];
-  if (e <= 0.0 || !(denom > 1e-300)) return e;
-  const double delta = omega * e / (dt * dt * denom);
+  const double delta = relaxationIncrement<D>(s, e, dt, omega, i);
+  if (delta == 0.0) return e;
   const double scale = dt * delta;
-  s.kappaSum[i] += delta;
   v[i] -= s.pressureSum[i] * scale;
 #if defined(__SSE2__)
   if constexpr (D == 3) {  // the same access widths as sweepRate's reads
@@ -283,10 +292,8 @@ __attribute__((target("avx2,fma"))) double relaxBlockAvx2(bool divergence, const
                         (v[i].c[0] * G[0] + v[i].c[1] * G[1] + v[i].c[2] * G[2]) - s.boundaryRate[i];
     const double e = compressionError(divergence, s.density[i], rate, dt);
     total += e;
-    const double denom = s.pressureDenominator[i];
-    if (e <= 0.0 || !(denom > 1e-300)) continue;
-    const double delta = omega * e / (dt * dt * denom);
-    s.kappaSum[i] += delta;
+    const double delta = relaxationIncrement<3>(s, e, dt, omega, i);
+    if (delta == 0.0) continue;
     const __m256d f = _mm256_set1_pd(dt * delta);
     _mm256_store_pd(v[i].c, _mm256_fnmadd_pd(_mm256_maskload_pd(s.pressureSum[i].c, xyz), f, vi));
     for (std::uint32_t k = begin; k < end; ++k) {
@@ -327,11 +334,10 @@ int solvePressureGS(bool divergence, const SphPairs<D>& pairs, const NeighborGri
   const int minIterations = divergence ? 1 : 2;
   int it = 0;
   error = 0.0;
-  const std::uint32_t fluid = pairs.fluidCount;
   auto scalarBlock = [&](std::span<const std::uint32_t> particles) {
     double acc = 0.0;
     for (std::uint32_t i : particles)
-      if (i < fluid) acc += relaxParticle<D>(divergence, pairs, s, v, dt, relaxation, i);
+      if (i < n) acc += relaxParticle<D>(divergence, pairs, s, v, dt, relaxation, i);
     return acc;
   };
   bool wide = false;

@@ -178,13 +178,14 @@ Status applyOverride(nlohmann::json& root, const std::string& assignment) {
     if (key.empty()) return Error{fmt::format("--set {}: empty key in path", assignment)};
     nlohmann::json* child = nullptr;
     if (node->is_array()) {  // an index into a list: colliders.0.friction
+      const std::string list = start == 0 ? std::string("the scene") : path.substr(0, start - 1);
       const bool digits = key.find_first_not_of("0123456789") == std::string::npos && key.size() < 10;
-      if (!digits) return Error{fmt::format("--set {}: '{}' is a list: expected an index, not '{}'", assignment,
-                                            path.substr(0, start == 0 ? 0 : start - 1), key)};
+      if (!digits)
+        return Error{fmt::format("--set {}: '{}' is a list: expected an index, not '{}'", assignment, list, key)};
       const std::size_t index = std::stoul(key);
       if (index >= node->size())
-        return Error{fmt::format("--set {}: index {} is out of range ('{}' has {} entries)", assignment, index,
-                                 path.substr(0, start - 1), node->size())};
+        return Error{fmt::format("--set {}: index {} is out of range ('{}' has {} entries)", assignment, index, list,
+                                 node->size())};
       child = &(*node)[index];
     } else if (node->is_object()) {
       child = &(*node)[key];
