@@ -145,7 +145,9 @@ void SphModel<D>::subStep(ParticleSet<D>& p, std::span<const Collider<D>> collid
   // The yield-stress viscosities come from v* before that push: after it, the Bingham slump's
   // run-out depended on dt by 9 % (0.46 m at dt = 0.01 s, 0.42 m at 0.0025 s); before it, by 0.6 %.
   computeViscosities(p, pairs_, s, scratch_);
-  if (s.warmStart) warmStartPressure<D>(false, pairs_, v, dt, scratch_, std::span<const double>(warm_.pressure));
+  if (s.warmStart)
+    warmStartPressure<D>(false, pairs_, v, dt, scratch_, std::span<const double>(warm_.pressure),
+                         gaussSeidel_ ? WarmStartMode::Full : WarmStartMode::Halved);
   double residual = 0.0;
   report.viscosityIterations += solveViscosity(p, pairs_, boundary_, colliders, scratch_, s.radius, dt,
                                                s.viscosityTolerance, s.maxViscosityIterations, v, residual,

@@ -226,16 +226,23 @@ int solvePressure(bool divergence, const SphPairs<D>& pairs, std::span<Vec<D>> v
 /// solvePressure by projected Gauss-Seidel / SOR sweeps (relaxation = omega) over the colours of
 /// grid's cell blocks (the pair builder's grid: fluid particle i is its point i); periodic: serial.
 /// Needs equal rest volumes (g_ji = -g_ij); SphModel falls back to solvePressure otherwise.
-/// Iterations are sweeps; error is the mean e_i met in the last sweep.
+/// Warm start WarmStartMode::Full. Iterations are sweeps; error is the mean e_i met in the last sweep.
 template <int D>
 int solvePressureGS(bool divergence, const SphPairs<D>& pairs, const NeighborGrid<D>& grid, bool periodic,
                     std::span<Vec<D>> v, double dt, double tolerance, int maxIterations, double relaxation,
                     SphScratch<D>& scratch, double& error, std::span<double> warm = {}, bool warmApplied = false);
-/// The warm start of solvePressure on its own (scratch.kappaSum = the applied kappa), so that a
+/// How a pressure solve starts from the last sub-step's summed kappa. Halved: BK17 Sec. 4.4 and
+/// SPlisHSPlasH, half of it where the particle is predicted compressed, for the Jacobi iterations,
+/// whose increments are never negative (the halving keeps the sum from ratcheting up). Full: all
+/// of it everywhere, for the Gauss-Seidel sweeps, which project the summed kappa itself onto
+/// kappa >= 0 and so lower it again where it is too large (accumulated impulses, as in contact
+/// solvers).
+enum class WarmStartMode { Halved, Full };
+/// The warm start of a pressure solve on its own (scratch.kappaSum = the applied kappa), so that a
 /// step can apply the last pressure before other sub-steps; then solvePressure(..., warmApplied).
 template <int D>
 void warmStartPressure(bool divergence, const SphPairs<D>& pairs, std::span<Vec<D>> v, double dt,
-                       SphScratch<D>& scratch, std::span<const double> warm);
+                       SphScratch<D>& scratch, std::span<const double> warm, WarmStartMode mode);
 /// Effective viscosity per particle: "viscosity" attribute or the constant, plus the yield term.
 template <int D>
 void computeViscosities(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphSettings& s,

@@ -102,21 +102,28 @@ void computeDensities(const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
 // Jacobi iterations of BK17 Alg. 3 (constant density: e_i = rho*_i - 1 with rho*_i = rho_i + dt
 // Drho/Dt) or Alg. 2 (divergence: e_i = dt Drho/Dt). Only compression is corrected (free surface).
 // kappa_i = e_i / (dt^2 denominator_i); v_i -= dt sum_j V_j (kappa_i + kappa_j) gradW_ij.
-// Warm start (BK17 Sec. 4.4, as in SPlisHSPlasH): half the previous sub-step's summed kappa, in its
-// step-size independent form, is applied first where the particle is predicted compressed (zero
-// elsewhere). The density kappa is a pressure over rho^2 (it balances g whatever dt); the
-// divergence kappa removes a rate, so kappa dt is invariant. The halving and the reset keep the
-// sum from growing without bound (increments are never negative).
-// 1.0 left pressure oscillations in the 3D dam break (max compression 1.3 %, velocity noise half the
-// mean speed); 0.5, SPlisHSPlasH's choice, stays within 0.1 % of the cold-started result there.
-constexpr double kWarmStartFactor = 0.5;
+// Warm start (BK17 Sec. 4.4): the previous sub-step's summed kappa, in its step-size independent
+// form, is applied first. The density kappa is a pressure over rho^2 (it balances g whatever dt);
+// the divergence kappa removes a rate, so kappa dt is invariant.
+// WarmStartMode::Halved (these Jacobi iterations; SPlisHSPlasH): half of it, where the particle is
+// predicted compressed (zero elsewhere). The halving and the reset keep the sum from growing
+// without bound, as increments are never negative. 1.0 left pressure oscillations in the 3D dam
+// break (max compression 1.3 %, velocity noise half the mean speed); 0.5 stays within 0.1 % of
+// the cold-started result there.
+// WarmStartMode::Full (the Gauss-Seidel sweeps, which can lower the sum): all of it, everywhere.
+constexpr double kHalvedWarmStart = 0.5;
 namespace {
-/// e_i of BK17 Alg. 3 (density: rho*_i - 1, rho*_i = rho_i + dt Drho/Dt) or Alg. 2 (divergence:
-/// dt Drho/Dt) from the rate, compression only.
-inline double compressionError(bool divergence, double density, double rate, double dt) {
+/// The signed residual r_i of BK17 Alg. 3 (density: rho*_i - 1, rho*_i = rho_i + dt Drho/Dt) or
+/// Alg. 2 (divergence: dt Drho/Dt where the particle would end compressed; elsewhere only its
+/// negative part, which releases pressure but never adds any at the thin free surface).
+inline double signedResidual(bool divergence, double density, double rate, double dt) {
   const double predicted = density + dt * rate;
-  // Divergence: only particles that would end compressed (not the thin free surface).
-  return divergence ? (predicted > 1.0 ? dt * std::max(rate, 0.0) : 0.0) : std::max(predicted - 1.0, 0.0);
+  return divergence ? (predicted > 1.0 ? dt * rate : std::min(dt * rate, 0.0)) : predicted - 1.0;
+}
+
+/// e_i = max(r_i, 0): the compression the solves correct and their error measures.
+inline double compressionError(bool divergence, double density, double rate, double dt) {
+  return std::max(signedResidual(divergence, density, rate, dt), 0.0);
 }
 
 /// compressionError with the rate of densityRate.
@@ -139,14 +146,18 @@ void storeWarmStart(bool divergence, double dt, const SphScratch<D>& s, std::spa
 
 template <int D>
 void warmStartPressure(bool divergence, const SphPairs<D>& pairs, std::span<Vec<D>> v, double dt,
-                       SphScratch<D>& s, std::span<const double> warm) {
+                       SphScratch<D>& s, std::span<const double> warm, WarmStartMode mode) {
   const std::size_t n = pairs.fluidCount;
   const double scale = divergence ? dt : 1.0;
   s.kappaSum.assign(n, 0.0);
   if (warm.size() != n || n == 0) return;
   parallelFor(0, n, [&](std::size_t i) {
+    if (mode == WarmStartMode::Full) {
+      s.kappaSum[i] = warm[i] / scale;
+      return;
+    }
     const bool compressed = predictedError<D>(divergence, pairs, s, std::span<const Vec<D>>(v), dt, i) > 0.0;
-    s.kappaSum[i] = compressed ? kWarmStartFactor * warm[i] / scale : 0.0;
+    s.kappaSum[i] = compressed ? kHalvedWarmStart * warm[i] / scale : 0.0;
   }, 512);
   applyPressure<D>(pairs, s, s.kappaSum, v, dt);
 }
@@ -156,7 +167,7 @@ int solvePressure(bool divergence, const SphPairs<D>& pairs, std::span<Vec<D>> v
                   SphScratch<D>& s, double& error, std::span<double> warm, bool warmApplied) {
   const std::size_t n = pairs.fluidCount;
   s.kappa.assign(n, 0.0);
-  if (!warmApplied) warmStartPressure<D>(divergence, pairs, v, dt, s, warm);
+  if (!warmApplied) warmStartPressure<D>(divergence, pairs, v, dt, s, warm, WarmStartMode::Halved);
   const int minIterations = divergence ? 1 : 2;
   int it = 0;
   error = 0.0;
@@ -179,15 +190,26 @@ int solvePressure(bool divergence, const SphPairs<D>& pairs, std::span<Vec<D>> v
 
 // Projected Gauss-Seidel / SOR on the same system (the DFSPH Jacobi update applied particle by
 // particle, in place; PSOR of Cryer 1971 for the compression-only constraint): at particle i,
-// e_i from the current velocities, delta_i = omega e_i / (dt^2 denominator_i) >= 0, then
-// v_i -= dt delta_i (G_i + sum_j g_ij) and, for every fluid neighbour, v_j -= dt delta_i g_ji with
-// g_ji = -g_ij (equal rest volumes): exactly the velocity change the Jacobi step gives for kappa_i.
-// The system is then dt^2 B^T B (B: kappa -> velocity change, B^T: the density rate), symmetric
-// positive semi-definite, for which projected SOR converges at any 0 < omega < 2 (Cryer 1971); the
-// pair data are streamed once per sweep (Jacobi: twice) and updates propagate within the sweep.
+// r_i from the current velocities, the summed kappa_i <- max(0, kappa_i + omega_i r_i /
+// (dt^2 denominator_i)) (its change delta_i), then v_i -= dt delta_i (G_i + sum_j g_ij) and, for
+// every fluid neighbour, v_j -= dt delta_i g_ji with g_ji = -g_ij (equal rest volumes): exactly
+// the velocity change the Jacobi step gives for kappa_i. The system is then dt^2 B^T B (B: kappa ->
+// velocity change, B^T: the density rate), symmetric positive semi-definite; each such update with
+// 0 < omega_i < 2 lowers its quadratic energy, so projected SOR converges (Cryer 1971) whatever
+// omega_i each update takes. The pair data are streamed once per sweep (Jacobi: twice) and
+// updates propagate within the sweep.
+// The projection acts on the summed kappa, not on the increment: a sweep lowers the pressure
+// where the warm start (WarmStartMode::Full) left too much, so the last sub-step's pressure can be
+// taken whole. With increments >= 0 it had to be halved (SPlisHSPlasH's rule), and every sub-step
+// rebuilt half the hydrostatic pressure, the smoothest mode and the slowest for SOR: in the 197k
+// lava dam break at mu = 1e3 the divergence solve took 10-13 sweeps per sub-step, and the
+// collapse frames reached 1.3-7.9 % compression; with the full warm start, 1 sweep and 0.4-0.8 %.
+// kReleaseRelaxation under-relaxes the lowering: at omega (1.9) the sweeps chattered on particles
+// near the free surface (48k, mu = 1e3, 23 frames: 17.7 s against 14.9 s at 0.475).
 // In parallel, one colour of cell blocks at a time (NeighborGrid: same-colour blocks share no
 // neighbours), so the sweep is race-free and independent of the thread count. Periodic images
 // join particles across the box, so periodic runs sweep the same order serially.
+constexpr double kReleaseRelaxation = 0.5;
 namespace {
 #if defined(__SSE2__)
 /// densityRate for D = 3 with each velocity read as the sweep writes it (x and y in one 16-byte
@@ -209,32 +231,35 @@ inline double sweepRate(const SphPairs<3>& pairs, const SphScratch<3>& s, std::s
 }
 #endif
 
-/// e_i of the sweep (predictedError, with sweepRate in 3D).
+/// Drho_i/Dt / rho0 in the sweep (densityRate, with sweepRate in 3D).
 template <int D>
-double sweepError(bool divergence, const SphPairs<D>& pairs, const SphScratch<D>& s, std::span<const Vec<D>> v,
-                  double dt, std::uint32_t i) {
+double sweepDensityRate(const SphPairs<D>& pairs, const SphScratch<D>& s, std::span<const Vec<D>> v, std::uint32_t i) {
 #if defined(__SSE2__)
-  if constexpr (D == 3) return compressionError(divergence, s.density[i], sweepRate(pairs, s, v, i), dt);
+  if constexpr (D == 3) return sweepRate(pairs, s, v, i);
 #endif
-  return predictedError<D>(divergence, pairs, s, v, dt, i);
+  return densityRate<D>(pairs, s, v, i);
 }
 
-/// The PSOR increment of particle i for its e_i: delta_i = omega e_i / (dt^2 denominator_i), added
-/// to its summed kappa; 0 (nothing to do) where e_i <= 0 or the denominator vanishes.
+/// The PSOR update of particle i's summed kappa for its residual r_i (projected SOR on the
+/// accumulated value, Cryer 1971): kappa_i <- max(0, kappa_i + omega_i r_i / (dt^2 denominator_i)),
+/// omega_i = omega where r_i > 0 (compression) and kReleaseRelaxation where r_i < 0. Returns the
+/// change, 0 (nothing to do) where kappa_i stays 0 or the denominator vanishes.
 template <int D>
-double relaxationIncrement(SphScratch<D>& s, double e, double dt, double omega, std::uint32_t i) {
+double relaxationIncrement(SphScratch<D>& s, double r, double dt, double omega, std::uint32_t i) {
   const double denom = s.pressureDenominator[i];
-  if (e <= 0.0 || !(denom > 1e-300)) return 0.0;
-  const double delta = omega * e / (dt * dt * denom);
-  s.kappaSum[i] += delta;
-  return delta;
+  const double before = s.kappaSum[i];
+  if ((r <= 0.0 && before == 0.0) || !(denom > 1e-300)) return 0.0;
+  const double after = std::max(0.0, before + (r > 0.0 ? omega : kReleaseRelaxation) * r / (dt * dt * denom));
+  s.kappaSum[i] = after;
+  return after - before;
 }
 
 template <int D>
 double relaxParticle(bool divergence, const SphPairs<D>& pairs, SphScratch<D>& s, std::span<Vec<D>> v, double dt,
                      double omega, std::uint32_t i) {
-  const double e = sweepError<D>(divergence, pairs, s, std::span<const Vec<D>>(v), dt, i);
-  const double delta = relaxationIncrement<D>(s, e, dt, omega, i);
+  const double rate = sweepDensityRate<D>(pairs, s, std::span<const Vec<D>>(v), i);
+  const double r = signedResidual(divergence, s.density[i], rate, dt), e = std::max(r, 0.0);
+  const double delta = relaxationIncrement<D>(s, r, dt, omega, i);
   if (delta == 0.0) return e;
   const double scale = dt * delta;
   v[i] -= s.pressureSum[i] * scale;
@@ -290,9 +315,9 @@ __attribute__((target("avx2,fma"))) double relaxBlockAvx2(bool divergence, const
     const Vec<3>& G = s.boundaryGradient[i];
     const double rate = _mm_cvtsd_f64(_mm_add_sd(half, _mm_unpackhi_pd(half, half))) +
                         (v[i].c[0] * G[0] + v[i].c[1] * G[1] + v[i].c[2] * G[2]) - s.boundaryRate[i];
-    const double e = compressionError(divergence, s.density[i], rate, dt);
-    total += e;
-    const double delta = relaxationIncrement<3>(s, e, dt, omega, i);
+    const double r = signedResidual(divergence, s.density[i], rate, dt);
+    total += std::max(r, 0.0);
+    const double delta = relaxationIncrement<3>(s, r, dt, omega, i);
     if (delta == 0.0) continue;
     const __m256d f = _mm256_set1_pd(dt * delta);
     _mm256_store_pd(v[i].c, _mm256_fnmadd_pd(_mm256_maskload_pd(s.pressureSum[i].c, xyz), f, vi));
@@ -330,7 +355,7 @@ int solvePressureGS(bool divergence, const SphPairs<D>& pairs, const NeighborGri
                     std::span<Vec<D>> v, double dt, double tolerance, int maxIterations, double relaxation,
                     SphScratch<D>& s, double& error, std::span<double> warm, bool warmApplied) {
   const std::size_t n = pairs.fluidCount;
-  if (!warmApplied) warmStartPressure<D>(divergence, pairs, v, dt, s, warm);
+  if (!warmApplied) warmStartPressure<D>(divergence, pairs, v, dt, s, warm, WarmStartMode::Full);
   const int minIterations = divergence ? 1 : 2;
   int it = 0;
   error = 0.0;
@@ -381,7 +406,7 @@ int solvePressureGS(bool divergence, const SphPairs<D>& pairs, const NeighborGri
   template int solvePressure<D>(bool, const SphPairs<D>&, std::span<Vec<D>>,     \
                                 double, double, int, double, SphScratch<D>&, double&, std::span<double>, bool); \
   template void warmStartPressure<D>(bool, const SphPairs<D>&, std::span<Vec<D>>, double, SphScratch<D>&,        \
-                                     std::span<const double>);                                              \
+                                     std::span<const double>, WarmStartMode);                               \
   template int solvePressureGS<D>(bool, const SphPairs<D>&, const NeighborGrid<D>&, bool, std::span<Vec<D>>,     \
                                   double, double, int, double, SphScratch<D>&, double&, std::span<double>, bool);
 

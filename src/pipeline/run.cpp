@@ -115,6 +115,7 @@ Status writeFrame(const Simulation<D>& sim, const FrameReport& report, int f, do
                                      {"max_density_error", report.maxDensityError},
                                      {"mean_density_error", report.meanDensityError},
                                      {"pressure_iterations", report.pressureIterations},
+                                     {"divergence_iterations", report.divergenceIterations},
                                      {"viscosity_iterations", report.viscosityIterations},
                                      {"sub_steps", report.subSteps},
                                      {"min_dt", report.minDt},

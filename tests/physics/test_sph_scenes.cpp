@@ -63,8 +63,8 @@ TEST(SphScenes, SameStateAtOneAndTwoThreads) {
 }
 
 // The AVX2 + FMA Gauss-Seidel sweep (core/simd.h) against the baseline SSE2 one: the same solve up
-// to rounding (FMA, the order of the pair sums). Over 3 frames of the 3D dam break the positions
-// differ by 5e-14 to 3e-13 m; the bound, 1e-9 m (2e-8 spacings), leaves room for rounding only.
+// to rounding (FMA, the order of the pair sums). Over 4 frames of the 3D dam break the positions
+// differ by 1e-15 to 3e-13 m; the bound, 1e-9 m (2e-8 spacings), leaves room for rounding only.
 TEST(SphScenes, Avx2SweepMatchesTheBaseline) {
   if (!simd::avx2()) GTEST_SKIP() << "this CPU has no AVX2 + FMA: only the baseline sweep exists here";
   std::vector<Vec3> first;  // after frame 1 (the emitter fills the block in the first frame)
@@ -73,7 +73,7 @@ TEST(SphScenes, Avx2SweepMatchesTheBaseline) {
     auto scene = loadScene(kScenes + "lava_dam_break_sph.json", {"particle_spacing=0.05"});
     EXPECT_TRUE(scene) << scene.error().message;
     Simulation<3> sim(scene.value());
-    for (int f = 0; f < 3; ++f) {
+    for (int f = 0; f < 4; ++f) {
       EXPECT_TRUE(sim.advanceFrame().finite);
       if (f == 0) first.assign(sim.particles().positions().begin(), sim.particles().positions().end());
     }
@@ -88,7 +88,7 @@ TEST(SphScenes, Avx2SweepMatchesTheBaseline) {
     worst = std::max(worst, norm(wide[i] - base[i]));
     moved = std::max(moved, norm(base[i] - first[i]));
   }
-  std::printf("AVX2 against SSE2 sweeps after 3 frames: max |dx| %.2e m (frames 2-3 moved particles up to %.3f m)\n",
+  std::printf("AVX2 against SSE2 sweeps after 4 frames: max |dx| %.2e m (frames 2-4 moved particles up to %.3f m)\n",
               worst, moved);
   EXPECT_GT(moved, 0.01);             // the lava moved
   EXPECT_LT(worst, 1e-9);
