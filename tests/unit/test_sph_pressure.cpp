@@ -1,0 +1,88 @@
+// DFSPH pressure solves of the SPH model: the Gauss-Seidel sweeps' projection on the summed kappa.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numeric>
+#include <vector>
+
+#include "../physics/sph_fixtures.h"
+#include "models/sph.h"
+
+namespace molten {
+namespace {
+
+/// A 0.4 x 0.4 x 0.4 m lattice block at rest on a no-slip floor, one sub-step of gravity in its
+/// velocities: the pair data and scratch a step prepares before its density solve.
+struct RestingBlock {
+  static constexpr double kSpacing = 0.05, kDt = 0.005;
+  ParticleSet<3> particles;
+  SphSettings settings = test::sphSettings(kSpacing, 1000.0, 0.0, 2.0);
+  CubicSplineKernel<3> W{2.0 * kSpacing};
+  std::vector<Collider<3>> colliders = {test::plane<3>(Vec3{}, Vec3{{0.0, 0.0, 1.0}}, 1.0)};
+  SphBoundary<3> boundary;
+  PairBuilder<3> builder;
+  SphPairs<3> pairs;
+  SphScratch<3> scratch;
+
+  RestingBlock() {
+    test::fillBox<3>(particles, Vec3{}, Vec3{{0.4, 0.4, 0.4}}, kSpacing, 1000.0);
+    sampleBoundary<3>(colliders, particles.positions(), settings, boundary);
+    computeBoundaryVolumes(boundary, settings, W);
+    builder.build(particles.positions(), boundary.x, PeriodicBox<3>{}, W, pairs);
+    scratch.latticeSum = latticeKernelSum(W, kSpacing);
+    for (std::size_t i = 0; i < particles.size(); ++i)
+      scratch.volume.push_back(particles.masses()[i] / (1000.0 * scratch.latticeSum));
+    scratch.boundaryVelocity.assign(boundary.x.size(), Vec3{});
+    computeDensities(pairs, boundary, W, scratch);
+  }
+  /// The density solve from velocities g dt and the warm start `warm` (out: the summed kappa).
+  std::vector<Vec3> solve(std::vector<double>& warm, int& sweeps, double& error) {
+    std::vector<Vec3> v(particles.size(), Vec3{{0.0, 0.0, -9.81 * kDt}});
+    sweeps = solvePressureGS<3>(false, pairs, builder.grid, false, v, kDt, 1e-7, 2000, kGaussSeidelRelaxation,
+                                scratch, error, warm);
+    return v;
+  }
+};
+
+// The sweeps project the summed kappa, not its increments, onto kappa >= 0, so a warm start with too
+// much pressure is lowered again. A solve stops once the compression is within tolerance, and an
+// excess pressure only expands, so one solve lowers it part of the way; successive sub-steps, each
+// warm-started from the last, forget it. Two chains of solves, one cold-started and one from three
+// times the first solve's pressure, end at the same pressure and velocities.
+TEST(SphPressure, GaussSeidelForgetsAnExcessiveWarmStart) {
+  RestingBlock block;
+  const std::size_t n = block.particles.size();
+  const double gdt = 9.81 * RestingBlock::kDt;
+  std::vector<double> a(n, 0.0), b(n);
+  int sweeps = 0;
+  double error = 0.0;
+  std::vector<Vec3> va = block.solve(a, sweeps, error), vb;
+  for (std::size_t i = 0; i < n; ++i) b[i] = 3.0 * a[i];
+  auto sum = [](const std::vector<double>& k) { return std::accumulate(k.begin(), k.end(), 0.0); };
+  const double first = sum(a);
+  double worst = 0.0;
+  int lastSweeps = 0;
+  for (int step = 1; step <= 30; ++step) {
+    va = block.solve(a, lastSweeps, error);
+    EXPECT_LE(error, 1e-7);
+    vb = block.solve(b, sweeps, error);
+    EXPECT_LE(error, 1e-7);
+    worst = 0.0;
+    for (std::size_t i = 0; i < n; ++i) worst = std::max(worst, norm(vb[i] - va[i]));
+    if (step == 1 || step % 10 == 0)
+      std::printf("solve %d: sum kappa %.6g (cold chain, %d sweeps), %.6g (from 3 x %.5g); max |v_b - v_a| %.2e g dt\n",
+                  step, sum(a), lastSweeps, sum(b), first, worst / gdt);
+  }
+  // After 30 solves: 1.1e-5 g dt apart, sums equal to 1e-5; 20 solves: 6.6e-5 g dt.
+  EXPECT_LT(worst, 1e-4 * gdt);
+  EXPECT_NEAR(sum(b), sum(a), 1e-4 * sum(a));
+  EXPECT_GE(*std::min_element(b.begin(), b.end()), 0.0);
+  // The minimum: the last pressure is the solution. With the halved warm start (the sweeps before,
+  // increments >= 0) every solve rebuilt half of it: 4 sweeps.
+  EXPECT_EQ(lastSweeps, 2);
+}
+
+}  // namespace
+}  // namespace molten
