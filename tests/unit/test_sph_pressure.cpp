@@ -75,7 +75,7 @@ TEST(SphPressure, GaussSeidelForgetsAnExcessiveWarmStart) {
       std::printf("solve %d: sum kappa %.6g (cold chain, %d sweeps), %.6g (from 3 x %.5g); max |v_b - v_a| %.2e g dt\n",
                   step, sum(a), lastSweeps, sum(b), first, worst / gdt);
   }
-  // After 30 solves: 1.1e-5 g dt apart, sums equal to 1e-5; 20 solves: 6.6e-5 g dt.
+  // 4.8e-6 g dt apart after 10 solves, 7e-12 after 30.
   EXPECT_LT(worst, 1e-4 * gdt);
   EXPECT_NEAR(sum(b), sum(a), 1e-4 * sum(a));
   EXPECT_GE(*std::min_element(b.begin(), b.end()), 0.0);
