@@ -151,14 +151,14 @@ void warmStartPressure(bool divergence, const SphPairs<D>& pairs, std::span<Vec<
   const double scale = divergence ? dt : 1.0;
   s.kappaSum.assign(n, 0.0);
   if (warm.size() != n || n == 0) return;
-  parallelFor(0, n, [&](std::size_t i) {
-    if (mode == WarmStartMode::Full) {
-      s.kappaSum[i] = warm[i] / scale;
-      return;
-    }
-    const bool compressed = predictedError<D>(divergence, pairs, s, std::span<const Vec<D>>(v), dt, i) > 0.0;
-    s.kappaSum[i] = compressed ? kHalvedWarmStart * warm[i] / scale : 0.0;
-  }, 512);
+  if (mode == WarmStartMode::Full) {
+    parallelFor(0, n, [&](std::size_t i) { s.kappaSum[i] = warm[i] / scale; }, 4096);
+  } else {
+    parallelFor(0, n, [&](std::size_t i) {
+      const bool compressed = predictedError<D>(divergence, pairs, s, std::span<const Vec<D>>(v), dt, i) > 0.0;
+      s.kappaSum[i] = compressed ? kHalvedWarmStart * warm[i] / scale : 0.0;
+    }, 512);
+  }
   applyPressure<D>(pairs, s, s.kappaSum, v, dt);
 }
 
