@@ -47,7 +47,7 @@ const Frozen& frozen(int spacingTenthMm) {
                            {"particle_spacing=" + std::to_string(1e-4 * spacingTenthMm), "model.viscosity=1000"});
     Simulation<3> sim(scene.value());
     for (int k = 0; k < 3; ++k) sim.advanceFrame();
-    out->settings = scene.value().sph;
+    out->settings = std::get<SphSettings>(scene.value().model);
     out->kernel = CubicSplineKernel<3>{out->settings.radius};
     const auto& p = sim.particles();
     sampleBoundary<3>(sim.colliders(), p.positions(), out->settings, out->boundary);
@@ -63,7 +63,7 @@ const Frozen& frozen(int spacingTenthMm) {
     s.v.assign(p.velocities().begin(), p.velocities().end());
     s.particles = p;
     s.colliders.assign(sim.colliders().begin(), sim.colliders().end());
-    computeViscosities(s.particles, s.pairs, s.settings, s.scratch);
+    computeViscosities<3>(s.particles, s.pairs, s.settings, s.particles.velocities(), s.scratch);
     for (std::uint32_t i = 0; i < s.pairs.fluidCount; ++i) s.fluidPairs += s.pairs.fluidEndOf(i) - s.pairs.begin(i);
     return out;
   }();

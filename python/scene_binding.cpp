@@ -88,7 +88,7 @@ void bindScene(py::module_& m) {
       .def_readonly("file", &Scene::file)
       .def_readonly("name", &Scene::name)
       .def_readonly("dimension", &Scene::dimension)
-      .def_readonly("model", &Scene::model)
+      .def_property_readonly("model", [](const Scene& s) { return std::string(modelName(s.model)); })
       .def_readonly("particle_spacing", &Scene::particleSpacing)
       .def_readonly("density", &Scene::density)
       .def_property_readonly("fps", [](const Scene& s) { return s.time.fps; })
@@ -102,7 +102,7 @@ void bindScene(py::module_& m) {
            "Runs the scene to output_dir like `molten run` and returns the summary as a dict.\n"
            "progress(dict) is called after each frame; returning False stops after that frame.")
       .def("__repr__", [](const Scene& s) {
-        return "<molten.Scene '" + s.name + "' " + std::to_string(s.dimension) + "D " + s.model + ">";
+        return "<molten.Scene '" + s.name + "' " + std::to_string(s.dimension) + "D " + std::string(modelName(s.model)) + ">";
       });
 
   m.def("load_scene",

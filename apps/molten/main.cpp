@@ -158,7 +158,7 @@ int main(int argc, char** argv) {
     auto scene = molten::loadScene(file, sets);
     if (!scene) return fail(scene.error().message);
     fmt::print("{}: valid ({}D, model {}, {} emitters, {} colliders, {} frames)\n", file,
-               scene->dimension, scene->model, scene->emitters.size(), scene->colliders.size(),
+               scene->dimension, molten::modelName(scene->model), scene->emitters.size(), scene->colliders.size(),
                scene->time.frames);
     return 0;
   }

@@ -1,8 +1,11 @@
 #include "core/particles.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <numeric>
+
+#include "core/parallel.h"
 
 namespace molten {
 
@@ -157,6 +160,26 @@ std::uint64_t stateHash(const ParticleSet<D>& particles) {
   return h;
 }
 
+namespace {
+template <class T, class IsFinite>
+std::size_t countNonFinite(std::span<const T> values, IsFinite&& finite) {
+  return parallelSum<std::size_t>(values.size(), 0, [&](std::size_t i) { return finite(values[i]) ? 0 : 1; });
+}
+}  // namespace
+
+template <int D>
+NonFiniteReport findNonFinite(const ParticleSet<D>& particles) {
+  auto vec = [](const Vec<D>& x) { return isFinite(x); };
+  auto scalar = [](auto x) { return std::isfinite(x); };
+  if (std::size_t n = countNonFinite(particles.positions(), vec)) return {"position", n};
+  if (std::size_t n = countNonFinite(particles.velocities(), vec)) return {"velocity", n};
+  if (std::size_t n = countNonFinite(particles.masses(), scalar)) return {"mass", n};
+  if (std::size_t n = countNonFinite(particles.ages(), scalar)) return {"age", n};
+  for (const Attribute& a : particles.attributes())
+    if (std::size_t n = countNonFinite(std::span<const float>(a.values), scalar)) return {a.name, n};
+  return {};
+}
+
 template class ParticleSet<2>;
 template class ParticleSet<3>;
 template std::uint64_t stateHash(const ParticleSet<2>&);
@@ -165,5 +188,7 @@ template Vec<3> linearMomentum(const ParticleSet<3>&);
 template Vec3 angularMomentum(const ParticleSet<2>&);
 template Vec3 angularMomentum(const ParticleSet<3>&);
 template std::uint64_t stateHash(const ParticleSet<3>&);
+template NonFiniteReport findNonFinite(const ParticleSet<2>&);
+template NonFiniteReport findNonFinite(const ParticleSet<3>&);
 
 }  // namespace molten

@@ -112,6 +112,16 @@ Vec<D> linearMomentum(const ParticleSet<D>& particles);
 template <int D>
 Vec3 angularMomentum(const ParticleSet<D>& particles);
 
+/// The first particle array that holds a NaN or an infinity: "position", "velocity", "mass", "age"
+/// or an attribute's name, and how many particles it affects there (attribute empty: all finite).
+struct NonFiniteReport {
+  std::string attribute;
+  std::size_t count = 0;
+  explicit operator bool() const { return count > 0; }
+};
+template <int D>
+NonFiniteReport findNonFinite(const ParticleSet<D>& particles);
+
 /// Order-sensitive 64-bit FNV-1a hash of positions and velocities (the determinism check).
 template <int D>
 std::uint64_t stateHash(const ParticleSet<D>& particles);

@@ -7,6 +7,7 @@ namespace molten {
 
 double Curve::operator()(double x) const {
   if (keys.empty()) return 0.0;
+  if (std::isnan(x)) return x;  // no key brackets NaN; the run's finite check reports it
   if (x <= keys.front().first) return keys.front().second;
   if (x >= keys.back().first) return keys.back().second;
   const auto hi = std::upper_bound(keys.begin(), keys.end(), x,

@@ -6,6 +6,7 @@
 #include <span>
 #include <vector>
 
+#include "core/attributes.h"
 #include "core/collider.h"
 #include "core/kernels.h"
 #include "core/neighbor_grid.h"
@@ -16,13 +17,6 @@ namespace molten {
 
 inline constexpr double kStefanBoltzmann = 5.670374419e-8;  ///< W/m^2/K^4 (CODATA 2018)
 
-// Attribute names shared with the other layers (io writes every attribute to the cache).
-inline constexpr const char* kTemperature = "temperature";     ///< K
-inline constexpr const char* kMeltFraction = "melt_fraction";  ///< 1 molten ... 0 frozen (latent heat left / L)
-inline constexpr const char* kEnthalpyResidual = "enthalpy_residual";  ///< J/kg lost to float rounding of T, f
-inline constexpr const char* kState = "state";                 ///< 0 molten, 1 solid (static)
-inline constexpr const char* kViscosity = "viscosity";         ///< Pa s
-inline constexpr const char* kYieldStress = "yield_stress";    ///< Pa
 
 /// Surface losses of free-surface particles: radiation eps sigma (T^4 - Ta^4) and convection
 /// h_c (T - Ta), over an estimated exposed area (exposure in [0, 1] times spacing^(D-1)).

@@ -5,6 +5,7 @@
 #include <limits>
 #include <utility>
 
+#include "core/attributes.h"
 #include "core/kernels.h"
 #include "core/parallel.h"
 
@@ -60,7 +61,7 @@ template <int D>
 void applyViscosity(ParticleSet<D>& p, const NeighborGrid<D>& grid, const ClavetSettings& s, double dt) {
   const auto sigma = std::as_const(p).attribute("clavet_linear_viscosity");
   const auto beta = std::as_const(p).attribute("clavet_quadratic_viscosity");
-  const auto state = std::as_const(p).attribute("state");
+  const auto state = std::as_const(p).attribute(kState);
   if (s.linearViscosity == 0.0 && s.quadraticViscosity == 0.0 && sigma.empty() && beta.empty()) return;
   auto x = p.positions();
   auto v = p.velocities();
@@ -105,7 +106,7 @@ void doubleDensityRelaxation(ParticleSet<D>& p, const NeighborGrid<D>& grid, con
   auto x = p.positions();
   const auto prev = p.previousPositions();
   const auto m = std::as_const(p).masses();
-  const auto state = std::as_const(p).attribute("state");
+  const auto state = std::as_const(p).attribute(kState);
   const double h = s.radius, dt2 = dt * dt;
   sweepInPlace(grid, s.execution, p.size(), [&](std::uint32_t i) {
     // q of each neighbour, kept for the displacement loop: within particle i's visit only x_j of

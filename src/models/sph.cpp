@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/attributes.h"
 #include "core/byte_stream.h"
 #include "core/parallel.h"
 
@@ -134,17 +135,16 @@ void SphModel<D>::subStep(ParticleSet<D>& p, std::span<const Collider<D>> collid
   if (s.divergenceSolve)  // Alg. 1 line 3: make v^n divergence-free
     report.divergenceIterations += pressureSolve(true, v, dt, s.divergenceTolerance, err,
                                                  s.warmStart ? std::span<double>(warm_.divergence) : std::span<double>{}, false);
+  // Yield-stress viscosities from the strain rate of v^n, the last solved velocity (lagged one
+  // step, as in Shao & Lo 2003): a deposit at rest then has the plug viscosity. The predicted v*
+  // carries g dt against the no-slip walls (a shear rate of g dt / spacing) and never comes to rest.
+  computeViscosities<D>(p, pairs_, s, std::span<const Vec<D>>(v.data(), v.size()), scratch_);
   // Non-pressure forces: gravity explicitly, viscosity implicitly (Weiler 2018).
   parallelFor(0, p.size(), [&](std::size_t i) { v[i] += g * dt; }, 4096);
   // The last sub-step's pressure (the density solve's warm start) goes in with gravity, before the
   // viscosity solve, as in incremental pressure-correction schemes (Goda 1979; van Kan 1986): the
   // viscosity step then no longer carries the fluid's weight on the no-slip walls only for the
-  // density solve to move it back (noise of about g dt at the walls). In the 48k lava dam break this
-  // halved the worst compression, brought the result at dt = 0.0083 s to within 0.2 spacings of
-  // the dt = 0.005 s run (one spacing before) and cut the run's wall time by 18 %.
-  // The yield-stress viscosities come from v* before that push: after it, the Bingham slump's
-  // run-out depended on dt by 9 % (0.46 m at dt = 0.01 s, 0.42 m at 0.0025 s); before it, by 0.6 %.
-  computeViscosities(p, pairs_, s, scratch_);
+  // density solve to move it back (noise of about g dt at the walls).
   if (s.warmStart)
     warmStartPressure<D>(false, pairs_, v, dt, scratch_, std::span<const double>(warm_.pressure),
                          gaussSeidel_ ? WarmStartMode::Full : WarmStartMode::Halved);
@@ -210,7 +210,7 @@ StepReport SphModel<D>::step(ParticleSet<D>& particles, std::span<const Collider
   }
   if (report.subSteps == 0) report.dt = dt;
   if (report.subSteps > 0) {  // the last sub-step's density at its start, kg/m^3, into the cache
-    auto rho = particles.addAttribute("density", float(settings_.restDensity));
+    auto rho = particles.addAttribute(kDensity, float(settings_.restDensity));
     parallelFor(0, particles.size(), [&](std::size_t i) { rho[i] = float(settings_.restDensity * scratch_.density[i]); }, 4096);
   }
   report.particles = particles.size();

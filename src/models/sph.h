@@ -243,10 +243,11 @@ enum class WarmStartMode { Halved, Full };
 template <int D>
 void warmStartPressure(bool divergence, const SphPairs<D>& pairs, std::span<Vec<D>> v, double dt,
                        SphScratch<D>& scratch, std::span<const double> warm, WarmStartMode mode);
-/// Effective viscosity per particle: "viscosity" attribute or the constant, plus the yield term.
+/// Effective viscosity per particle: the "viscosity" attribute or the constant, plus the yield term
+/// of the "yield_stress" attribute or the constant, at the strain rate of the velocities v.
 template <int D>
 void computeViscosities(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphSettings& s,
-                        SphScratch<D>& scratch);
+                        std::span<const Vec<D>> v, SphScratch<D>& scratch);
 /// Weiler 2018 implicit viscosity solve on v (in: v*, out: v^{n+1}). Returns CG iterations.
 /// warm (empty: start from v*): in, the previous viscous change v^{n+1} - v*; out, this one's.
 template <int D>

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/attributes.h"
 #include "core/parallel.h"
 #include "models/sph.h"
 
@@ -29,6 +30,19 @@ void invertBlock(const double* a, double* out) {
     out[3] = c1 * inv; out[4] = (a[0] * a[8] - a[2] * a[6]) * inv; out[5] = (a[2] * a[3] - a[0] * a[5]) * inv;
     out[6] = c2 * inv; out[7] = (a[1] * a[6] - a[0] * a[7]) * inv; out[8] = (a[0] * a[4] - a[1] * a[3]) * inv;
   }
+}
+
+/// invertBlock for a matrix that may be singular (a particle with too few neighbours): false then.
+template <int D>
+bool invertBlockChecked(const double* a, double* out) {
+  double det = D == 2 ? a[0] * a[3] - a[1] * a[2]
+                      : a[0] * (a[4] * a[8] - a[5] * a[7]) - a[1] * (a[3] * a[8] - a[5] * a[6]) +
+                            a[2] * (a[3] * a[7] - a[4] * a[6]);
+  double scale = 0.0;
+  for (int k = 0; k < D; ++k) scale = std::max(scale, std::abs(a[k * D + k]));
+  if (!(std::abs(det) > 1e-3 * std::pow(scale, D))) return false;
+  invertBlock<D>(a, out);
+  return true;
 }
 
 template <int D>
@@ -127,35 +141,58 @@ double dotAll(std::span<const Vec<D>> a, std::span<const Vec<D>> b) {
 
 }  // namespace
 
+namespace {
+template <int D>
+double strainRate(const SphPairs<D>& pairs, const SphScratch<D>& s, std::span<const Vec<D>> v, std::uint32_t i) {
+  double grad[D][D] = {}, moment[D * D] = {};
+  for (std::uint32_t k = pairs.begin(i); k < pairs.end(i); ++k) {
+    const std::uint32_t j = pairs.j[k];
+    const bool wall = pairs.isBoundary(k);
+    const double w = (wall ? s.volume[i] : s.volume[j] / s.density[j]) * pairs.dWr[k];
+    const Vec<D> dv = ((wall ? s.boundaryVelocity[j - pairs.fluidCount] : v[j]) - v[i]) * w;
+    for (int r = 0; r < D; ++r)
+      for (int c = 0; c < D; ++c) {
+        grad[r][c] += dv[r] * pairs.xij[k][c];
+        moment[r * D + c] -= w * pairs.xij[k][r] * pairs.xij[k][c];
+      }
+  }
+  // Kernel-gradient correction (Bonet & Lok 1999): grad v B^-1, B = sum_j V_j x_ji gradW_ij^T, exact
+  // for linear fields also where the neighbourhood is cut by the free surface.
+  {
+    double inv[D * D];
+    if (invertBlockChecked<D>(moment, inv)) {
+      double g2[D][D] = {};
+      for (int r = 0; r < D; ++r)
+        for (int c = 0; c < D; ++c)
+          for (int k = 0; k < D; ++k) g2[r][c] += grad[r][k] * inv[k * D + c];
+      for (int r = 0; r < D; ++r)
+        for (int c = 0; c < D; ++c) grad[r][c] = g2[r][c];
+    }
+  }
+  double dd = 0.0;
+  for (int r = 0; r < D; ++r)
+    for (int c = 0; c < D; ++c) dd += 0.25 * (grad[r][c] + grad[c][r]) * (grad[r][c] + grad[c][r]);
+  return std::sqrt(2.0 * dd);
+}
+}  // namespace
+
 // Papanastasiou 1987: mu_eff = mu + tau0 (1 - exp(-m gamma)) / gamma, gamma = sqrt(2 D:D) from the
 // SPH velocity gradient sum_j V_j (v_j - v_i) gradW_ij^T, wall pairs included (collider velocity,
 // lattice volume m_i/(rho0 c): without them the rate near a no-slip wall is too low and the yield
 // stress acts too strongly at the base); capped at maxViscosity.
 template <int D>
 void computeViscosities(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphSettings& st,
-                        SphScratch<D>& s) {
+                        std::span<const Vec<D>> v, SphScratch<D>& s) {
   const std::size_t n = pairs.fluidCount;
-  const auto field = p.attribute("viscosity");
-  const auto v = p.velocities();
+  const auto field = p.attribute(kViscosity);
+  const auto yield = p.attribute(kYieldStress);  // tau0(T) of the thermal stage, per particle
   s.viscosity.resize(n);
   parallelFor(0, n, [&](std::size_t i) {
     double mu = field.empty() ? st.viscosity : double(field[i]);
-    if (st.yieldStress > 0.0) {
-      double grad[D][D] = {};
-      for (std::uint32_t k = pairs.begin(std::uint32_t(i)); k < pairs.end(std::uint32_t(i)); ++k) {
-        const std::uint32_t j = pairs.j[k];
-        const Vec<D> dv = pairs.isBoundary(k)
-            ? (s.boundaryVelocity[j - pairs.fluidCount] - v[i]) * (s.volume[i] * pairs.dWr[k])
-            : (v[j] - v[i]) * (s.volume[j] / s.density[j] * pairs.dWr[k]);
-        for (int r = 0; r < D; ++r)
-          for (int c = 0; c < D; ++c) grad[r][c] += dv[r] * pairs.xij[k][c];
-      }
-      double dd = 0.0;
-      for (int r = 0; r < D; ++r)
-        for (int c = 0; c < D; ++c) dd += 0.25 * (grad[r][c] + grad[c][r]) * (grad[r][c] + grad[c][r]);
-      const double rate = std::sqrt(2.0 * dd), mr = st.regularisation * rate;
-      const double yieldTerm = mr > 1e-8 ? st.yieldStress * (1.0 - std::exp(-mr)) / rate
-                                         : st.yieldStress * st.regularisation;
+    const double tau0 = yield.empty() ? st.yieldStress : double(yield[i]);
+    if (tau0 > 0.0) {
+      const double rate = strainRate<D>(pairs, s, v, std::uint32_t(i)), mr = st.regularisation * rate;
+      const double yieldTerm = mr > 1e-8 ? tau0 * (1.0 - std::exp(-mr)) / rate : tau0 * st.regularisation;
       mu = std::min(mu + yieldTerm, std::max(st.maxViscosity, mu));
     }
     s.viscosity[i] = mu;
@@ -210,7 +247,7 @@ int solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphB
 
 #define MOLTEN_INSTANTIATE_SPH_VISCOSITY(D)                                                                 \
   template void computeViscosities<D>(const ParticleSet<D>&, const SphPairs<D>&, const SphSettings&,         \
-                                      SphScratch<D>&);                                                      \
+                                      std::span<const Vec<D>>, SphScratch<D>&);                             \
   template int solveViscosity<D>(const ParticleSet<D>&, const SphPairs<D>&, const SphBoundary<D>&,           \
                                  std::span<const Collider<D>>, SphScratch<D>&, double, double, double, int, \
                                  std::span<Vec<D>>, double&, std::span<Vec<D>>);

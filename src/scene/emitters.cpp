@@ -5,6 +5,7 @@
 #include <random>
 #include <unordered_map>
 
+#include "core/attributes.h"
 #include "scene/vent_keys.h"
 
 namespace molten {
@@ -189,7 +190,7 @@ std::size_t Emitter<D>::emitLayer(ParticleSet<D>& particles, std::size_t wanted,
   const bool vent = desc_.kind == EmitterKind::Vent;
   const double speed = vent ? ventSpeed(desc_, D, time) : desc_.speed;
   const bool heat = desc_.temperature.has_value();
-  if (heat) particles.addAttribute("temperature", float(*desc_.temperature));
+  if (heat) particles.addAttribute(kTemperature, float(*desc_.temperature));
   Occupancy<D> occupancy(particles, c, desc_.radius + 2.0 * desc_.spacing, desc_.spacing);
   std::mt19937 rng(desc_.seed * 7919u + layerCounter_++);
   std::size_t added = 0;
@@ -200,7 +201,7 @@ std::size_t Emitter<D>::emitLayer(ParticleSet<D>& particles, std::size_t wanted,
     const Vec<D> y = c + offset + jitter;
     if (occupancy.occupied(y)) continue;
     const std::uint32_t i = particles.add(y, dir * speed, mass_);
-    if (heat) particles.attribute("temperature")[i] = float(*desc_.temperature);
+    if (heat) particles.attribute(kTemperature)[i] = float(*desc_.temperature);
     occupancy.rebind(particles.positions());
     occupancy.insert(i);
     ++added;

@@ -127,10 +127,9 @@ ColliderDesc parseCollider(const ObjectReader& r, int dim, std::size_t index, bo
 }
 
 void parseModel(const ObjectReader& r, Scene& scene) {
-  scene.model = r.choice("type", {"clavet", "seed_field", "sph"});
-  scene.modelJson = r.json();
-  if (scene.model == "clavet") {
-    ClavetSettings& s = scene.clavet;
+  const std::string type = r.choice("type", {"clavet", "seed_field", "sph"});
+  if (type == "clavet") {
+    ClavetSettings s;
     readFields<ClavetSettings>(r, s, clavetKeys());
     if (!r.has("rest_density"))
       s.restDensity = latticeRestDensity(scene.dimension, scene.particleSpacing, s.radius);
@@ -138,10 +137,15 @@ void parseModel(const ObjectReader& r, Scene& scene) {
     if (s.radius < scene.particleSpacing)
       r.fail("radius", fmt::format("must be at least particle_spacing ({}) or particles have no neighbours",
                                    scene.particleSpacing));
-  } else if (scene.model == "seed_field") {
-    readSeedFieldModel(r, scene.time, scene.particleSpacing, scene.seedField);
-  } else if (scene.model == "sph") {
-    readSphModel(r, scene.dimension, scene.particleSpacing, scene.density, scene.sph);
+    scene.model = s;
+  } else if (type == "seed_field") {
+    SeedFieldSettings s;
+    readSeedFieldModel(r, scene.time, scene.particleSpacing, s);
+    scene.model = s;
+  } else {
+    SphSettings s;
+    readSphModel(r, scene.dimension, scene.particleSpacing, scene.density, scene.thermal.has_value(), s);
+    scene.model = s;
   }
   r.finish();
 }
@@ -158,6 +162,16 @@ void parseOutput(const ObjectReader& r, OutputSettings& o) {
 }
 
 }  // namespace
+
+std::string_view modelName(const ModelSettings& model) {
+  constexpr std::string_view kNames[] = {"clavet", "seed_field", "sph"};
+  return kNames[model.index()];
+}
+
+double interactionRadius(const ModelSettings& model) {
+  if (const auto* seed = std::get_if<SeedFieldSettings>(&model)) return 2.0 * seed->radius;
+  return std::visit([](const auto& s) { return s.radius; }, model);
+}
 
 Status applyOverride(nlohmann::json& root, const std::string& assignment) {
   const auto eq = assignment.find('=');
@@ -215,14 +229,14 @@ Result<Scene> parseScene(const nlohmann::json& root, const std::string& file) {
     scene.gravity = r.vector("gravity", dim, dim == 2 ? Vec3d{0.0, -9.81, 0.0} : Vec3d{0.0, 0.0, -9.81});
     scene.particleSpacing = r.number("particle_spacing", kPositive);
     scene.density = r.number("density", scene.density, kPositive);
-    parseModel(r.object("model"), scene);
-    if (r.has("thermal")) {  // thermal: particle masses follow the material's density
-      scene.thermal = readThermal(r.object("thermal"), scene.model);
+    if (r.has("thermal")) {  // thermal: particle masses (and SPH's rest density) follow the material's density
+      scene.thermal = readThermal(r.object("thermal"), r.object("model").string("type", "clavet"));
       if (!r.has("density")) scene.density = scene.thermal->material.density;
       else if (scene.density != scene.thermal->material.density)
         r.fail("density", fmt::format("{} differs from thermal.material.density ({}); omit one",
                                       scene.density, scene.thermal->material.density));
     }
+    parseModel(r.object("model"), scene);
     for (const ObjectReader& e : r.objects("emitters")) scene.emitters.push_back(parseEmitter(e, scene, scene.emitters.size()));
     if (scene.emitters.empty()) r.fail("emitters", "at least one emitter is needed");
     if (r.has("colliders"))

@@ -6,6 +6,8 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <variant>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -82,6 +84,16 @@ struct OutputSettings {
   nlohmann::json previewJson;         ///< the raw "preview" section, parsed by the render layer
 };
 
+/// The model section: one settings struct per model type (scene/model_keys.h, seed_field_keys.h,
+/// sph_keys.h); which one it holds is the model's type.
+using ModelSettings = std::variant<ClavetSettings, SeedFieldSettings, SphSettings>;
+
+/// The scene-file name of the model type: "clavet", "seed_field" or "sph".
+std::string_view modelName(const ModelSettings& model);
+/// The support of the model's pair interactions, m (Clavet's and SPH's kernel radius h; the seed
+/// field's h = 2 r). Every stage that works on neighbourhoods (thermal conduction) uses it.
+double interactionRadius(const ModelSettings& model);
+
 struct Scene {
   std::string file;                   ///< the file it came from (for messages)
   std::string name;
@@ -90,11 +102,7 @@ struct Scene {
   Vec3d gravity{0.0, 0.0, -9.81};
   double particleSpacing = 0.05;      ///< m, > 0
   double density = 1000.0;            ///< kg/m^3: particle mass = density * spacing^dimension
-  std::string model = "clavet";
-  ClavetSettings clavet;
-  SeedFieldSettings seedField;        ///< model "seed_field" (scene/seed_field_keys.h)
-  SphSettings sph;                    ///< model "sph" (scene/sph_keys.h)
-  nlohmann::json modelJson;           ///< the raw "model" section (for models parsed elsewhere)
+  ModelSettings model;                ///< the "model" section
   std::vector<EmitterDesc> emitters;
   std::vector<ColliderDesc> colliders;
   std::optional<DomainDesc> domain;

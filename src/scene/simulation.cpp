@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <limits>
+#include <type_traits>
+
+#include <fmt/format.h>
 
 #include "scene/vent_keys.h"
 
@@ -24,35 +27,36 @@ Collider<D> makeCollider(const ColliderDesc& d) {
   c.friction = d.friction;
   c.stickiness = d.stickiness;
   c.stickDistance = d.stickDistance;
-  // --- sampled shapes and animation (docs/colliders.md) ---
   c.mesh = d.mesh;
   c.terrain = d.terrain;
   c.temperature = d.temperature.value_or(std::numeric_limits<double>::quiet_NaN());
   c.motion.keys = d.keys;
   c.motion.pivot = Vec3{{d.pivot[0], d.pivot[1], d.pivot[2]}};
   if (!c.motion.keys.empty()) c.advance(0.0);  // the pose at t = 0
-  // --- end sampled shapes and animation ---
   return c;
 }
 
-// --- thermal ---
 template <int D>
 std::optional<ThermalStage<D>> makeThermal(const Scene& scene) {
   if (!scene.thermal) return std::nullopt;
   ThermalSettings settings = *scene.thermal;
   for (std::size_t c = 0; c < scene.colliders.size(); ++c)
     if (scene.colliders[c].temperature) settings.colliders.push_back({c, *scene.colliders[c].temperature});
-  // The conduction kernel spans the model's interaction radius (the seed's h is twice its r).
-  const double h = scene.model == "seed_field" ? 2.0 * scene.seedField.radius : scene.clavet.radius;
-  return ThermalStage<D>(settings, scene.particleSpacing, h);
+  // Conduction spans the model's own neighbourhood (the SPH support, Clavet's h, the seed's 2 r).
+  return ThermalStage<D>(settings, scene.particleSpacing, interactionRadius(scene.model));
 }
-// --- end thermal ---
 
 template <int D>
-std::variant<ClavetModel<D>, SeedFieldHost<D>, SphModel<D>> makeModel(const Scene& scene) {
-  if (scene.model == "seed_field") return SeedFieldHost<D>(scene.seedField);
-  if (scene.model == "sph") return SphModel<D>(scene.sph);
-  return ClavetModel<D>(scene.clavet);
+using Model = std::variant<ClavetModel<D>, SeedFieldHost<D>, SphModel<D>>;
+
+template <int D>
+Model<D> makeModel(const Scene& scene) {
+  return std::visit([](const auto& settings) -> Model<D> {
+    using S = std::decay_t<decltype(settings)>;
+    if constexpr (std::is_same_v<S, SeedFieldSettings>) return SeedFieldHost<D>(settings);
+    else if constexpr (std::is_same_v<S, SphSettings>) return SphModel<D>(settings);
+    else return ClavetModel<D>(settings);
+  }, scene.model);
 }
 }  // namespace
 
@@ -123,7 +127,20 @@ StepReport Simulation<D>::step(double dt) {
   time_ += dt;
   ++steps_;
   report.particles = particles_.size();
+  checkFinite(report);
   return report;
+}
+
+// Nothing non-finite may reach a cache: a NaN in any particle array (temperature, viscosity, ...)
+// stops the run as a divergence does, naming the array.
+template <int D>
+void Simulation<D>::checkFinite(StepReport& report) {
+  if (!report.finite) return;
+  const NonFiniteReport bad = findNonFinite(particles_);
+  if (!bad) return;
+  failure_ = fmt::format("non-finite {} in {} of {} particles", bad.attribute, bad.count, particles_.size());
+  report.failure = failure_.c_str();
+  report.finite = false;
 }
 
 template <int D>

@@ -67,6 +67,7 @@ class Simulation {
  private:
   std::size_t removeOutsideDomain();
   void spatialSort();
+  void checkFinite(StepReport& report);
 
   Scene scene_;
   ParticleSet<D> particles_;
@@ -81,6 +82,7 @@ class Simulation {
   int frame_ = 0;
   long steps_ = 0;
   std::size_t emittedThisFrame_ = 0, removedThisFrame_ = 0;
+  std::string failure_;  // the text behind StepReport::failure of a non-finite step
 };
 
 extern template class Simulation<2>;

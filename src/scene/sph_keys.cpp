@@ -8,7 +8,7 @@ const std::vector<FieldSpec<SphSettings>>& sphKeys() {
   using S = SphSettings;
   static const std::vector<FieldSpec<S>> table = {
       {"radius", &S::radius, "m", kPositive, "kernel support h; omitted: 2 particle spacings"},
-      {"viscosity", &S::viscosity, "Pa s", Range{0.0, 1e9}, "dynamic viscosity mu (particles' \"viscosity\" attribute wins)"},
+      {"viscosity", &S::viscosity, "Pa s", Range{0.0, 1e9}, "dynamic viscosity mu; with a thermal section mu(T) per particle instead (an error here)"},
       {"cfl", &S::cflNumber, "1", Range{0.0, 1.0, true, false}, "dt <= cfl particle_spacing / v_max"},
       {"max_time_step", &S::maxTimeStep, "s", kPositive, "upper bound of a CFL sub-step"},
       {"density_tolerance", &S::densityTolerance, "1", Range{1e-7, 0.1}, "mean compression left by the density solve"},
@@ -26,14 +26,21 @@ const std::vector<FieldSpec<SphSettings>>& sphKeys() {
       {"max_viscosity_iterations", &S::maxViscosityIterations, "", Range{1, 100000}, "CG iterations per sub-step"},
       {"calibrate_laplacian", &S::calibrateLaplacian, "", kAny, "scale Weiler's Laplacian to be exact on the rest lattice"},
       {"boundary_margin", &S::boundaryMargin, "m", kNonNegative, "infinite colliders (planes) are sampled this far around the fluid"},
-      {"yield_stress", &S::yieldStress, "Pa", kNonNegative, "Bingham yield stress tau0 (Papanastasiou); 0 = Newtonian"},
+      {"yield_stress", &S::yieldStress, "Pa", kNonNegative, "Bingham yield stress tau0 (Papanastasiou); 0 = Newtonian; with a thermal section tau0(T) per particle instead (an error here)"},
       {"regularisation", &S::regularisation, "s", kPositive, "Papanastasiou exponent m"},
       {"max_viscosity", &S::maxViscosity, "Pa s", kPositive, "cap of the effective (yield) viscosity"},
   };
   return table;
 }
 
-void readSphModel(const ObjectReader& r, int dimension, double particleSpacing, double density, SphSettings& s) {
+void readSphModel(const ObjectReader& r, int dimension, double particleSpacing, double density, bool thermal,
+                  SphSettings& s) {
+  if (thermal && r.has("viscosity"))
+    r.fail("viscosity", "is unused next to a \"thermal\" section: each particle's mu(T, phi) comes from "
+                        "thermal.material (viscosity_law, crystal_law); remove one of the two");
+  if (thermal && r.has("yield_stress"))
+    r.fail("yield_stress", "is unused next to a \"thermal\" section: each particle's tau0(T) comes from "
+                           "thermal.material.yield_law; remove one of the two");
   s.particleSpacing = particleSpacing;
   s.restDensity = density;
   s.radius = 2.0 * particleSpacing;

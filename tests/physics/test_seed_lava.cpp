@@ -28,7 +28,7 @@ AgeSplit runLava(const std::vector<std::string>& overrides, int frames = 0) {
   Simulation<3> sim(scene.value());
   const int total = frames > 0 ? frames : scene->time.frames;
   for (int f = 0; f < total; ++f) EXPECT_TRUE(sim.advanceFrame().finite) << "frame " << f;
-  const SeedFieldSettings& s = scene->seedField;
+  const SeedFieldSettings& s = std::get<SeedFieldSettings>(scene->model);
   AgeSplit split;
   const auto v = sim.particles().velocities();
   const auto age = sim.particles().ages();

@@ -1,6 +1,6 @@
 // Bingham slump (scenes/bingham_slump_2d.json): a 0.1 x 0.2 m block of lava (rho = 2700, plastic
-// viscosity 100 Pa s, tau0 = 200 Pa, Papanastasiou m = 1000 s) against a no-slip wall on a no-slip
-// floor, released. Reference: the shallow-layer final shape of a Bingham fluid on a horizontal
+// viscosity 100 Pa s, tau0 = 200 Pa, Papanastasiou m = 1000 s) against a free-slip wall (the
+// theory's symmetry plane) on a no-slip floor, released. Reference: the shallow-layer final shape of a Bingham fluid on a horizontal
 // plane (Liu & Mei 1989, J. Fluid Mech. 207; Balmforth et al. 2000; Coussot, Rheometry of pastes,
 // 2005): at rest the basal stress rho g h |h'| equals tau0, so h(x) = sqrt(2 tau0 (L - x)/(rho g)),
 // the area per unit width q = int_0^L h dx = (2/3) sqrt(2 tau0/(rho g)) L^(3/2) and
@@ -70,11 +70,43 @@ TEST(SphBingham, YieldStressHoldsTheSlumpBack) {
   const Slump newtonian = runSlump({"model.yield_stress=0"}, 100);
   print("Bingham tau0 = 200 Pa", bingham, 0.01);
   print("Newtonian (tau0 = 0)", newtonian, 0.01);
-  EXPECT_GT(newtonian.front.back(), bingham.front.back() + 0.05);  // measured 0.52 vs 0.41 m
-  // and its front still advances faster (3.2 vs 1.9 spacings over the last 2 s). Not the max speed:
-  // the Bingham deposit's is not smaller (1.9 vs 1.7 cm/s at 10 s): it does not stop (docs/sph.md).
+  EXPECT_GT(newtonian.front.back(), bingham.front.back() + 0.1);  // measured 0.53 vs 0.32 m
   const std::size_t n = bingham.front.size();
   EXPECT_GT(newtonian.front[n - 1] - newtonian.front[n - 21], bingham.front[n - 1] - bingham.front[n - 21]);
+}
+
+// A yield-stress deposit comes to rest: after 15 s every particle moves slower than 1 mm/s and the
+// front has stopped (less than a tenth of a spacing in the last 2 s). The run-out is short of the
+// shallow-layer solution (0.391 m) by a resolution-dependent deficit: -17.8 % at s = 0.01, -14.1 %
+// at 0.005 and -8.0 % at 0.0025 (docs/sph.md); the bounds hold the measured figures, the
+// convergence test below holds the trend.
+TEST(SphBingham, SlumpComesToRest) {
+  const Slump r = runSlump({}, 150);
+  print("Bingham s = 0.01", r, 0.01);
+  const std::size_t n = r.front.size();
+  EXPECT_LT(r.maxSpeed, 1e-3);
+  EXPECT_LT(r.front[n - 1] - r.front[n - 21], 0.1 * 0.01);
+  EXPECT_LT(std::abs(r.front.back() / analyticRunOut() - 1.0), 0.20);
+}
+
+// Over a decade of the Papanastasiou exponent (m = 1e3 and 1e4 s) the deposit is the same within 3 %.
+TEST(SphBingham, RunOutDoesNotDependOnTheRegularisation) {
+  const Slump a = runSlump({}, 150), b = runSlump({"model.regularisation=10000"}, 150);
+  print("m = 1e3 s", a, 0.01);
+  print("m = 1e4 s", b, 0.01);
+  EXPECT_LT(std::abs(b.front.back() / a.front.back() - 1.0), 0.03);
+  EXPECT_LT(b.maxSpeed, 1e-3);
+}
+
+// Halving the spacing brings the run-out closer to the shallow-layer solution, and it still stops.
+TEST(SphBingham, RunOutConvergesTowardTheShallowLayerSolution) {
+  const Slump coarse = runSlump({}, 100), fine = runSlump({"particle_spacing=0.005"}, 100);
+  print("s = 0.01", coarse, 0.01);
+  print("s = 0.005", fine, 0.005);
+  const double La = analyticRunOut();
+  EXPECT_LT(std::abs(fine.front.back() - La), std::abs(coarse.front.back() - La) - 0.01);
+  EXPECT_LT(std::abs(fine.front.back() / La - 1.0), 0.16);
+  EXPECT_LT(fine.maxSpeed, 1e-3);
 }
 
 }  // namespace

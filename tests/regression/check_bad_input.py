@@ -152,5 +152,16 @@ with tempfile.TemporaryDirectory() as tmp:
            and all(os.path.exists(os.path.join(boom, e["file"])) for e in manifest["frames"]),
            f"divergence stops the run after {manifest['frames_written']} frames", run.stderr)
 
+    # A non-finite attribute (here the temperature of an unstable explicit thermal step) stops the
+    # run the same way, names the attribute, and no frame holding it is written.
+    hot = os.path.join(tmp, "hot")
+    run = subprocess.run([molten, "run", os.path.join(scenes, "lava_cooling.json"), "-o", hot, "--frames", "3",
+                          "--set", "thermal.time_scale=1e6"], capture_output=True, text=True)
+    manifest = json.load(open(os.path.join(hot, "manifest.json")))
+    frames = [f for f in os.listdir(hot) if f.startswith("frame_")]
+    report(run.returncode == 3 and manifest["status"] == "diverged" and "non-finite temperature" in run.stderr
+           and manifest["frames_written"] == 0 and not frames,
+           "a NaN temperature stops the run before any frame holds it", f"exit {run.returncode}: {run.stderr}")
+
 print(f"{results['passed']} passed, {results['failed']} failed")
 sys.exit(1 if results["failed"] else 0)

@@ -16,11 +16,11 @@ const std::string kLava = std::string(MOLTEN_SOURCE_DIR) + "/scenes/seed_lava.js
 TEST(SeedFieldScene, LavaSceneParses) {
   const Result<Scene> scene = loadScene(kLava);
   ASSERT_TRUE(scene.ok()) << scene.error().message;
-  EXPECT_EQ(scene->model, "seed_field");
-  EXPECT_EQ(scene->seedField.mode, SeedFieldMode::Corrected);
-  EXPECT_EQ(scene->seedField.maxFrames, scene->time.frames);  // MAXFRAMES: the scene's frame count
-  EXPECT_EQ(scene->seedField.fps, scene->time.fps);
-  EXPECT_EQ(scene->seedField.collisionMargin, 0.5 * scene->particleSpacing);
+  EXPECT_EQ(modelName(scene->model), "seed_field");
+  EXPECT_EQ(std::get<SeedFieldSettings>(scene->model).mode, SeedFieldMode::Corrected);
+  EXPECT_EQ(std::get<SeedFieldSettings>(scene->model).maxFrames, scene->time.frames);  // MAXFRAMES: the scene's frame count
+  EXPECT_EQ(std::get<SeedFieldSettings>(scene->model).fps, scene->time.fps);
+  EXPECT_EQ(std::get<SeedFieldSettings>(scene->model).collisionMargin, 0.5 * scene->particleSpacing);
 }
 
 TEST(SeedFieldScene, KeysOverrideAndModeChoice) {
@@ -29,9 +29,9 @@ TEST(SeedFieldScene, KeysOverrideAndModeChoice) {
   EXPECT_NE(scene.error().message.find("model.visc"), std::string::npos) << scene.error().message;
   const Result<Scene> ok = loadScene(kLava, {"model.mode=literal", "model.max_frames=300", "model.viscosity=1"});
   ASSERT_TRUE(ok.ok()) << ok.error().message;
-  EXPECT_EQ(ok->seedField.mode, SeedFieldMode::Literal);
-  EXPECT_EQ(ok->seedField.maxFrames, 300);
-  EXPECT_EQ(ok->seedField.viscosity, 1.0);
+  EXPECT_EQ(std::get<SeedFieldSettings>(ok->model).mode, SeedFieldMode::Literal);
+  EXPECT_EQ(std::get<SeedFieldSettings>(ok->model).maxFrames, 300);
+  EXPECT_EQ(std::get<SeedFieldSettings>(ok->model).viscosity, 1.0);
 }
 
 TEST(SeedFieldScene, RejectsOutOfRange) {
