@@ -12,6 +12,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
+#include <string>
 #include <vector>
 
 #include "scene/simulation.h"
@@ -107,6 +109,56 @@ TEST(SphBingham, RunOutConvergesTowardTheShallowLayerSolution) {
   EXPECT_LT(std::abs(fine.front.back() - La), std::abs(coarse.front.back() - La) - 0.01);
   EXPECT_LT(std::abs(fine.front.back() / La - 1.0), 0.16);
   EXPECT_LT(fine.maxSpeed, 1e-3);
+}
+
+// A finite Bingham layer on a plane inclined at 20 degrees (gravity tilted; the same block scene with
+// tau0 = 1000 Pa, the wall moved away): the critical thickness h_c = tau0 / (rho g sin theta) =
+// 0.110 m. A 0.06 m layer stays put; a 0.2 m layer flows and its deposit thins to h_c (measured
+// 0.107 m at the middle of the deposit, at rest, s = 0.01). At s = 0.005 it is 0.096 m (-13 %) and
+// still moving at 0.9 mm/s after 10 s (docs/sph.md): this test holds one resolution only.
+struct Layer {
+  double middleThickness = 0.0, maxDisplacement = 0.0, maxSpeed = 0.0, length = 0.0;
+};
+
+Layer runLayer(double thickness, double spacing) {
+  auto scene = loadScene(kScene, {"gravity=[3.3552,-9.2184]", "model.yield_stress=1000",
+                                  "emitters.0.max=[0.3," + std::to_string(thickness) + "]", "colliders.1.point=[-1,0]",
+                                  "model.boundary_min=[-0.2,-0.05]", "model.boundary_max=[2.5,0.4]",
+                                  "particle_spacing=" + std::to_string(spacing)});
+  EXPECT_TRUE(scene) << scene.error().message;
+  Layer r;
+  if (!scene) return r;
+  Simulation<2> sim(scene.value());
+  std::vector<Vec2> start;
+  for (int f = 0; f < 100; ++f) {
+    EXPECT_TRUE(sim.advanceFrame().finite);
+    if (f == 0) start.assign(sim.particles().positions().begin(), sim.particles().positions().end());
+  }
+  const auto x = sim.particles().positions();
+  double lo = 1e9, hi = -1e9;
+  for (const Vec2& p : x) lo = std::min(lo, p[0]), hi = std::max(hi, p[0]);
+  const double middle = 0.5 * (lo + hi);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (std::abs(x[i][0] - middle) < 3.0 * spacing) r.middleThickness = std::max(r.middleThickness, x[i][1] + 0.5 * spacing);
+    r.maxDisplacement = std::max(r.maxDisplacement, norm(x[i] - start[i]));
+    r.maxSpeed = std::max(r.maxSpeed, norm(sim.particles().velocities()[i]));
+  }
+  r.length = hi - lo;
+  return r;
+}
+
+TEST(SphBingham, LayerOnAnInclineStopsAtTheCriticalThickness) {
+  const double hc = 1000.0 / (2700.0 * 9.81 * std::sin(20.0 * std::numbers::pi / 180.0));
+  const Layer thin = runLayer(0.06, 0.01), thick = runLayer(0.2, 0.01);
+  std::printf("incline, h_c = %.4f m: 0.06 m layer moved %.2e m after frame 1 (max speed %.2e m/s); 0.2 m layer: "
+              "deposit %.3f m long, %.4f m thick at its middle (%+.1f %% of h_c), max speed %.2e m/s\n",
+              hc, thin.maxDisplacement, thin.maxSpeed, thick.length, thick.middleThickness,
+              100.0 * (thick.middleThickness / hc - 1.0), thick.maxSpeed);
+  EXPECT_LT(thin.maxDisplacement, 0.1 * 0.01);
+  EXPECT_LT(thin.maxSpeed, 1e-3);
+  EXPECT_GT(thick.length, 0.5);  // it flowed (0.3 m at the start)
+  EXPECT_LT(std::abs(thick.middleThickness / hc - 1.0), 0.10);
+  EXPECT_LT(thick.maxSpeed, 1e-3);
 }
 
 }  // namespace
