@@ -108,13 +108,11 @@ inline double plasticRestLength(double L, double r, double gamma, double alpha, 
   return L;
 }
 
-// --- thermal: per-particle coefficients (docs/thermal.md) ---
 /// Pair average of a per-particle coefficient attribute (e.g. "clavet_linear_viscosity", written by
 /// the thermal stage's curves), or the setting when the attribute is absent (empty span).
 inline double pairCoefficient(std::span<const float> c, double setting, std::uint32_t a, std::uint32_t b) {
   return c.empty() ? setting : 0.5 * (double(c[a]) + double(c[b]));
 }
-// --- end thermal ---
 
 /// Rest density of an ideal lattice (square in 2D, cubic in 3D) with the given spacing: what an
 /// interior particle of a freshly filled block sees (Alg. 2 density, self excluded).

@@ -57,8 +57,7 @@ struct SphSettings {
 
 /// SOR omega of the Gauss-Seidel pressure sweeps. Converges for any omega in (0, 2) (the system is
 /// symmetric positive semi-definite); near SOR's optimum 2 / (1 + sin(pi / N)) for columns N = 30-60
-/// particles deep. In the 48k lava dam break (40 deep), sweeps per sub-step: 76 at 1.0, 37 at 1.5,
-/// 21 at 1.8, 18 at 1.9.
+/// particles deep (docs/sph.md: sweeps per sub-step against omega).
 inline constexpr double kGaussSeidelRelaxation = 1.9;
 
 /// Jacobi omega for `radius / spacing` (measured in the 3D lava dam break: 1.5 converges 4x faster

@@ -36,7 +36,7 @@ void samplingRegion(std::span<const Collider<D>> colliders, std::span<const Vec<
 /// A box container (an "inside" box at rest): its solid is the box's outside, whose offset surfaces
 /// are rounded about the edges and corners, so projecting lattice points onto them would gather the
 /// corner samples towards the corner line and leave the fluid's corner particle a softer wall there
-/// (it leaked out of the 3D dam break's tank corners at 197k particles). Instead, every lattice
+/// (through which it can leak). Instead, every lattice
 /// point within `layers` layers of the box on each axis it lies beyond is kept, moved on those
 /// axes only to the layer centre (l + 1/2) a behind the face: for faces on the lattice, the
 /// lattice's own continuation, corners included. Returns false where x is not a sample of it.

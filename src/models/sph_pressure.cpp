@@ -201,13 +201,10 @@ int solvePressure(bool divergence, const SphPairs<D>& pairs, std::span<Vec<D>> v
 // The projection acts on the summed kappa, not on the increment: a sweep lowers the pressure
 // where the warm start (WarmStartMode::Full) left too much, so the last sub-step's pressure can be
 // taken whole. With increments >= 0 it had to be halved (SPlisHSPlasH's rule), and every sub-step
-// rebuilt half the hydrostatic pressure, the smoothest mode and the slowest for SOR: in the 197k
-// lava dam break at mu = 1e3 the divergence solve took 10-13 sweeps per sub-step, and the
-// collapse frames reached 1.3-7.9 % compression; with the full warm start, 1 sweep and 0.5-0.7 %.
-// The lowering is not over-relaxed (kReleaseRelaxation): at omega (1.9) the sweeps chattered on
-// particles near the free surface (48k, mu = 1e3, 23 frames: 17.7 s against 15.3 s at 0.95); at
-// 0.5, too little was taken back where a splash separates (48k, mu = 10 Pa s, the impact on the
-// far wall: particles thrown at up to 11 m/s against 5.6 m/s at 1.0 and before).
+// rebuilt half the hydrostatic pressure (docs/sph.md has the measurements).
+// The lowering is not over-relaxed (kReleaseRelaxation): over-relaxed, the sweeps chatter on
+// particles near the free surface; under-relaxed, too little is taken back where a splash
+// separates and particles are thrown out.
 // In parallel, one colour of cell blocks at a time (NeighborGrid: same-colour blocks share no
 // neighbours), so the sweep is race-free and independent of the thread count. Periodic images
 // join particles across the box, so periodic runs sweep the same order serially.

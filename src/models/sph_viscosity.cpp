@@ -17,32 +17,30 @@
 namespace molten {
 namespace {
 
-/// Inverts a symmetric D x D matrix (row-major) by cofactors.
+/// Inverts a symmetric D x D matrix (row-major) by cofactors; returns its determinant.
 template <int D>
-void invertBlock(const double* a, double* out) {
+double invertBlock(const double* a, double* out) {
   if constexpr (D == 2) {
     const double det = a[0] * a[3] - a[1] * a[2];
     out[0] = a[3] / det; out[1] = -a[1] / det; out[2] = -a[2] / det; out[3] = a[0] / det;
+    return det;
   } else {
     const double c0 = a[4] * a[8] - a[5] * a[7], c1 = a[5] * a[6] - a[3] * a[8], c2 = a[3] * a[7] - a[4] * a[6];
-    const double inv = 1.0 / (a[0] * c0 + a[1] * c1 + a[2] * c2);
+    const double det = a[0] * c0 + a[1] * c1 + a[2] * c2, inv = 1.0 / det;
     out[0] = c0 * inv; out[1] = (a[2] * a[7] - a[1] * a[8]) * inv; out[2] = (a[1] * a[5] - a[2] * a[4]) * inv;
     out[3] = c1 * inv; out[4] = (a[0] * a[8] - a[2] * a[6]) * inv; out[5] = (a[2] * a[3] - a[0] * a[5]) * inv;
     out[6] = c2 * inv; out[7] = (a[1] * a[6] - a[0] * a[7]) * inv; out[8] = (a[0] * a[4] - a[1] * a[3]) * inv;
+    return det;
   }
 }
 
-/// invertBlock for a matrix that may be singular (a particle with too few neighbours): false then.
+/// invertBlock for a matrix that may be near singular (a particle with too few neighbours): false
+/// then, and out is not to be used.
 template <int D>
 bool invertBlockChecked(const double* a, double* out) {
-  double det = D == 2 ? a[0] * a[3] - a[1] * a[2]
-                      : a[0] * (a[4] * a[8] - a[5] * a[7]) - a[1] * (a[3] * a[8] - a[5] * a[6]) +
-                            a[2] * (a[3] * a[7] - a[4] * a[6]);
   double scale = 0.0;
   for (int k = 0; k < D; ++k) scale = std::max(scale, std::abs(a[k * D + k]));
-  if (!(std::abs(det) > 1e-3 * std::pow(scale, D))) return false;
-  invertBlock<D>(a, out);
-  return true;
+  return std::abs(invertBlock<D>(a, out)) > 1e-3 * std::pow(scale, D);
 }
 
 template <int D>

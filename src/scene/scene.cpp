@@ -14,6 +14,9 @@
 
 namespace molten {
 namespace {
+/// The scene-file names of the model types, in the order of ModelSettings' alternatives.
+constexpr const char* kModelNames[] = {"clavet", "seed_field", "sph"};
+static_assert(std::size(kModelNames) == std::variant_size_v<ModelSettings>);
 
 Vec3d normalised(const ObjectReader& r, const std::string& key, Vec3d v, int dim) {
   double len = 0.0;
@@ -127,7 +130,7 @@ ColliderDesc parseCollider(const ObjectReader& r, int dim, std::size_t index, bo
 }
 
 void parseModel(const ObjectReader& r, Scene& scene) {
-  const std::string type = r.choice("type", {"clavet", "seed_field", "sph"});
+  const std::string type = r.choice("type", {kModelNames, kModelNames + std::variant_size_v<ModelSettings>});
   if (type == "clavet") {
     ClavetSettings s;
     readFields<ClavetSettings>(r, s, clavetKeys());
@@ -163,10 +166,7 @@ void parseOutput(const ObjectReader& r, OutputSettings& o) {
 
 }  // namespace
 
-std::string_view modelName(const ModelSettings& model) {
-  constexpr std::string_view kNames[] = {"clavet", "seed_field", "sph"};
-  return kNames[model.index()];
-}
+std::string_view modelName(const ModelSettings& model) { return kModelNames[model.index()]; }
 
 double interactionRadius(const ModelSettings& model) {
   if (const auto* seed = std::get_if<SeedFieldSettings>(&model)) return 2.0 * seed->radius;

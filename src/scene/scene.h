@@ -47,14 +47,13 @@ struct EmitterDesc {
   double flowRate = 0.0;         ///< nozzle volume rate, m^3/s (or 0 and particleRate)
   double particleRate = 0.0;     ///< nozzle particles per second
   double start = 0.0, stop = 1e30;  ///< nozzle active interval, s
-  // --- vents (scene/vent_keys.h, docs/colliders.md) ---
+  // vents: scene/vent_keys.h, docs/colliders.md
   double radiusB = 0.0;             ///< vent second semi-axis, m (radius is the first)
   Vec3d majorAxis{1, 0, 0};         ///< vent direction of the first semi-axis (made perpendicular)
   std::vector<std::array<double, 2>> rateKeys;  ///< vent (time s, effusion rate m^3/s), linear
   bool speedFromRate = false;       ///< vent exit speed = rate / area (no "speed" given)
   std::string surface;              ///< vent: collider the opening sits on ("" = as given)
   bool directionFromSurface = false;  ///< vent: direction = the surface normal
-  // --- end vents ---
   std::optional<double> temperature;  ///< K, emission temperature (thermal scenes; default eruption)
 };
 
@@ -64,12 +63,11 @@ struct ColliderDesc {
   bool inside = false;
   Vec3d point{}, normal{}, halfExtents{}, pointB{}, velocity{};
   double radius = 0.0, friction = 0.0, stickiness = 0.0, stickDistance = 0.0;
-  // --- sampled shapes and animation (scene/terrain_keys.h, docs/colliders.md) ---
+  // sampled shapes and animation: scene/terrain_keys.h, docs/colliders.md
   std::shared_ptr<const SdfGrid> mesh;          ///< type "mesh"
   std::shared_ptr<const HeightGrid> terrain;    ///< type "heightfield"
   std::vector<ColliderKey> keys;                ///< keyframed pose (empty: constant velocity)
   Vec3d pivot{};                                ///< rotation centre, m
-  // --- end sampled shapes and animation ---
   std::optional<double> temperature;  ///< K: held at this temperature (thermal heat sink)
 };
 
