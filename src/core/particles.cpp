@@ -5,6 +5,7 @@
 #include <cstring>
 #include <numeric>
 
+#include "core/attributes.h"
 #include "core/parallel.h"
 
 namespace molten {
@@ -180,6 +181,31 @@ NonFiniteReport findNonFinite(const ParticleSet<D>& particles) {
   return {};
 }
 
+namespace {
+inline bool solid(float state) { return state >= 0.5f; }
+}  // namespace
+
+template <int D>
+void moveSolidsLast(const ParticleSet<D>& particles, std::vector<std::uint32_t>& order) {
+  const auto state = particles.attribute(kState);
+  if (state.empty()) return;
+  std::stable_partition(order.begin(), order.end(), [&](std::uint32_t k) { return !solid(state[k]); });
+}
+
+template <int D>
+std::size_t moltenPrefix(const ParticleSet<D>& particles) {
+  const auto state = particles.attribute(kState);
+  return std::size_t(std::find_if(state.begin(), state.end(), solid) - state.begin()) +
+         (state.empty() ? particles.size() : 0);
+}
+
+template <int D>
+std::size_t moltenCount(const ParticleSet<D>& particles) {
+  const auto state = particles.attribute(kState);
+  if (state.empty()) return particles.size();
+  return std::size_t(std::count_if(state.begin(), state.end(), [](float s) { return !solid(s); }));
+}
+
 template class ParticleSet<2>;
 template class ParticleSet<3>;
 template std::uint64_t stateHash(const ParticleSet<2>&);
@@ -190,5 +216,11 @@ template Vec3 angularMomentum(const ParticleSet<3>&);
 template std::uint64_t stateHash(const ParticleSet<3>&);
 template NonFiniteReport findNonFinite(const ParticleSet<2>&);
 template NonFiniteReport findNonFinite(const ParticleSet<3>&);
+template void moveSolidsLast(const ParticleSet<2>&, std::vector<std::uint32_t>&);
+template void moveSolidsLast(const ParticleSet<3>&, std::vector<std::uint32_t>&);
+template std::size_t moltenPrefix(const ParticleSet<2>&);
+template std::size_t moltenPrefix(const ParticleSet<3>&);
+template std::size_t moltenCount(const ParticleSet<2>&);
+template std::size_t moltenCount(const ParticleSet<3>&);
 
 }  // namespace molten

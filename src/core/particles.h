@@ -122,6 +122,17 @@ struct NonFiniteReport {
 template <int D>
 NonFiniteReport findNonFinite(const ParticleSet<D>& particles);
 
+/// Solid particles ("state" 1) behind the molten ones: stably partitions `order` (new k = old
+/// order[k]) so that models that treat solids as walls (SPH) find the molten ones first.
+template <int D>
+void moveSolidsLast(const ParticleSet<D>& particles, std::vector<std::uint32_t>& order);
+/// The number of molten particles before the first solid one (all of them without a "state").
+template <int D>
+std::size_t moltenPrefix(const ParticleSet<D>& particles);
+/// The number of molten particles.
+template <int D>
+std::size_t moltenCount(const ParticleSet<D>& particles);
+
 /// Order-sensitive 64-bit FNV-1a hash of positions and velocities (the determinism check).
 template <int D>
 std::uint64_t stateHash(const ParticleSet<D>& particles);

@@ -104,24 +104,49 @@ double SphModel<D>::cflTimeStep(const ParticleSet<D>& p, const Vec<D>& g, double
   return remaining / std::max(pieces, 1.0);
 }
 
-// One DFSPH step (BK17 Alg. 1) with the implicit viscosity as the non-pressure force.
+// Frozen particles wall the molten ones in with the rest volume they had as fluid, so the density
+// sum across the molten-solid contact is that of the fluid's own lattice (no compression step).
 template <int D>
-void SphModel<D>::subStep(ParticleSet<D>& p, std::span<const Collider<D>> colliders, const Vec<D>& g,
-                          double dt, StepReport& report) {
+const SphBoundary<D>& SphModel<D>::gatherWalls(const ParticleSet<D>& p, std::size_t molten,
+                                               std::span<const Collider<D>> colliders) {
+  const SphBoundary<D>* walls = &boundary_;
+  if (molten < p.size()) {
+    walls_.x = boundary_.x;
+    walls_.volume = boundary_.volume;
+    walls_.collider = boundary_.collider;
+    const auto x = p.positions();
+    const auto m = p.masses();
+    for (std::size_t i = molten; i < p.size(); ++i) {
+      walls_.x.push_back(x[i]);
+      walls_.volume.push_back(m[i] / (settings_.restDensity * latticeSum_));
+      walls_.collider.push_back(SphBoundary<D>::kFrozenParticle);
+    }
+    walls = &walls_;
+  }
+  scratch_.boundaryVelocity.resize(walls->x.size());
+  for (std::size_t b = 0; b < walls->x.size(); ++b)
+    scratch_.boundaryVelocity[b] = walls->frozen(b) ? Vec<D>{} : colliders[walls->collider[b]].velocity;
+  return *walls;
+}
+
+// One DFSPH step (BK17 Alg. 1) with the implicit viscosity as the non-pressure force, on the
+// molten particles [0, molten).
+template <int D>
+void SphModel<D>::subStep(ParticleSet<D>& p, std::size_t molten, std::span<const Collider<D>> colliders,
+                          const Vec<D>& g, double dt, StepReport& report) {
   const SphSettings& s = settings_;
   const PeriodicBox<D> box = periodicBoxOf<D>(s);
-  auto x = p.positions();
-  auto v = p.velocities();
+  auto x = p.positions().first(molten);
+  auto v = p.velocities().first(molten);
+  const SphBoundary<D>& walls = gatherWalls(p, molten, colliders);
   // Neighbourhoods, densities and DFSPH factors at x^n.
-  builder_.build(x, boundary_.x, box, kernel_, pairs_);
+  builder_.build(x, walls.x, box, kernel_, pairs_);
   scratch_.latticeSum = latticeSum_;
   scratch_.laplacianCalibration = laplacianCalibration_;
-  scratch_.volume.resize(p.size());
+  scratch_.volume.resize(molten);
   const auto m = p.masses();
-  for (std::size_t i = 0; i < p.size(); ++i) scratch_.volume[i] = m[i] / (s.restDensity * latticeSum_);
-  scratch_.boundaryVelocity.resize(boundary_.x.size());
-  for (std::size_t b = 0; b < boundary_.x.size(); ++b) scratch_.boundaryVelocity[b] = colliders[boundary_.collider[b]].velocity;
-  computeDensities(pairs_, boundary_, kernel_, scratch_);
+  for (std::size_t i = 0; i < molten; ++i) scratch_.volume[i] = m[i] / (s.restDensity * latticeSum_);
+  computeDensities(pairs_, walls, kernel_, scratch_);
   recordDensityError(report);
   // Gauss-Seidel needs g_ji = -g_ij, i.e. equal rest volumes (one particle mass); else Jacobi.
   const auto [vLo, vHi] = std::minmax_element(scratch_.volume.begin(), scratch_.volume.end());
@@ -131,38 +156,40 @@ void SphModel<D>::subStep(ParticleSet<D>& p, std::span<const Collider<D>> collid
                 : gaussSeidel_               ? kGaussSeidelRelaxation
                                              : automaticRelaxation(s.radius, s.particleSpacing);
   warm_.prepare(p.layoutVersion(), p.size());
+  const auto warmPressure = std::span<double>(warm_.pressure).first(molten);
+  const auto warmDivergence = std::span<double>(warm_.divergence).first(molten);
   double err = 0.0;
   if (s.divergenceSolve)  // Alg. 1 line 3: make v^n divergence-free
     report.divergenceIterations += pressureSolve(true, v, dt, s.divergenceTolerance, err,
-                                                 s.warmStart ? std::span<double>(warm_.divergence) : std::span<double>{}, false);
+                                                 s.warmStart ? warmDivergence : std::span<double>{}, false);
   // Yield-stress viscosities from the strain rate of v^n, the last solved velocity (lagged one
   // step, as in Shao & Lo 2003): a deposit at rest then has the plug viscosity. The predicted v*
   // carries g dt against the no-slip walls (a shear rate of g dt / spacing) and never comes to rest.
   computeViscosities<D>(p, pairs_, s, std::span<const Vec<D>>(v.data(), v.size()), scratch_);
   // Non-pressure forces: gravity explicitly, viscosity implicitly (Weiler 2018).
-  parallelFor(0, p.size(), [&](std::size_t i) { v[i] += g * dt; }, 4096);
+  parallelFor(0, molten, [&](std::size_t i) { v[i] += g * dt; }, 4096);
   // The last sub-step's pressure (the density solve's warm start) goes in with gravity, before the
   // viscosity solve, as in incremental pressure-correction schemes (Goda 1979; van Kan 1986): the
   // viscosity step then no longer carries the fluid's weight on the no-slip walls only for the
   // density solve to move it back (noise of about g dt at the walls).
   if (s.warmStart)
-    warmStartPressure<D>(false, pairs_, v, dt, scratch_, std::span<const double>(warm_.pressure),
+    warmStartPressure<D>(false, pairs_, v, dt, scratch_, std::span<const double>(warmPressure),
                          gaussSeidel_ ? WarmStartMode::Full : WarmStartMode::Halved);
   double residual = 0.0;
-  report.viscosityIterations += solveViscosity(p, pairs_, boundary_, colliders, scratch_, s.radius, dt,
+  report.viscosityIterations += solveViscosity(p, pairs_, walls, colliders, scratch_, s.radius, dt,
                                                s.viscosityTolerance, s.maxViscosityIterations, v, residual,
-                                               s.warmStart ? std::span<Vec<D>>(warm_.viscousChange) : std::span<Vec<D>>{});
+                                               s.warmStart ? std::span<Vec<D>>(warm_.viscousChange).first(molten) : std::span<Vec<D>>{});
   report.viscosityResidual = std::max(report.viscosityResidual, residual);
   // Alg. 1 line 7: constant density.
   report.pressureIterations += pressureSolve(false, v, dt, s.densityTolerance, err,
-                                             s.warmStart ? std::span<double>(warm_.pressure) : std::span<double>{}, s.warmStart);
+                                             s.warmStart ? warmPressure : std::span<double>{}, s.warmStart);
   report.pressureResidual = std::max(report.pressureResidual, err);
-  parallelFor(0, p.size(), [&](std::size_t i) {
+  parallelFor(0, molten, [&](std::size_t i) {
     x[i] += v[i] * dt;
     box.wrap(x[i]);
   }, 4096);
   projectOutOfColliders<D>(x, v, colliders, 0.5 * s.particleSpacing);
-  for (std::size_t b = 0; b < boundary_.x.size(); ++b) boundary_.x[b] += scratch_.boundaryVelocity[b] * dt;
+  for (std::size_t b = 0; b < boundary_.x.size(); ++b) boundary_.x[b] += colliders[boundary_.collider[b]].velocity * dt;
   if (!std::isfinite(residual) || residual > s.viscosityTolerance * 1e6)
     report.failure = "the implicit viscosity solve diverged (CG residual not finite or growing)";
   else if (!std::isfinite(err) || err > 0.1)
@@ -198,11 +225,21 @@ StepReport SphModel<D>::step(ParticleSet<D>& particles, std::span<const Collider
     sampleBoundary<D>(colliders, particles.positions(), settings_, boundary_);
     computeBoundaryVolumes(boundary_, settings_, kernel_);
   }
+  if (moltenPrefix(particles) != moltenCount(particles)) {  // solids last (a caller without the sort)
+    std::vector<std::uint32_t> order(particles.size());
+    for (std::uint32_t k = 0; k < order.size(); ++k) order[k] = k;
+    moveSolidsLast(particles, order);
+    const std::uint64_t before = particles.layoutVersion();
+    particles.permute(order);
+    warm_.permute(order, before, particles.layoutVersion());
+  }
+  const std::size_t molten = moltenPrefix(particles);
+  for (Vec<D>& u : particles.velocities().subspan(molten)) u = Vec<D>{};  // solids are static
   double done = 0.0;
   report.dt = std::numeric_limits<double>::infinity();
-  while (done < dt * (1.0 - 1e-12) && !particles.empty()) {
+  while (done < dt * (1.0 - 1e-12) && molten > 0) {
     const double h = cflTimeStep(particles, gravity, dt - done);
-    subStep(particles, colliders, gravity, h, report);
+    subStep(particles, molten, colliders, gravity, h, report);
     done += h;
     report.dt = std::min(report.dt, h);
     ++report.subSteps;
@@ -211,10 +248,18 @@ StepReport SphModel<D>::step(ParticleSet<D>& particles, std::span<const Collider
   if (report.subSteps == 0) report.dt = dt;
   if (report.subSteps > 0) {  // the last sub-step's density at its start, kg/m^3, into the cache
     auto rho = particles.addAttribute(kDensity, float(settings_.restDensity));
-    parallelFor(0, particles.size(), [&](std::size_t i) { rho[i] = float(settings_.restDensity * scratch_.density[i]); }, 4096);
+    parallelFor(0, particles.size(), [&](std::size_t i) {
+      rho[i] = float(settings_.restDensity * (i < molten ? scratch_.density[i] : 1.0));
+    }, 4096);
   }
+  // A frozen particle's warm starts are stale when it melts again.
+  if (warm_.pressure.size() == particles.size())
+    for (std::size_t i = molten; i < particles.size(); ++i) {
+      warm_.pressure[i] = warm_.divergence[i] = 0.0;
+      warm_.viscousChange[i] = Vec<D>{};
+    }
   report.particles = particles.size();
-  report.meanNeighbors = particles.empty() ? 0.0 : double(pairs_.j.size()) / double(particles.size());
+  report.meanNeighbors = molten == 0 ? 0.0 : double(pairs_.j.size()) / double(molten);
   const double top = maxSpeedSquared<D>(particles.velocities(), particles.positions());
   report.maxSpeed = std::sqrt(top);
   report.finite = std::isfinite(top) && report.failure == nullptr;

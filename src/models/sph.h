@@ -77,13 +77,16 @@ PeriodicBox<D> periodicBoxOf(const SphSettings& s) {
   return box;
 }
 
-/// Boundary particles (Akinci 2012): positions, volumes, the collider each samples.
+/// Boundary particles (Akinci 2012): positions, volumes, the collider each samples, or
+/// kFrozenParticle for a solid lava particle (state 1) that walls the molten ones in.
 template <int D>
 struct SphBoundary {
+  static constexpr std::uint32_t kFrozenParticle = 0xffffffffu;
   std::vector<Vec<D>> x;
-  std::vector<double> volume;        ///< V_b = 1 / sum_k W_bk, m^D
+  std::vector<double> volume;        ///< V_b = 1 / sum_k W_bk, m^D (a frozen particle: its rest volume)
   std::vector<std::uint32_t> collider;
   bool sampled = false;
+  bool frozen(std::size_t b) const { return collider[b] == kFrozenParticle; }
 };
 
 /// Per-sub-step scratch, recomputed from the particle set every sub-step (never permuted).
@@ -155,7 +158,9 @@ class SphModel {
  public:
   explicit SphModel(const SphSettings& settings);
 
-  /// Advances by dt in CFL sub-steps (each <= dt and <= maxTimeStep).
+  /// Advances by dt in CFL sub-steps (each <= dt and <= maxTimeStep). Solid particles (state 1 of
+  /// the thermal stage) do not move: they join the boundary particles, with their rest volumes, as
+  /// no-slip walls of the molten ones (moved behind them first unless the caller's sort did).
   StepReport step(ParticleSet<D>& particles, std::span<const Collider<D>> colliders,
                   const Vec<D>& gravity, double dt);
 
@@ -166,6 +171,8 @@ class SphModel {
   /// Steps between spatial sorts: every step, as a step holds many CFL sub-steps and the
   /// Gauss-Seidel sweeps walk the particles block by block in memory order.
   static constexpr long sortInterval() { return 1; }
+  /// Solid particles are static walls (see step()); the sort puts them behind the molten ones.
+  static constexpr bool solidsLast() { return true; }
   const SphSettings& settings() const { return settings_; }
   SphSettings& settings() { return settings_; }
   const SphBoundary<D>& boundary() const { return boundary_; }
@@ -186,8 +193,11 @@ class SphModel {
   /// The divergence or density solve with the configured pressure solver.
   int pressureSolve(bool divergence, std::span<Vec<D>> v, double dt, double tolerance, double& error,
                     std::span<double> warm, bool warmApplied);
-  void subStep(ParticleSet<D>& particles, std::span<const Collider<D>> colliders, const Vec<D>& gravity,
-               double dt, StepReport& report);
+  void subStep(ParticleSet<D>& particles, std::size_t molten, std::span<const Collider<D>> colliders,
+               const Vec<D>& gravity, double dt, StepReport& report);
+  /// The walls of this sub-step: the collider samples, and the frozen particles [molten, size).
+  const SphBoundary<D>& gatherWalls(const ParticleSet<D>& particles, std::size_t molten,
+                                    std::span<const Collider<D>> colliders);
 
   SphSettings settings_;
   CubicSplineKernel<D> kernel_;
@@ -196,6 +206,7 @@ class SphModel {
   bool gaussSeidel_ = true;          ///< this sub-step's pressure solver (Jacobi where masses differ)
   double relaxation_ = 1.0;          ///< and its omega
   SphBoundary<D> boundary_;
+  SphBoundary<D> walls_;             ///< boundary_ plus the frozen particles (when there are any)
   SphPairs<D> pairs_;
   PairBuilder<D> builder_;
   SphScratch<D> scratch_;

@@ -2,6 +2,7 @@
 // "Versatile rigid-fluid coupling for incompressible SPH", ACM TOG 31(4)).
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "core/parallel.h"
 #include "models/sph.h"
@@ -91,22 +92,32 @@ void sampleBoundary(std::span<const Collider<D>> colliders, std::span<const Vec<
       x[k] = lo[k] + (double(rest % dims[k]) + 0.5) * a;
       rest /= dims[k];
     }
+    // One sample per lattice point, of the collider whose surface is nearest: where solids overlap
+    // (two planes at a corner) each would put one there, and the volume cap below would not halve
+    // the pair, so the corner would weigh twice and eject the fluid particle next to it.
+    std::uint32_t owner = ~std::uint32_t(0);
+    double nearest = std::numeric_limits<double>::infinity();
+    Vec<D> sample{};
     for (std::uint32_t c = 0; c < colliders.size(); ++c) {
-      if (isBoxContainer(colliders[c])) {
-        Vec<D> y;
-        if (containerLayers(colliders[c], x, a, layers, y)) {
-          boundary.x.push_back(y);
-          boundary.collider.push_back(c);
-        }
-        continue;
-      }
+      Vec<D> y;
       const double d = colliders[c].distance(x);
-      if (!(d <= 0.0)) continue;
-      const double layer = std::floor(-d / a + 1e-6);  // bin [l a, (l + 1) a) behind the surface
-      if (layer >= layers) continue;
-      boundary.x.push_back(x + colliders[c].outwardNormal(x) * (d + (layer + 0.5) * a));
-      boundary.collider.push_back(c);
+      if (isBoxContainer(colliders[c])) {
+        if (!containerLayers(colliders[c], x, a, layers, y)) continue;
+      } else {
+        if (!(d <= 0.0)) continue;
+        const double layer = std::floor(-d / a + 1e-6);  // bin [l a, (l + 1) a) behind the surface
+        if (layer >= layers) continue;
+        y = x + colliders[c].outwardNormal(x) * (d + (layer + 0.5) * a);
+      }
+      if (-d < nearest) {
+        nearest = -d;
+        owner = c;
+        sample = y;
+      }
     }
+    if (owner == ~std::uint32_t(0)) continue;
+    boundary.x.push_back(sample);
+    boundary.collider.push_back(owner);
   }
 }
 

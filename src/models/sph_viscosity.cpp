@@ -61,7 +61,8 @@ inline double morrisFactor(double fluidDistance, double wallDepth) {
 }
 
 /// The CG pair vectors a_ij = sqrt(dt g_ij) x_ij, the right-hand side M v* + dt sum_b g_ib x_ib (x_ib . v_b) and the inverse
-/// diagonal blocks m_i I + dt sum_j g_ij x_ij x_ij^T. Wall pairs use mu_b = friction mu_i.
+/// diagonal blocks m_i I + dt sum_j g_ij x_ij x_ij^T. Wall pairs use mu_b = friction mu_i (frozen
+/// particles: mu_i, at rest).
 template <int D>
 void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
                        std::span<const Collider<D>> colliders, SphScratch<D>& s, double h, double dt,
@@ -78,7 +79,7 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
   // (not per pair). A periodic image of a wall particle has its original's depth.
   s.boundaryDepth.resize(boundary.x.size());
   parallelFor(0, boundary.x.size(), [&](std::size_t b) {
-    s.boundaryDepth[b] = -colliders[boundary.collider[b]].distance(boundary.x[b]);
+    s.boundaryDepth[b] = boundary.frozen(b) ? 0.0 : -colliders[boundary.collider[b]].distance(boundary.x[b]);
   }, 4096);
   parallelFor(0, n, [&](std::size_t i) {
     const double Vi = s.latticeSum * s.volume[i] / s.density[i];
@@ -91,7 +92,10 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
       const Vec<D>& x = pairs.xij[k];
       const double kernel = -pairs.dWr[k] / (squaredNorm(x) + eps);
       double g;
-      if (pairs.isBoundary(k)) {
+      if (pairs.isBoundary(k) && boundary.frozen(j - pairs.fluidCount)) {
+        // A frozen particle is a fluid neighbour held at rest (no slip, on the fluid's lattice).
+        g = factor * s.viscosity[i] * Vi * boundary.volume[j - pairs.fluidCount] * kernel;
+      } else if (pairs.isBoundary(k)) {
         const std::uint32_t b = j - pairs.fluidCount;
         const Collider<D>& wall = colliders[boundary.collider[b]];
         if (boundary.collider[b] != distanceOf) {

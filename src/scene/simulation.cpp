@@ -89,10 +89,14 @@ std::size_t Simulation<D>::removeOutsideDomain() {
 template <int D>
 void Simulation<D>::spatialSort() {
   // All particle arrays are reordered in one place (ParticleSet::permute) by grid cell, so that
-  // neighbours are close in memory.
+  // neighbours are close in memory; solids last for models that treat them as walls.
   const double h = std::visit([](const auto& m) { return m.settings().radius; }, model_);
   sortGrid_.build(particles_.positions(), h, 0);
-  const std::vector<std::uint32_t> order(sortGrid_.sortedOrder().begin(), sortGrid_.sortedOrder().end());
+  std::vector<std::uint32_t> order(sortGrid_.sortedOrder().begin(), sortGrid_.sortedOrder().end());
+  std::visit([&](const auto& model) {
+    if constexpr (requires { model.solidsLast(); })
+      if (model.solidsLast()) moveSolidsLast(particles_, order);
+  }, model_);
   const std::uint64_t before = particles_.layoutVersion();
   particles_.permute(order);
   std::visit([&](auto& model) {
