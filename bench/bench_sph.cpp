@@ -6,13 +6,21 @@
 // (0: molten's defaults; 1: SPlisHSPlasH's default viscosity tolerances, CG relative residual 1e-2
 // and at most 100 iterations; 2: those and its CFL rule, dt = 0.5 * 0.4 * diameter / v_max, i.e.
 // cfl 0.2 against molten's 0.4), log10 of the viscosity in Pa s (4: the scene's 1e4; 3: 1e3, the
-// issue's SPlisHSPlasH figure), pressure solver (0: Gauss-Seidel, molten's default; 1: Jacobi).
+// issue's SPlisHSPlasH figure), pressure solver (0: Gauss-Seidel, molten's default; 1: Jacobi),
+// thermal (0: isothermal; 1: a thermal section whose Arrhenius mu is the same 10^log10_mu at the
+// start and which gives every particle a Ryerson yield stress, so each sub-step also computes the
+// strain rates and the thermal stage runs after each step: the coupled cost against the same run
+// isothermal, as a ratio of the two rows; 2: the same cooling 100 times faster, time_scale 100, whose
+// cold skin is far more viscous, so the viscosity solve needs more CG iterations).
 // Run: build/bench/bench_sph --benchmark_counters_tabular=true [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <fstream>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "core/parallel.h"
 #include "scene/simulation.h"
@@ -30,7 +38,26 @@ void damBreak(benchmark::State& state) {
   }
   if (state.range(2) == 2) sets.push_back("model.cfl=0.2");
   if (state.range(4) == 1) sets.push_back("model.pressure_solver=\"jacobi\"");
-  auto scene = molten::loadScene(std::string(MOLTEN_SOURCE_DIR) + "/scenes/lava_dam_break_sph.json", sets);
+  const std::string path = std::string(MOLTEN_SOURCE_DIR) + "/scenes/lava_dam_break_sph.json";
+  auto scene = molten::loadScene(path, sets);
+  if (scene && state.range(5) >= 1) {
+    // The same scene with mu(T) and tau0(T) per particle: basalt-like, 1400 K at the start, 50 K
+    // below its liquidus (crystal fraction 0.13, tau0 = 9 Pa; real time: the 0.5 s cool the surface a little).
+    nlohmann::json j = nlohmann::json::parse(std::ifstream(path), nullptr, true, true);
+    j["model"].erase("viscosity");
+    j["particle_spacing"] = spacing;
+    j["thermal"] = {{"material", {{"density", 2700.0}, {"viscosity_law", "arrhenius"},
+                                  {"reference_viscosity", std::pow(10.0, double(state.range(3)))},
+                                  {"reference_temperature", 1400.0}, {"eruption_temperature", 1400.0},
+                                  {"liquidus_temperature", 1450.0}, {"yield_law", "ryerson"}}},
+                    {"time_scale", state.range(5) == 2 ? 100.0 : 1.0}};
+    for (const std::string& set : sets)
+      if (set.rfind("model.", 0) == 0 && set.rfind("model.viscosity=", 0) != 0) {
+        const auto eq = set.find('=');
+        j["model"][set.substr(6, eq - 6)] = nlohmann::json::parse(set.substr(eq + 1));
+      }
+    scene = molten::parseScene(j, path);
+  }
   if (!scene) {
     state.SkipWithError(scene.error().message.c_str());
     return;
@@ -54,6 +81,7 @@ void damBreak(benchmark::State& state) {
   }
   const double n = double(sim.particles().size());
   state.counters["particles"] = n;
+  if (state.range(5) >= 1) state.counters["solid_fraction"] = sim.thermalReport().solidFraction;
   state.counters["sub_steps_per_frame"] = double(subSteps) / double(state.iterations());
   state.counters["pressure_its_per_sub_step"] = double(pressure) / double(subSteps);
   state.counters["divergence_its_per_sub_step"] = double(divergence) / double(subSteps);
@@ -65,15 +93,18 @@ void damBreak(benchmark::State& state) {
 }
 
 // 12 timed frames (0.5 s: the collapse and the start of the spreading); the 197k rows 3 frames.
+// The thermal + yield rows follow their isothermal twins (filter "damBreak/200/2/0/4/0/"), so that
+// a run gives the coupled cost as a ratio.
 BENCHMARK(damBreak)
-    ->ArgNames({"spacing_0.1mm", "threads", "splishsplash", "log10_mu", "jacobi"})
-    ->Args({400, 1, 0, 4, 0})->Args({400, 2, 0, 4, 0})->Args({200, 1, 0, 4, 0})->Args({200, 2, 0, 4, 0})
-    ->Args({200, 2, 1, 4, 0})->Args({200, 2, 0, 3, 0})->Args({200, 2, 0, 3, 1})->Args({200, 2, 1, 3, 0})
-    ->Args({200, 2, 2, 3, 0})
+    ->ArgNames({"spacing_0.1mm", "threads", "splishsplash", "log10_mu", "jacobi", "thermal"})
+    ->Args({400, 1, 0, 4, 0, 0})->Args({400, 2, 0, 4, 0, 0})->Args({400, 2, 0, 4, 0, 1})
+    ->Args({200, 1, 0, 4, 0, 0})->Args({200, 2, 0, 4, 0, 0})->Args({200, 2, 0, 4, 0, 1})->Args({200, 2, 0, 4, 0, 2})
+    ->Args({200, 2, 1, 4, 0, 0})->Args({200, 2, 0, 3, 0, 0})->Args({200, 2, 0, 3, 1, 0})->Args({200, 2, 1, 3, 0, 0})
+    ->Args({200, 2, 2, 3, 0, 0})
     ->Unit(benchmark::kSecond)->Iterations(12)->UseRealTime();
 BENCHMARK(damBreak)
-    ->ArgNames({"spacing_0.1mm", "threads", "splishsplash", "log10_mu", "jacobi"})
-    ->Args({125, 2, 0, 3, 0})->Args({125, 2, 0, 3, 1})->Args({125, 2, 1, 3, 0})->Args({125, 2, 2, 3, 0})
+    ->ArgNames({"spacing_0.1mm", "threads", "splishsplash", "log10_mu", "jacobi", "thermal"})
+    ->Args({125, 2, 0, 3, 0, 0})->Args({125, 2, 0, 3, 1, 0})->Args({125, 2, 1, 3, 0, 0})->Args({125, 2, 2, 3, 0, 0})
     ->Unit(benchmark::kSecond)->Iterations(3)->UseRealTime();
 
 }  // namespace

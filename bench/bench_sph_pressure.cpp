@@ -63,7 +63,7 @@ const Frozen& frozen(int spacingTenthMm) {
     s.v.assign(p.velocities().begin(), p.velocities().end());
     s.particles = p;
     s.colliders.assign(sim.colliders().begin(), sim.colliders().end());
-    computeViscosities<3>(s.particles, s.pairs, s.settings, s.particles.velocities(), s.scratch);
+    computeViscosities<3>(s.particles, s.pairs, s.boundary, s.colliders, s.settings, s.particles.velocities(), s.scratch);
     for (std::uint32_t i = 0; i < s.pairs.fluidCount; ++i) s.fluidPairs += s.pairs.fluidEndOf(i) - s.pairs.begin(i);
     return out;
   }();

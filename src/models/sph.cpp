@@ -165,7 +165,7 @@ void SphModel<D>::subStep(ParticleSet<D>& p, std::size_t molten, std::span<const
   // Yield-stress viscosities from the strain rate of v^n, the last solved velocity (lagged one
   // step, as in Shao & Lo 2003): a deposit at rest then has the plug viscosity. The predicted v*
   // carries g dt against the no-slip walls (a shear rate of g dt / spacing) and never comes to rest.
-  computeViscosities<D>(p, pairs_, s, std::span<const Vec<D>>(v.data(), v.size()), scratch_);
+  computeViscosities<D>(p, pairs_, walls, colliders, s, std::span<const Vec<D>>(v.data(), v.size()), scratch_);
   // Non-pressure forces: gravity explicitly, viscosity implicitly (Weiler 2018).
   parallelFor(0, molten, [&](std::size_t i) { v[i] += g * dt; }, 4096);
   // The last sub-step's pressure (the density solve's warm start) goes in with gravity, before the

@@ -254,9 +254,11 @@ template <int D>
 void warmStartPressure(bool divergence, const SphPairs<D>& pairs, std::span<Vec<D>> v, double dt,
                        SphScratch<D>& scratch, std::span<const double> warm, WarmStartMode mode);
 /// Effective viscosity per particle: the "viscosity" attribute or the constant, plus the yield term
-/// of the "yield_stress" attribute or the constant, at the strain rate of the velocities v.
+/// of the "yield_stress" attribute or the constant, at the strain rate of the velocities v (wall
+/// pairs with the velocities the viscosity solve gives the boundary particles).
 template <int D>
-void computeViscosities(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphSettings& s,
+void computeViscosities(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
+                        std::span<const Collider<D>> colliders, const SphSettings& s,
                         std::span<const Vec<D>> v, SphScratch<D>& scratch);
 /// Weiler 2018 implicit viscosity solve on v (in: v*, out: v^{n+1}). Returns CG iterations.
 /// warm (empty: start from v*): in, the previous viscous change v^{n+1} - v*; out, this one's.

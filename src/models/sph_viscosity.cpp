@@ -60,6 +60,15 @@ inline double morrisFactor(double fluidDistance, double wallDepth) {
   return 1.0 + (fluidDistance > 0.0 ? std::min(wallDepth / fluidDistance, kBetaMax) : kBetaMax);
 }
 
+/// Depth of each wall sample behind its collider's surface (0 for frozen particles).
+template <int D>
+void computeWallDepths(const SphBoundary<D>& boundary, std::span<const Collider<D>> colliders, SphScratch<D>& s) {
+  s.boundaryDepth.resize(boundary.x.size());
+  parallelFor(0, boundary.x.size(), [&](std::size_t b) {
+    s.boundaryDepth[b] = boundary.frozen(b) ? 0.0 : -colliders[boundary.collider[b]].distance(boundary.x[b]);
+  }, 4096);
+}
+
 /// The CG pair vectors a_ij = sqrt(dt g_ij) x_ij, the right-hand side M v* + dt sum_b g_ib x_ib (x_ib . v_b) and the inverse
 /// diagonal blocks m_i I + dt sum_j g_ij x_ij x_ij^T. Wall pairs use mu_b = friction mu_i (frozen
 /// particles: mu_i, at rest).
@@ -77,10 +86,7 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
   s.rhs.resize(n);
   // Wall distances once per boundary particle and, below, once per fluid particle and collider
   // (not per pair). A periodic image of a wall particle has its original's depth.
-  s.boundaryDepth.resize(boundary.x.size());
-  parallelFor(0, boundary.x.size(), [&](std::size_t b) {
-    s.boundaryDepth[b] = boundary.frozen(b) ? 0.0 : -colliders[boundary.collider[b]].distance(boundary.x[b]);
-  }, 4096);
+  computeWallDepths(boundary, colliders, s);
   parallelFor(0, n, [&](std::size_t i) {
     const double Vi = s.latticeSum * s.volume[i] / s.density[i];
     double block[D * D] = {};
@@ -144,14 +150,36 @@ double dotAll(std::span<const Vec<D>> a, std::span<const Vec<D>> b) {
 }  // namespace
 
 namespace {
+// v_j - v_i of a wall pair as the viscosity solve sees it: a collider sample carries the Morris
+// velocity v_w - (beta)(v_i - v_w) (morrisFactor = 1 + beta) scaled by the friction, so the rate
+// of a fluid particle sheared against a no-slip floor is its velocity over its distance to the
+// surface, not over the distance to the sample (half of it); a frozen particle is at rest.
 template <int D>
-double strainRate(const SphPairs<D>& pairs, const SphScratch<D>& s, std::span<const Vec<D>> v, std::uint32_t i) {
+Vec<D> wallVelocityDifference(const SphBoundary<D>& boundary, std::span<const Collider<D>> colliders,
+                              const SphScratch<D>& s, std::uint32_t b, const Vec<D>& xi, const Vec<D>& vi,
+                              std::uint32_t& distanceOf, double& distance) {
+  if (boundary.frozen(b)) return -vi;
+  const Collider<D>& wall = colliders[boundary.collider[b]];
+  if (boundary.collider[b] != distanceOf) {
+    distanceOf = boundary.collider[b];
+    distance = wall.distance(xi);
+  }
+  return (s.boundaryVelocity[b] - vi) * (wall.friction * morrisFactor(distance, s.boundaryDepth[b]));
+}
+
+template <int D>
+double strainRate(const SphPairs<D>& pairs, const SphBoundary<D>& boundary, std::span<const Collider<D>> colliders,
+                  const SphScratch<D>& s, std::span<const Vec<D>> x, std::span<const Vec<D>> v, std::uint32_t i) {
   double grad[D][D] = {}, moment[D * D] = {};
+  std::uint32_t distanceOf = ~std::uint32_t(0);
+  double distance = 0.0;
   for (std::uint32_t k = pairs.begin(i); k < pairs.end(i); ++k) {
     const std::uint32_t j = pairs.j[k];
     const bool wall = pairs.isBoundary(k);
     const double w = (wall ? s.volume[i] : s.volume[j] / s.density[j]) * pairs.dWr[k];
-    const Vec<D> dv = ((wall ? s.boundaryVelocity[j - pairs.fluidCount] : v[j]) - v[i]) * w;
+    const Vec<D> dv = (wall ? wallVelocityDifference<D>(boundary, colliders, s, j - pairs.fluidCount, x[i], v[i],
+                                                        distanceOf, distance)
+                            : v[j] - v[i]) * w;
     for (int r = 0; r < D; ++r)
       for (int c = 0; c < D; ++c) {
         grad[r][c] += dv[r] * pairs.xij[k][c];
@@ -179,21 +207,24 @@ double strainRate(const SphPairs<D>& pairs, const SphScratch<D>& s, std::span<co
 }  // namespace
 
 // Papanastasiou 1987: mu_eff = mu + tau0 (1 - exp(-m gamma)) / gamma, gamma = sqrt(2 D:D) from the
-// SPH velocity gradient sum_j V_j (v_j - v_i) gradW_ij^T, wall pairs included (collider velocity,
-// lattice volume m_i/(rho0 c): without them the rate near a no-slip wall is too low and the yield
-// stress acts too strongly at the base); capped at maxViscosity.
+// SPH velocity gradient sum_j V_j (v_j - v_i) gradW_ij^T, wall pairs included (the velocity the
+// viscosity solve gives them, lattice volume m_i/(rho0 c): without them the rate near a no-slip
+// wall is too low and the yield stress acts too strongly at the base); capped at maxViscosity.
 template <int D>
-void computeViscosities(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphSettings& st,
+void computeViscosities(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
+                        std::span<const Collider<D>> colliders, const SphSettings& st,
                         std::span<const Vec<D>> v, SphScratch<D>& s) {
   const std::size_t n = pairs.fluidCount;
   const auto field = p.attribute(kViscosity);
   const auto yield = p.attribute(kYieldStress);  // tau0(T) of the thermal stage, per particle
+  const auto x = p.positions();
   s.viscosity.resize(n);
+  computeWallDepths(boundary, colliders, s);
   parallelFor(0, n, [&](std::size_t i) {
     double mu = field.empty() ? st.viscosity : double(field[i]);
     const double tau0 = yield.empty() ? st.yieldStress : double(yield[i]);
     if (tau0 > 0.0) {
-      const double rate = strainRate<D>(pairs, s, v, std::uint32_t(i)), mr = st.regularisation * rate;
+      const double rate = strainRate<D>(pairs, boundary, colliders, s, x, v, std::uint32_t(i)), mr = st.regularisation * rate;
       const double yieldTerm = mr > 1e-8 ? tau0 * (1.0 - std::exp(-mr)) / rate : tau0 * st.regularisation;
       mu = std::min(mu + yieldTerm, std::max(st.maxViscosity, mu));
     }
@@ -248,7 +279,8 @@ int solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphB
 }
 
 #define MOLTEN_INSTANTIATE_SPH_VISCOSITY(D)                                                                 \
-  template void computeViscosities<D>(const ParticleSet<D>&, const SphPairs<D>&, const SphSettings&,         \
+  template void computeViscosities<D>(const ParticleSet<D>&, const SphPairs<D>&, const SphBoundary<D>&,     \
+                                      std::span<const Collider<D>>, const SphSettings&,                     \
                                       std::span<const Vec<D>>, SphScratch<D>&);                             \
   template int solveViscosity<D>(const ParticleSet<D>&, const SphPairs<D>&, const SphBoundary<D>&,           \
                                  std::span<const Collider<D>>, SphScratch<D>&, double, double, double, int, \

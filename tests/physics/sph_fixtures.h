@@ -67,7 +67,7 @@ PreparedViscosity<D> prepareViscosity(const ParticleSet<D>& p, const SphSettings
   for (std::size_t i = 0; i < p.size(); ++i)
     v.scratch.volume.push_back(p.masses()[i] / (density * v.scratch.latticeSum));
   computeDensities(v.pairs, v.boundary, W, v.scratch);
-  computeViscosities(p, v.pairs, settings, p.velocities(), v.scratch);
+  computeViscosities<D>(p, v.pairs, v.boundary, {}, settings, p.velocities(), v.scratch);
   return v;
 }
 

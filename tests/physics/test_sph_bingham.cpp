@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "scene/simulation.h"
+#include "sph_fixtures.h"
 
 namespace molten {
 namespace {
@@ -79,9 +80,9 @@ TEST(SphBingham, YieldStressHoldsTheSlumpBack) {
 
 // A yield-stress deposit comes to rest: after 15 s every particle moves slower than 1 mm/s and the
 // front has stopped (less than a tenth of a spacing in the last 2 s). The run-out is short of the
-// shallow-layer solution (0.391 m) by a resolution-dependent deficit: -17.8 % at s = 0.01, -14.1 %
-// at 0.005 and -8.0 % at 0.0025 (docs/sph.md); the bounds hold the measured figures, the
-// convergence test below holds the trend.
+// shallow-layer solution (0.391 m) by a resolution-dependent deficit: -15.0 % at s = 0.01; at 20 s
+// -9.9 % at 0.005, -8.1 % at 0.0035 and -5.0 % at 0.0025 (docs/sph.md). This bound holds the
+// coarse figure, the two-resolution test below the 10 %.
 TEST(SphBingham, SlumpComesToRest) {
   const Slump r = runSlump({}, 150);
   print("Bingham s = 0.01", r, 0.01);
@@ -100,15 +101,19 @@ TEST(SphBingham, RunOutDoesNotDependOnTheRegularisation) {
   EXPECT_LT(b.maxSpeed, 1e-3);
 }
 
-// Halving the spacing brings the run-out closer to the shallow-layer solution, and it still stops.
-TEST(SphBingham, RunOutConvergesTowardTheShallowLayerSolution) {
-  const Slump coarse = runSlump({}, 100), fine = runSlump({"particle_spacing=0.005"}, 100);
-  print("s = 0.01", coarse, 0.01);
-  print("s = 0.005", fine, 0.005);
+// At two fine resolutions the run-out is within 10 % of the shallow-layer solution and the deposit
+// is at rest by 20 s; the finer one is the closer (measured -8.1 % and -5.0 %).
+TEST(SphBingham, RunOutWithinTenPercentAtTwoResolutions) {
+  const Slump coarse = runSlump({"particle_spacing=0.0035", "time.frames=200"}, 200);
+  const Slump fine = runSlump({"particle_spacing=0.0025", "time.frames=200"}, 200);
+  print("s = 0.0035", coarse, 0.0035);
+  print("s = 0.0025", fine, 0.0025);
   const double La = analyticRunOut();
-  EXPECT_LT(std::abs(fine.front.back() - La), std::abs(coarse.front.back() - La) - 0.01);
-  EXPECT_LT(std::abs(fine.front.back() / La - 1.0), 0.16);
-  EXPECT_LT(fine.maxSpeed, 1e-3);
+  for (const Slump* r : {&coarse, &fine}) {
+    EXPECT_LT(std::abs(r->front.back() / La - 1.0), 0.10);
+    EXPECT_LT(r->maxSpeed, 1e-3);
+  }
+  EXPECT_LT(std::abs(fine.front.back() - La), std::abs(coarse.front.back() - La));
 }
 
 // A finite Bingham layer on a plane inclined at 20 degrees (gravity tilted; the same block scene with
@@ -159,6 +164,92 @@ TEST(SphBingham, LayerOnAnInclineStopsAtTheCriticalThickness) {
   EXPECT_GT(thick.length, 0.5);  // it flowed (0.3 m at the start)
   EXPECT_LT(std::abs(thick.middleThickness / hc - 1.0), 0.10);
   EXPECT_LT(thick.maxSpeed, 1e-3);
+}
+
+// The slump in 3D, axisymmetric: a cylinder (radius r0, height H0) released on a no-slip floor. At
+// rest rho g h |dh/dr| = tau0 as in 2D, so h = sqrt(2 tau0 (R - r)/(rho g)), the volume
+// V = int_0^R 2 pi r h dr = (8 pi / 15) sqrt(2 tau0/(rho g)) R^(5/2) and
+// R = (15 V / (8 pi sqrt(2 tau0/(rho g))))^(2/5). One quarter is simulated, between two free-slip
+// walls x = 0 and y = 0 (symmetry planes).
+struct RadialSlump {
+  double front = 0.0, quantileFront = 0.0, maxSpeed = 0.0, moved = 0.0, analytic = 0.0, seconds = 0.0;
+  std::size_t particles = 0;
+};
+
+RadialSlump runRadialSlump(double spacing, double tau0, double r0, double H0, double seconds, double regularisation) {
+  const double rho = 2700.0, g = 9.81;
+  SphSettings st = test::sphSettings(spacing, rho, 100.0, 2.0);
+  st.yieldStress = tau0;
+  st.regularisation = regularisation;
+  st.maxViscosity = 1e7;
+  st.maxTimeStep = 0.01;
+  st.viscosityTolerance = 1e-4;
+  st.boundaryRegionSet = true;
+  st.boundaryMin = {-0.05, -0.05, -0.05};
+  st.boundaryMax = {0.4, 0.4, H0 + 0.05};
+  SphModel<3> model(st);
+  ParticleSet<3> p;
+  ParticleSet<3> block;
+  test::fillBox<3>(block, Vec3{{0.0, 0.0, 0.0}}, Vec3{{r0, r0, H0}}, spacing, rho);
+  for (std::size_t i = 0; i < block.size(); ++i) {
+    const Vec3& x = block.positions()[i];
+    if (x[0] * x[0] + x[1] * x[1] < r0 * r0) p.add(x, Vec3{}, block.masses()[i]);
+  }
+  const std::vector<Collider<3>> walls = {test::plane<3>(Vec3{}, Vec3{{0.0, 0.0, 1.0}}, 1.0),
+                                          test::plane<3>(Vec3{}, Vec3{{1.0, 0.0, 0.0}}, 0.0),
+                                          test::plane<3>(Vec3{}, Vec3{{0.0, 1.0, 0.0}}, 0.0)};
+  RadialSlump r;
+  r.particles = p.size();
+  auto radius = [&] {
+    double R = 0.0;
+    for (const Vec3& x : p.positions()) R = std::max(R, std::hypot(x[0], x[1]));
+    return R;
+  };
+  const double dt = 0.1;
+  double before = 0.0;
+  for (double t = 0.0; t < seconds - 0.5 * dt; t += dt) {
+    if (t >= seconds - 2.0 - 0.5 * dt && before == 0.0) before = radius();
+    const StepReport report = model.step(p, walls, Vec3{{0.0, 0.0, -g}}, dt);
+    EXPECT_TRUE(report.finite) << (report.failure ? report.failure : "non-finite");
+    if (!report.finite) break;
+  }
+  r.front = radius();
+  r.moved = r.front - before;
+  std::vector<double> rs;
+  for (const Vec3& x : p.positions()) rs.push_back(std::hypot(x[0], x[1]));
+  std::sort(rs.begin(), rs.end());
+  r.quantileFront = rs[std::size_t(std::ceil(0.99 * rs.size())) - 1];
+  for (const Vec3& v : p.velocities()) r.maxSpeed = std::max(r.maxSpeed, norm(v));
+  const double V = std::numbers::pi * r0 * r0 * H0;
+  r.analytic = std::pow(15.0 * V / (8.0 * std::numbers::pi * std::sqrt(2.0 * tau0 / (rho * g))), 0.4);
+  r.seconds = seconds;
+  return r;
+}
+
+void print(const char* what, const RadialSlump& r, double spacing) {
+  std::printf("3D Bingham slump, %s (%zu particles, a quarter) at %.0f s: radius max %.4f m (%+.1f %% of analytic "
+              "%.4f m), 0.99 quantile %.4f m, moved %.2f spacings over the last 2 s, max speed %.2e m/s\n", what,
+              r.particles, r.seconds, r.front, 100.0 * (r.front / r.analytic - 1.0), r.analytic, r.quantileFront,
+              r.moved / spacing, r.maxSpeed);
+}
+
+// tau0 = 100 Pa, r0 = 0.05 m, H0 = 0.1 m: R = 0.124 m, 0.031 m high at the axis (3 and 6 spacings).
+// Measured: -4.8 % (s = 0.01), -1.6 % (s = 0.005); m = 1e4 s changes neither by 0.1 %.
+TEST(SphBingham, AxisymmetricSlumpStopsAtTheShallowLayerRadius) {
+  const double tau0 = 100.0, r0 = 0.05, H0 = 0.1, seconds = 8.0;
+  const RadialSlump coarse = runRadialSlump(0.01, tau0, r0, H0, seconds, 1e3);
+  const RadialSlump stiff = runRadialSlump(0.01, tau0, r0, H0, seconds, 1e4);
+  const RadialSlump fine = runRadialSlump(0.005, tau0, r0, H0, seconds, 1e3);
+  print("s = 0.01", coarse, 0.01);
+  print("s = 0.01, m = 1e4 s", stiff, 0.01);
+  print("s = 0.005", fine, 0.005);
+  for (const RadialSlump* r : {&coarse, &fine}) {
+    EXPECT_LT(std::abs(r->front / r->analytic - 1.0), 0.10);
+    EXPECT_LT(r->maxSpeed, 1e-3);  // at rest by 8 s
+  }
+  EXPECT_LT(std::abs(stiff.front / coarse.front - 1.0), 0.03);  // a decade of regularisation
+  EXPECT_LT(stiff.maxSpeed, 1e-3);
+  EXPECT_GT(coarse.front, 1.5 * r0);  // it did slump (from r0 = 0.05 m)
 }
 
 }  // namespace
