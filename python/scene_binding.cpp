@@ -34,6 +34,11 @@ py::dict progressDict(const RunProgress& p) {
   d["elapsed_s"] = p.elapsedSeconds;
   d["eta_s"] = p.etaSeconds;
   d["steps_per_s"] = p.stepsPerSecond;
+  d["front_m"] = p.front;
+  d["emitted_volume_m3"] = p.emittedVolume;
+  d["requested_volume_m3"] = p.requestedVolume;
+  if (p.thermal) d["solid_fraction"] = p.solidFraction;
+  if (!p.shortfall.empty()) d["emission_shortfall"] = p.shortfall;
   return d;
 }
 

@@ -48,8 +48,14 @@ int runCommand(const std::string& file, const std::vector<std::string>& sets,
                         : fmt::format("  {} sub-steps  {:.0f} pressure + {:.0f} viscosity its  density err {:.2f} %",
                                       p.subSteps, p.pressureIterations, p.viscosityIterations,
                                       100.0 * p.maxDensityError);
-    fmt::print(stderr, "{}frame {:>4}/{}  particles {:>8}  {:>7.1f} steps/s  {:>6.1f} neighbours{}  elapsed {}  ETA {}{}",
-               tty ? "\r" : "", p.frame, p.frames, p.particles, p.stepsPerSecond, p.meanNeighbors, solver,
+    const std::string flow =  // front, with a thermal section the frozen share, and emitters that fall behind
+        fmt::format("  front {:.3g} m{}{}", p.front,
+                    p.thermal ? fmt::format("  solid {:.1f} %", 100.0 * p.solidFraction) : std::string(),
+                    p.shortfall.empty() ? std::string()
+                                        : fmt::format("  WARNING {} (emitted {:.4g} of {:.4g} m^3)", p.shortfall,
+                                                      p.emittedVolume, p.requestedVolume));
+    fmt::print(stderr, "{}frame {:>4}/{}  particles {:>8}  {:>7.1f} steps/s  {:>6.1f} neighbours{}{}  elapsed {}  ETA {}{}",
+               tty ? "\r" : "", p.frame, p.frames, p.particles, p.stepsPerSecond, p.meanNeighbors, solver, flow,
                duration(p.elapsedSeconds), duration(p.etaSeconds), tty ? "   " : "\n");
   };
   auto result = molten::runScene(scene.value(), options, progress);

@@ -114,12 +114,14 @@ const SphBoundary<D>& SphModel<D>::gatherWalls(const ParticleSet<D>& p, std::siz
     walls_.x = boundary_.x;
     walls_.volume = boundary_.volume;
     walls_.collider = boundary_.collider;
+    walls_.depth = boundary_.depth;
     const auto x = p.positions();
     const auto m = p.masses();
     for (std::size_t i = molten; i < p.size(); ++i) {
       walls_.x.push_back(x[i]);
       walls_.volume.push_back(m[i] / (settings_.restDensity * latticeSum_));
       walls_.collider.push_back(SphBoundary<D>::kFrozenParticle);
+      walls_.depth.push_back(0.0);
     }
     walls = &walls_;
   }
@@ -225,6 +227,11 @@ StepReport SphModel<D>::step(ParticleSet<D>& particles, std::span<const Collider
     sampleBoundary<D>(colliders, particles.positions(), settings_, boundary_);
     computeBoundaryVolumes(boundary_, settings_, kernel_);
   }
+  if (boundary_.depth.size() != boundary_.x.size()) {  // a checkpoint written before depths were kept
+    boundary_.depth.resize(boundary_.x.size());
+    for (std::size_t b = 0; b < boundary_.x.size(); ++b)
+      boundary_.depth[b] = -colliders[boundary_.collider[b]].distance(boundary_.x[b]);
+  }
   if (moltenPrefix(particles) != moltenCount(particles)) {  // solids last (a caller without the sort)
     std::vector<std::uint32_t> order(particles.size());
     for (std::uint32_t k = 0; k < order.size(); ++k) order[k] = k;
@@ -276,6 +283,7 @@ std::string SphModel<D>::saveState() const {
   w.array(std::span<const double>(warm_.pressure));
   w.array(std::span<const double>(warm_.divergence));
   w.array(std::span<const Vec<D>>(warm_.viscousChange));
+  w.array(std::span<const double>(boundary_.depth));
   return std::move(w.out);
 }
 
@@ -287,8 +295,10 @@ bool SphModel<D>::loadState(std::string_view bytes, std::size_t particles, std::
   SphBoundary<D> boundary;
   SphWarmStart<D> warm;
   if (!r.pod(sampled) || !r.array(boundary.x) || !r.array(boundary.volume) || !r.array(boundary.collider) ||
-      !r.array(warm.pressure) || !r.array(warm.divergence) || !r.array(warm.viscousChange) || !r.done())
+      !r.array(warm.pressure) || !r.array(warm.divergence) || !r.array(warm.viscousChange))
     return false;
+  if (!r.done() && (!r.array(boundary.depth) || !r.done())) return false;  // older states have no depths
+  if (!boundary.depth.empty() && boundary.depth.size() != boundary.x.size()) return false;
   const std::size_t nb = boundary.x.size();
   if (boundary.volume.size() != nb || boundary.collider.size() != nb) return false;
   const std::size_t nw = warm.pressure.size();

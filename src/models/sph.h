@@ -85,6 +85,7 @@ struct SphBoundary {
   std::vector<Vec<D>> x;
   std::vector<double> volume;        ///< V_b = 1 / sum_k W_bk, m^D (a frozen particle: its rest volume)
   std::vector<std::uint32_t> collider;
+  std::vector<double> depth;         ///< m behind the collider's surface (rigid motion keeps it); 0: frozen
   bool sampled = false;
   bool frozen(std::size_t b) const { return collider[b] == kFrozenParticle; }
 };

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "core/parallel.h"
 #include "models/sph.h"
@@ -96,28 +97,33 @@ void sampleBoundary(std::span<const Collider<D>> colliders, std::span<const Vec<
     // (two planes at a corner) each would put one there, and the volume cap below would not halve
     // the pair, so the corner would weigh twice and eject the fluid particle next to it.
     std::uint32_t owner = ~std::uint32_t(0);
-    double nearest = std::numeric_limits<double>::infinity();
+    double nearest = std::numeric_limits<double>::infinity(), depth = 0.0;
     Vec<D> sample{};
     for (std::uint32_t c = 0; c < colliders.size(); ++c) {
       Vec<D> y;
       const double d = colliders[c].distance(x);
+      double behind = 0.0;
       if (isBoxContainer(colliders[c])) {
         if (!containerLayers(colliders[c], x, a, layers, y)) continue;
+        behind = -colliders[c].distance(y);
       } else {
         if (!(d <= 0.0)) continue;
         const double layer = std::floor(-d / a + 1e-6);  // bin [l a, (l + 1) a) behind the surface
         if (layer >= layers) continue;
         y = x + colliders[c].outwardNormal(x) * (d + (layer + 0.5) * a);
+        behind = (layer + 0.5) * a;
       }
       if (-d < nearest) {
         nearest = -d;
         owner = c;
         sample = y;
+        depth = behind;
       }
     }
     if (owner == ~std::uint32_t(0)) continue;
     boundary.x.push_back(sample);
     boundary.collider.push_back(owner);
+    boundary.depth.push_back(depth);
   }
 }
 

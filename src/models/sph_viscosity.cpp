@@ -63,6 +63,10 @@ inline double morrisFactor(double fluidDistance, double wallDepth) {
 /// Depth of each wall sample behind its collider's surface (0 for frozen particles).
 template <int D>
 void computeWallDepths(const SphBoundary<D>& boundary, std::span<const Collider<D>> colliders, SphScratch<D>& s) {
+  if (boundary.depth.size() == boundary.x.size()) {  // kept by sampleBoundary (rigid motion keeps it)
+    s.boundaryDepth.assign(boundary.depth.begin(), boundary.depth.end());
+    return;
+  }
   s.boundaryDepth.resize(boundary.x.size());
   parallelFor(0, boundary.x.size(), [&](std::size_t b) {
     s.boundaryDepth[b] = boundary.frozen(b) ? 0.0 : -colliders[boundary.collider[b]].distance(boundary.x[b]);

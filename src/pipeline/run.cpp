@@ -122,6 +122,16 @@ Status writeFrame(const Simulation<D>& sim, const FrameReport& report, int f, do
                                      {"viscosity_residual", report.viscosityResidual},
                                      {"density_residual", report.densityResidual},
                                      {"neighbor_builds", report.neighborBuilds}});
+  const FlowReport flow = sim.flowReport();
+  auto& entry = manifest.json["frames"].back();
+  entry["front_m"] = flow.front;
+  entry["emitted_volume_m3"] = flow.emittedVolume;
+  entry["requested_volume_m3"] = flow.requestedVolume;
+  if (sim.scene().thermal) {
+    entry["solid_fraction"] = flow.solidFraction;
+    entry["mean_temperature_k"] = flow.meanTemperature;
+  }
+  if (!flow.shortfall.empty()) entry["emission_shortfall"] = flow.shortfall;
   manifest.json["frames_written"] = f;
   return manifest.write();
 }
@@ -150,8 +160,14 @@ void writeSolverSummary(nlohmann::json& m) {
 }
 
 RunProgress progressAt(int f, int first, int frames, long steps, Clock::time_point started,
-                       const FrameReport& report) {
+                       const FrameReport& report, const FlowReport& flow, bool thermal) {
   RunProgress p;
+  p.front = flow.front;
+  p.solidFraction = flow.solidFraction;
+  p.emittedVolume = flow.emittedVolume;
+  p.requestedVolume = flow.requestedVolume;
+  p.shortfall = flow.shortfall;
+  p.thermal = thermal;
   p.frame = f;
   p.frames = frames;
   p.particles = report.particles;
@@ -222,7 +238,9 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
       return s.error();
     summary.framesWritten = f;
     summary.steps = sim.steps();
-    if (progress) progress(progressAt(f, first, frames, sim.steps() - stepsBefore, started, report));
+    if (progress)
+      progress(progressAt(f, first, frames, sim.steps() - stepsBefore, started, report, sim.flowReport(),
+                          scene.thermal.has_value()));
     if (options.stop && options.stop->load() && f < frames) {
       summary.status = "interrupted";
       summary.message = fmt::format("interrupted after frame {}; frames 1..{} in {} are complete. Continue with `{}`.",
@@ -239,6 +257,11 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
     summary.film = film.value();
   }
   manifest.json["state_hash"] = fmt::format("{:016x}", stateHash(sim.particles()));  // molten::stateHash, for hosts
+  const FlowReport flow = sim.flowReport();  // the run's emission account, at its end
+  manifest.json["emitted_volume_m3"] = flow.emittedVolume;
+  manifest.json["requested_volume_m3"] = flow.requestedVolume;
+  if (flow.shortfall.empty()) manifest.json.erase("emission_shortfall");
+  else manifest.json["emission_shortfall"] = flow.shortfall;
   manifest.json["status"] = summary.status;
   if (!summary.message.empty()) manifest.json["message"] = summary.message;
   else manifest.json.erase("message");

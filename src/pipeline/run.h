@@ -32,6 +32,11 @@ struct RunProgress {
   int subSteps = 0;
   double pressureIterations = 0.0, viscosityIterations = 0.0;
   double maxDensityError = 0.0;
+  // The flow (Simulation::flowReport): front distance (m), solid fraction, emitted volume against
+  // the volume asked for (m^3), and which emitters fall behind ("" when none)
+  double front = 0.0, solidFraction = 0.0, emittedVolume = 0.0, requestedVolume = 0.0;
+  bool thermal = false;
+  std::string shortfall;
 };
 
 struct RunSummary {

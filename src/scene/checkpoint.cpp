@@ -12,7 +12,8 @@ namespace molten {
 namespace {
 
 constexpr char kMagic[8] = {'M', 'O', 'L', 'T', 'C', 'K', 'P', 'T'};
-constexpr std::uint32_t kVersion = 2;  // 2: model state (SPH boundary and warm starts) at the end
+constexpr std::uint32_t kVersion = 3;  // 2: model state (SPH boundary and warm starts) at the end;
+                                       // 3: emitters keep the volume asked for
 
 }  // namespace
 
@@ -65,7 +66,7 @@ Status Simulation<D>::loadCheckpoint(std::string_view bytes, const std::string& 
   std::int32_t frame = 0;
   std::int64_t steps = 0;
   double time = 0.0;
-  if (!r.pod(version) || (version != kVersion && version != 1)) return bad("unknown version");
+  if (!r.pod(version) || version < 1 || version > kVersion) return bad("unknown version");
   if (!r.pod(dim) || dim != D) return bad("dimension differs from the scene");
   if (!r.pod(time) || !r.pod(frame) || !r.pod(steps)) return bad("truncated");
   std::vector<Vec<D>> x, v, prev;
@@ -101,8 +102,21 @@ Status Simulation<D>::loadCheckpoint(std::string_view bytes, const std::string& 
   std::uint64_t emitters = 0, colliders = 0;
   if (!r.pod(emitters) || emitters != emitters_.size()) return bad("emitters differ from the scene");
   std::vector<typename Emitter<D>::State> states(emitters);
-  for (auto& s : states)
-    if (!r.pod(s)) return bad("truncated emitters");
+  struct StateBefore3 {  // Emitter::State before checkpoint version 3 (no volume asked for)
+    bool filled = false;
+    double owed = 0.0;
+    std::uint64_t emitted = 0;
+    std::uint32_t layerCounter = 0;
+  };
+  for (auto& s : states) {
+    if (version >= 3) {
+      if (!r.pod(s)) return bad("truncated emitters");
+      continue;
+    }
+    StateBefore3 old;
+    if (!r.pod(old)) return bad("truncated emitters");
+    s = {old.filled, old.owed, old.emitted, old.layerCounter, double(old.emitted)};
+  }
   if (!r.pod(colliders) || colliders != colliders_.size()) return bad("colliders differ from the scene");
   std::vector<std::pair<Vec<D>, Vec<D>>> placed(colliders);
   for (auto& c : placed)

@@ -84,6 +84,8 @@ Emitter<D>::Emitter(const EmitterDesc& desc, double density)
     }
     for (int k = 0; k < D; ++k) { u[k] = a[k]; w[k] = b[k]; }
   }
+  axisA_ = u;
+  axisB_ = w;
   const double s = desc_.spacing;
   const double semiB = vent && D == 3 ? desc_.radiusB : desc_.radius;
   const int reachA = int(std::floor(desc_.radius / s)), reachB = D == 3 ? int(std::floor(semiB / s)) : 0;
@@ -163,9 +165,16 @@ std::vector<Vec<D>> Emitter<D>::candidateFill() const {
 }
 
 template <int D>
+double Emitter<D>::shortfallVolume() const {
+  const double lag = desc_.kind == EmitterKind::Nozzle || desc_.kind == EmitterKind::Vent ? double(layer_.size()) : 0.0;
+  return std::max(0.0, requested_ - double(emitted_) - lag) * std::pow(desc_.spacing, D);
+}
+
+template <int D>
 std::size_t Emitter<D>::fill(ParticleSet<D>& particles) {
   filled_ = true;
   const std::vector<Vec<D>> points = candidateFill();
+  requested_ = double(points.size());
   if (points.empty()) return 0;
   Vec<D> centre{};
   for (const Vec<D>& y : points) centre += y / double(points.size());
@@ -210,6 +219,22 @@ std::size_t Emitter<D>::emitLayer(ParticleSet<D>& particles, std::size_t wanted,
 }
 
 template <int D>
+void Emitter<D>::pushOpening(ParticleSet<D>& particles, double speed) const {
+  const Vec<D> dir = fromComponents<D>(desc_.direction), c = fromComponents<D>(desc_.center);
+  const double s = desc_.spacing;
+  const auto x = particles.positions();
+  auto v = particles.velocities();
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const Vec<D> r = x[i] - c;
+    const double along = dot(r, dir);
+    if (along < -0.5 * s || along > s) continue;
+    if (!insideVentOutline(desc_, dot(r, axisA_), D == 3 ? dot(r, axisB_) : 0.0)) continue;
+    const double vn = dot(v[i], dir);
+    if (vn < speed) v[i] += dir * (speed - vn);
+  }
+}
+
+template <int D>
 std::size_t Emitter<D>::emit(ParticleSet<D>& particles, double time, double dt) {
   if (desc_.kind != EmitterKind::Nozzle && desc_.kind != EmitterKind::Vent) {
     if (filled_) return 0;
@@ -226,6 +251,8 @@ std::size_t Emitter<D>::emit(ParticleSet<D>& particles, double time, double dt) 
   // ones farther out, where they would have travelled), so the rate holds at any step size. The
   // layer at the opening goes first: when it is blocked, nothing leaves.
   const double layer = double(layer_.size()), due = particleRate(mid) * active;
+  requested_ += due;
+  if (desc_.kind == EmitterKind::Vent && due > 0.0) pushOpening(particles, ventSpeed(desc_, D, mid));
   owed_ = std::min(owed_ + due, (std::ceil(due / layer) + 1.0) * layer);
   std::size_t total = 0;
   const int layers = int(std::floor(owed_ / layer + 1e-9));

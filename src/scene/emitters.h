@@ -1,6 +1,7 @@
 #pragma once
 // Emitters: lattice fills of a box, sphere or cylinder at t = 0, and nozzles/vents that emit disc layers of
 // particles at a rate. No emitter places a particle into occupied space.
+#include <cmath>
 #include <vector>
 
 #include "core/particles.h"
@@ -17,6 +18,13 @@ class Emitter {
   std::size_t emit(ParticleSet<D>& particles, double time, double dt);
   const EmitterDesc& desc() const { return desc_; }
   std::size_t emitted() const { return emitted_; }
+  /// Volume of the particles emitted so far (spacing^D each), m^3 (m^2 in 2D).
+  double emittedVolume() const { return double(emitted_) * std::pow(desc_.spacing, D); }
+  /// Volume asked for so far: a fill's lattice points, a vent's or nozzle's integral of its rate.
+  double requestedVolume() const { return requested_ * std::pow(desc_.spacing, D); }
+  /// Volume owed and not emitted beyond the normal lag of one layer (vents and nozzles queue what
+  /// is due until a whole layer is; what occupied space refused or the cap dropped counts here).
+  double shortfallVolume() const;
   /// Particles per second this emitter asks for at a time (0 for fills; vents follow rate keys).
   double particleRate(double time = 0.0) const;
 
@@ -26,13 +34,15 @@ class Emitter {
     double owed = 0.0;
     std::uint64_t emitted = 0;
     std::uint32_t layerCounter = 0;
+    double requested = 0.0;  ///< particles asked for (checkpoint version 3)
   };
-  State state() const { return {filled_, owed_, emitted_, layerCounter_}; }
+  State state() const { return {filled_, owed_, emitted_, layerCounter_, requested_}; }
   void restore(const State& s) {
     filled_ = s.filled;
     owed_ = s.owed;
     emitted_ = std::size_t(s.emitted);
     layerCounter_ = s.layerCounter;
+    requested_ = s.requested;
   }
 
  private:
@@ -40,13 +50,19 @@ class Emitter {
   /// One disc layer, `downstream` metres out along the jet from the nozzle centre.
   std::size_t emitLayer(ParticleSet<D>& particles, std::size_t wanted, double time, double downstream);
   std::vector<Vec<D>> candidateFill() const;
+  /// An effusive vent extrudes: lava in its opening (from half a spacing behind its centre to one
+  /// spacing downstream) leaves at least at the exit speed, so a mound settled on the vent is pushed
+  /// on rather than closing it (an inflow zone, as SPH inlets set the velocity in theirs).
+  void pushOpening(ParticleSet<D>& particles, double speed) const;
 
   EmitterDesc desc_;
   double mass_;
   bool filled_ = false;
   double owed_ = 0.0;                // particles due but not yet placed
   std::vector<Vec<D>> layer_;        // nozzle disc offsets (in world axes)
+  Vec<D> axisA_{}, axisB_{};         // the opening's axes (a vent's semi-axes a and b)
   std::size_t emitted_ = 0;
+  double requested_ = 0.0;           // particles asked for so far (fractional for rates)
   unsigned layerCounter_ = 0;
 };
 

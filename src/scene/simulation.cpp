@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "core/parallel.h"
 #include "scene/vent_keys.h"
 
 namespace molten {
@@ -181,6 +182,44 @@ FrameReport Simulation<D>::advanceFrame() {
   f.emitted = emittedThisFrame_;
   f.removed = removedThisFrame_;
   return f;
+}
+
+namespace {
+/// Where a flow starts: a vent's or nozzle's centre, a box's middle, a sphere's centre, a cylinder's base.
+Vec3d emitterAnchor(const EmitterDesc& e) {
+  if (e.kind != EmitterKind::Box) return e.center;
+  Vec3d mid;
+  for (int k = 0; k < 3; ++k) mid[k] = 0.5 * (e.min[k] + e.max[k]);
+  return mid;
+}
+}  // namespace
+
+template <int D>
+FlowReport Simulation<D>::flowReport() const {
+  FlowReport r;
+  if (!emitters_.empty() && !particles_.empty()) {
+    const Vec<D> anchor = fromComponents<D>(emitterAnchor(emitters_.front().desc()));
+    const double g = norm(gravity_);
+    const Vec<D> down = g > 0.0 ? gravity_ / g : Vec<D>{};
+    const auto x = particles_.positions();
+    r.front = std::sqrt(parallelMax(x.size(), 0.0, [&](std::size_t i) {
+      const Vec<D> d = x[i] - anchor;
+      return squaredNorm(d - down * dot(d, down));
+    }));
+  }
+  if (thermal_) {
+    r.solidFraction = thermalReport_.solidFraction;
+    r.meanTemperature = thermalReport_.meanTemperature;
+  }
+  for (const Emitter<D>& e : emitters_) {
+    r.emittedVolume += e.emittedVolume();
+    r.requestedVolume += e.requestedVolume();
+    if (const double missing = e.shortfallVolume(); missing > 0.0)
+      r.shortfall += fmt::format("{}emitter '{}' is {:.4g} m^{} ({:.1f} %) behind what it was asked",
+                                 r.shortfall.empty() ? "" : "; ", e.desc().name, missing, D,
+                                 100.0 * missing / std::max(e.requestedVolume(), 1e-300));
+  }
+  return r;
 }
 
 template class Simulation<2>;

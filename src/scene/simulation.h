@@ -38,10 +38,23 @@ struct FrameReport {
   bool finite = true;
 };
 
+/// What a volcanologist and an effects TD read per frame (manifest, progress line): how far the
+/// flow reached, how much of it froze, what the emitters emitted against what they were asked.
+struct FlowReport {
+  double front = 0.0;            ///< m: farthest particle from the first emitter's anchor, across gravity
+  double solidFraction = 0.0;    ///< share of particles in state 1 (0 without a thermal section)
+  double meanTemperature = 0.0;  ///< K (0 without a thermal section)
+  double emittedVolume = 0.0;    ///< m^3 (m^2 in 2D): all emitters, so far
+  double requestedVolume = 0.0;  ///< m^3: the fills' lattice points and the vents' rate integrals, so far
+  std::string shortfall;         ///< empty, or which emitters are behind what they were asked, by how much
+};
+
 template <int D>
 class Simulation {
  public:
   explicit Simulation(const Scene& scene);
+  /// The flow's figures now (after a frame).
+  FlowReport flowReport() const;
 
   /// Advances one frame (scene.time.substeps fixed steps).
   FrameReport advanceFrame();

@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "scene/emitters.h"
 #include "scene/simulation.h"
 #include "scene/scene.h"
@@ -81,6 +83,68 @@ TEST(Vent, EmitsNothingIntoOccupiedSpace) {
   EXPECT_EQ(p.size(), before);
   for (Vec3& x : p.positions()) x[2] += 1.0;  // lid lifted: the owed volume comes out (capped at two layers)
   EXPECT_GT(vent.emit(p, 100 / 240.0, 1.0 / 240.0), 300u);
+}
+
+// A vent that cannot emit what its curve asks says so: the lid above keeps the opening occupied, and
+// the shortfall (beyond the one layer a vent may owe) grows with what the curve asks. The lid's
+// particles in the opening are pushed out at the exit speed (an extruding vent).
+TEST(Vent, ABlockedVentReportsItsShortfallAndPushesTheLid) {
+  EmitterDesc e = ellipticVent();
+  e.rateKeys = {{0.0, 0.02}};
+  Emitter<3> vent(e, 2600.0);
+  ParticleSet<3> p;
+  for (double x = -0.33; x <= 0.33; x += 0.015)
+    for (double y = -0.33; y <= 0.33; y += 0.015) p.add(Vec3{{x, y, 0.0}}, Vec3{}, 1.0);
+  const double dt = 1.0 / 240.0, speed = ventSpeed(e, 3, 0.0);
+  for (int k = 0; k < 240; ++k) {
+    vent.emit(p, k * dt, dt);
+    for (Vec3& v : p.velocities()) v = Vec3{};  // the lid is held (as a frozen crust would be)
+  }
+  const double layer = M_PI * 0.3 * 0.15 / (0.02 * 0.02) * std::pow(0.02, 3);
+  EXPECT_NEAR(vent.requestedVolume(), 0.02, 1e-9);  // 1 s at 0.02 m^3/s
+  EXPECT_EQ(vent.emittedVolume(), 0.0);
+  EXPECT_NEAR(vent.shortfallVolume(), 0.02 - layer, 0.05 * layer);  // the layer: lattice points in the ellipse
+  // One more step without holding it: the lid particles inside the opening leave at the exit speed.
+  vent.emit(p, 1.0, dt);
+  std::size_t pushed = 0, inside = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Vec3& x = p.positions()[i];
+    const double u = (x[0] + x[1]) / std::sqrt(2.0), w = (x[1] - x[0]) / std::sqrt(2.0);
+    const bool in = (u / 0.3) * (u / 0.3) + (w / 0.15) * (w / 0.15) < 0.95;
+    inside += in;
+    if (in && p.velocities()[i][2] >= speed * (1.0 - 1e-12)) ++pushed;
+    if ((u / 0.3) * (u / 0.3) + (w / 0.15) * (w / 0.15) > 1.05) EXPECT_EQ(p.velocities()[i][2], 0.0);
+  }
+  EXPECT_GT(inside, 100u);
+  EXPECT_EQ(pushed, inside);
+}
+
+// The simulation names the emitter that falls behind (the manifest's "emission_shortfall" and the
+// progress line carry this text) and sums the volumes. The lid is frozen (emitted below the
+// solidus), so the vent cannot push it away.
+TEST(Vent, FlowReportNamesTheEmitterThatFallsBehind) {
+  auto scene = parseScene(nlohmann::json::parse(R"({
+    "name": "blocked", "dimension": 3, "time": {"fps": 24, "frames": 24, "substeps": 8},
+    "gravity": [0, 0, -9.81], "particle_spacing": 0.05,
+    "model": {"type": "clavet"}, "thermal": {"material": {}},
+    "emitters": [
+      {"name": "lid", "type": "box", "min": [-0.5, -0.5, -0.05], "max": [0.5, 0.5, 0.3], "temperature": 1000},
+      {"name": "vent", "type": "vent", "center": [0.025, 0.025, 0.025], "direction": [0, 0, 1], "radius": 0.2, "rate": 0.01}],
+    "colliders": [{"name": "ground", "type": "plane", "point": [0, 0, -0.05], "normal": [0, 0, 1]}],
+    "output": {"directory": "out/blocked"}})"), "blocked.json");
+  ASSERT_TRUE(scene) << scene.error().message;
+  Simulation<3> sim(scene.value());
+  for (int k = 0; k < 24; ++k) {  // 1 s: the vent asks 0.01 m^3, 80 particles, above its one-layer lag
+    const FrameReport f = sim.advanceFrame();
+    ASSERT_TRUE(f.finite) << (f.failure ? f.failure : "");
+  }
+  const FlowReport r = sim.flowReport();
+  std::printf("blocked vent: %s; emitted %.5f of %.5f m^3\n", r.shortfall.c_str(), r.emittedVolume, r.requestedVolume);
+  EXPECT_NE(r.shortfall.find("emitter 'vent'"), std::string::npos) << r.shortfall;
+  EXPECT_EQ(r.shortfall.find("'lid'"), std::string::npos) << r.shortfall;
+  EXPECT_NEAR(r.requestedVolume, 7.0 * 20.0 * 20.0 * std::pow(0.05, 3) + 0.01, 1e-9);
+  EXPECT_LT(r.emittedVolume, r.requestedVolume);
+  EXPECT_GT(r.front, 0.0);
 }
 
 TEST(Vent, SceneKeysParseAndRejectBadKeys) {
