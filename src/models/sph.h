@@ -86,6 +86,7 @@ struct SphBoundary {
   std::vector<double> volume;        ///< V_b = 1 / sum_k W_bk, m^D (a frozen particle: its rest volume)
   std::vector<std::uint32_t> collider;
   std::vector<double> depth;         ///< m behind the collider's surface (rigid motion keeps it); 0: frozen
+  std::vector<double> areaScale;     ///< surface per lattice area a sample stands for (heightfield columns: > 1)
   bool sampled = false;
   bool frozen(std::size_t b) const { return collider[b] == kFrozenParticle; }
 };

@@ -62,11 +62,89 @@ bool containerLayers(const Collider<D>& c, const Vec<D>& x, double a, int layers
   return beyond;
 }
 
+/// Planes not along an axis and heightfields at rest are sampled on their own surfaces (below);
+/// projected onto a tilted surface, the lattice points of a layer cluster and leave gaps (a moire
+/// of the lattice: on planes tilted 20-45 degrees a fluid particle half a spacing above saw 0.33-3.5
+/// times the wall density a flat floor gives it, and a vent flow down the volcano DEM sank into the
+/// gaps and was thrown out at tens of m/s).
+template <int D>
+bool surfaceSampled(const Collider<D>& c) {
+  if (c.motion.moved || !c.motion.keys.empty()) return false;
+  if (c.shape == ColliderShape::Heightfield) return D == 3;
+  if (c.shape != ColliderShape::Plane) return false;
+  for (int k = 0; k < D; ++k)
+    if (std::abs(std::abs(c.normal[k]) - 1.0) < 1e-12) return false;  // along an axis: on the lattice
+  return true;
+}
+
+template <int D>
+bool inRegion(const Vec<D>& x, const Vec<D>& lo, const Vec<D>& hi) {
+  for (int k = 0; k < D; ++k)
+    if (x[k] < lo[k] || x[k] > hi[k]) return false;
+  return true;
+}
+
+/// A tilted plane: a square lattice of the fluid's spacing in the plane, layers at (l + 1/2)
+/// spacing behind it, over the part of the region the plane crosses.
+template <int D>
+void samplePlaneSurface(const Collider<D>& c, std::uint32_t index, const Vec<D>& lo, const Vec<D>& hi, double a,
+                        int layers, SphBoundary<D>& boundary) {
+  const Vec<D> n = c.normal / norm(c.normal);
+  Vec<D> t1{}, t2{};
+  if constexpr (D == 2) {
+    t1 = Vec<D>{{-n[1], n[0]}};
+  } else {
+    const Vec3 helper = std::abs(n[2]) < 0.9 ? Vec3{{0, 0, 1}} : Vec3{{1, 0, 0}};
+    t1 = cross(n, helper);
+    t1 = t1 / norm(t1);
+    t2 = cross(n, t1);
+  }
+  Vec<D> centre = (lo + hi) * 0.5;
+  centre -= n * dot(centre - c.point, n);  // onto the plane
+  const int reach = int(std::ceil(norm(hi - lo) / a)) + 1;
+  for (int i = -reach; i <= reach; ++i)
+    for (int j = (D == 3 ? -reach : 0); j <= (D == 3 ? reach : 0); ++j)
+      for (int l = 0; l < layers; ++l) {
+        const Vec<D> x = centre + t1 * (i * a) + t2 * (j * a) - n * ((l + 0.5) * a);
+        if (!inRegion(x, lo, hi)) continue;
+        boundary.x.push_back(x);
+        boundary.collider.push_back(index);
+        boundary.depth.push_back((l + 0.5) * a);
+        boundary.areaScale.push_back(1.0);
+      }
+}
+
+/// A heightfield: a column under each lattice point (x, y) of the region, the layers at (l + 1/2)
+/// spacing along the surface normal. A column carries the surface area a^2 sqrt(1 + |grad h|^2) of
+/// its footprint, so its samples get that much more volume (areaScale).
+template <int D>
+void sampleHeightfieldSurface(const Collider<D>& c, std::uint32_t index, const Vec<D>& lo, const Vec<D>& hi,
+                              double a, int layers, SphBoundary<D>& boundary) {
+  if constexpr (D == 3) {
+    const double x0 = std::floor(lo[0] / a) * a, y0 = std::floor(lo[1] / a) * a;
+    for (double x = x0 + 0.5 * a; x <= hi[0]; x += a)
+      for (double y = y0 + 0.5 * a; y <= hi[1]; y += a) {
+        const auto g = c.terrain->slope(x, y);
+        const double stretch = std::sqrt(1.0 + g[0] * g[0] + g[1] * g[1]);
+        const Vec3 n{{-g[0] / stretch, -g[1] / stretch, 1.0 / stretch}}, top{{x, y, c.terrain->height(x, y)}};
+        for (int l = 0; l < layers; ++l) {
+          const Vec3 p = top - n * ((l + 0.5) * a);
+          if (!inRegion(p, lo, hi)) continue;
+          boundary.x.push_back(p);
+          boundary.collider.push_back(index);
+          boundary.depth.push_back((l + 0.5) * a);
+          boundary.areaScale.push_back(stretch);
+        }
+      }
+  }
+}
+
 }  // namespace
 
 // Lattice points of the region inside a collider's solid within h of its surface, projected onto
 // the offset surfaces at depth (l + 1/2) spacing: wall layers parallel to the surface, as far
-// apart as the fluid's lattice, whatever the shape.
+// apart as the fluid's lattice, whatever the shape; tilted planes and heightfields on their own
+// surfaces (surfaceSampled).
 template <int D>
 void sampleBoundary(std::span<const Collider<D>> colliders, std::span<const Vec<D>> fluid,
                     const SphSettings& s, SphBoundary<D>& boundary) {
@@ -100,6 +178,7 @@ void sampleBoundary(std::span<const Collider<D>> colliders, std::span<const Vec<
     double nearest = std::numeric_limits<double>::infinity(), depth = 0.0;
     Vec<D> sample{};
     for (std::uint32_t c = 0; c < colliders.size(); ++c) {
+      if (surfaceSampled(colliders[c])) continue;
       Vec<D> y;
       const double d = colliders[c].distance(x);
       double behind = 0.0;
@@ -124,6 +203,31 @@ void sampleBoundary(std::span<const Collider<D>> colliders, std::span<const Vec<
     boundary.x.push_back(sample);
     boundary.collider.push_back(owner);
     boundary.depth.push_back(depth);
+    boundary.areaScale.push_back(1.0);
+  }
+  // Surface-sampled colliders; a sample inside another collider's sampled wall is left to that one.
+  for (std::uint32_t c = 0; c < colliders.size(); ++c) {
+    if (!surfaceSampled(colliders[c])) continue;
+    const std::size_t from = boundary.x.size();
+    if (colliders[c].shape == ColliderShape::Plane) samplePlaneSurface(colliders[c], c, lo, hi, a, layers, boundary);
+    else sampleHeightfieldSurface(colliders[c], c, lo, hi, a, layers, boundary);
+    std::size_t keep = from;
+    for (std::size_t b = from; b < boundary.x.size(); ++b) {
+      bool covered = false;
+      for (std::uint32_t o = 0; o < colliders.size() && !covered; ++o)
+        if (o != c && (o < c || !surfaceSampled(colliders[o])))  // of two surface-sampled walls the first keeps its samples
+          covered = colliders[o].distance(boundary.x[b]) < 0.0 && -colliders[o].distance(boundary.x[b]) < layers * a;
+      if (covered) continue;
+      boundary.x[keep] = boundary.x[b];
+      boundary.collider[keep] = boundary.collider[b];
+      boundary.depth[keep] = boundary.depth[b];
+      boundary.areaScale[keep] = boundary.areaScale[b];
+      ++keep;
+    }
+    boundary.x.resize(keep);
+    boundary.collider.resize(keep);
+    boundary.depth.resize(keep);
+    boundary.areaScale.resize(keep);
   }
 }
 
@@ -135,13 +239,15 @@ void computeBoundaryVolumes(SphBoundary<D>& boundary, const SphSettings& s, cons
   builder.grid.build(builder.points, W.h);
   // Akinci's 1 / sum W suits a single sheet; a layer of a multi-layer wall has boundary
   // neighbours on one side only and would come out too large, so it is capped at the volume of
-  // the fluid's own lattice, spacing^D / c (exact for planar walls of layers at (l + 1/2) spacing).
+  // the fluid's own lattice, spacing^D / c (exact for planar walls of layers at (l + 1/2) spacing),
+  // times the surface area a heightfield column carries.
   const double lattice = std::pow(s.particleSpacing, D) / latticeKernelSum(W, s.particleSpacing);
   boundary.volume.resize(boundary.x.size());
   parallelFor(0, boundary.x.size(), [&](std::size_t b) {
     double sum = W.W(0.0);
     for (std::uint32_t k : builder.grid.neighbors(std::uint32_t(b))) sum += W.W(norm(builder.points[b] - builder.points[k]));
-    boundary.volume[b] = std::min(1.0 / sum, lattice);
+    const double scale = boundary.areaScale.size() == boundary.x.size() ? boundary.areaScale[b] : 1.0;
+    boundary.volume[b] = std::min(1.0 / sum, lattice * scale);
   }, 1024);
 }
 

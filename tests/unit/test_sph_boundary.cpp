@@ -2,9 +2,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <memory>
+#include <numbers>
 #include <set>
 #include <tuple>
 
+#include "core/height_grid.h"
 #include "models/sph.h"
 
 namespace molten {
@@ -48,6 +52,84 @@ TEST(SphBoundary, BoxContainerCornersAreTheLatticeContinuation) {
   std::size_t cornerSamples = 0;
   for (const Vec3& x : boundary.x) cornerSamples += x[0] < 0.0 && x[1] < 0.0 && x[2] < 0.0;
   EXPECT_EQ(cornerSamples, corner.size());  // no duplicates
+}
+
+/// The wall's share of the density of a fluid particle half a spacing above the surface,
+/// sum_b V_b W_ib, at 25 points over the surface: its range and mean.
+struct WallDensity {
+  double lo = 1e9, hi = 0.0, mean = 0.0;
+};
+
+WallDensity wallDensity(const std::vector<Collider<3>>& colliders, const SphSettings& s, const Vec3& origin,
+                        const Vec3& along, const Vec3& across, const Vec3& normal) {
+  const CubicSplineKernel<3> W{s.radius};
+  SphBoundary<3> boundary;
+  sampleBoundary<3>(colliders, {}, s, boundary);
+  computeBoundaryVolumes(boundary, s, W);
+  WallDensity r;
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j) {
+      const Vec3 q = origin + along * (0.037 * i - 0.08) + across * (0.029 * j - 0.06) + normal * (0.5 * s.particleSpacing);
+      double sum = 0.0;
+      for (std::size_t b = 0; b < boundary.x.size(); ++b) sum += boundary.volume[b] * W.W(norm(boundary.x[b] - q));
+      r.lo = std::min(r.lo, sum);
+      r.hi = std::max(r.hi, sum);
+      r.mean += sum / 25.0;
+    }
+  return r;
+}
+
+SphSettings wallSettings() {
+  SphSettings s;
+  s.particleSpacing = 0.03;
+  s.radius = 0.06;
+  s.boundaryRegionSet = true;
+  s.boundaryMin = {-0.5, -0.5, -0.5};
+  s.boundaryMax = {0.5, 0.5, 0.5};
+  return s;
+}
+
+// Tilted planes are sampled on their own surface (a lattice in the plane): a fluid particle half a
+// spacing above sees the flat floor's wall density wherever it is. Lattice points projected onto
+// the tilted plane gave 0.33-3.5 times it at 20-45 degrees (a moire of clusters and gaps).
+TEST(SphBoundary, TiltedPlanesGiveTheFlatFloorsWallDensity) {
+  const SphSettings s = wallSettings();
+  double flat = 0.0;
+  for (double degrees : {0.0, 20.0, 33.0, 45.0}) {
+    const double t = degrees * std::numbers::pi / 180.0;
+    Collider<3> ground;
+    ground.normal = Vec3{{std::sin(t), 0.0, std::cos(t)}};
+    const Vec3 along{{std::cos(t), 0.0, -std::sin(t)}}, across{{0.0, 1.0, 0.0}};
+    const WallDensity r = wallDensity({ground}, s, Vec3{}, along, across, ground.normal);
+    if (degrees == 0.0) flat = r.mean;
+    std::printf("plane tilted %2.0f degrees: wall density %.4f-%.4f, mean %.4f (flat floor %.4f)\n", degrees, r.lo, r.hi,
+                r.mean, flat);
+    EXPECT_NEAR(r.lo / flat, 1.0, 0.02) << degrees << " degrees";
+    EXPECT_NEAR(r.hi / flat, 1.0, 0.02) << degrees << " degrees";
+  }
+}
+
+// A heightfield (a 25 degree ramp z = x tan 25, on a 0.1 m grid) is sampled in columns along its
+// normal, each carrying its footprint's surface area: within 2 % of the flat floor's wall density (0.3 % measured).
+TEST(SphBoundary, HeightfieldSlopesGiveTheFlatFloorsWallDensity) {
+  const SphSettings s = wallSettings();
+  const double slope = std::tan(25.0 * std::numbers::pi / 180.0);
+  auto ramp = [&](double k) {
+    std::vector<double> h;
+    for (int j = 0; j < 21; ++j)
+      for (int i = 0; i < 21; ++i) h.push_back(k * (-1.0 + 0.1 * i));
+    Collider<3> c;
+    c.shape = ColliderShape::Heightfield;
+    c.terrain = std::make_shared<HeightGrid>(21, 21, -1.0, -1.0, 0.1, h);
+    return c;
+  };
+  const WallDensity flat = wallDensity({ramp(0.0)}, s, Vec3{}, Vec3{{1, 0, 0}}, Vec3{{0, 1, 0}}, Vec3{{0, 0, 1}});
+  const double c = std::cos(std::atan(slope)), sn = std::sin(std::atan(slope));
+  const WallDensity r = wallDensity({ramp(slope)}, s, Vec3{}, Vec3{{c, 0, sn}}, Vec3{{0, 1, 0}}, Vec3{{-sn, 0, c}});
+  std::printf("heightfield ramp 25 degrees: wall density %.4f-%.4f, mean %.4f (flat %.4f)\n", r.lo, r.hi, r.mean, flat.mean);
+  EXPECT_NEAR(flat.lo / flat.mean, 1.0, 0.02);
+  EXPECT_NEAR(r.lo / flat.mean, 1.0, 0.02);
+  EXPECT_NEAR(r.hi / flat.mean, 1.0, 0.02);
 }
 
 }  // namespace
