@@ -45,4 +45,9 @@ set_tests_properties(regression.scenes_write_readable_caches regression.bad_inpu
 add_test(NAME regression.volcano_flow_follows_steepest_descent
          COMMAND ${SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/regression/check_volcano_flow.py $<TARGET_FILE:molten> ${PROJECT_SOURCE_DIR})
 set_tests_properties(regression.volcano_flow_follows_steepest_descent PROPERTIES LABELS regression)
+
+# --- issue 15: the physical shot (SPH + thermal + yield down the DEM) at s = 0.03, about 90 s ---
+add_test(NAME regression.volcano_lava_sph_crusts_and_stops
+         COMMAND ${SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/regression/check_volcano_lava_sph.py $<TARGET_FILE:molten> ${PROJECT_SOURCE_DIR})
+set_tests_properties(regression.volcano_lava_sph_crusts_and_stops PROPERTIES LABELS regression)
 # --- end terrain ---

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <utility>
 #include <unordered_map>
 
 #include "core/attributes.h"
@@ -219,18 +220,22 @@ std::size_t Emitter<D>::emitLayer(ParticleSet<D>& particles, std::size_t wanted,
 }
 
 template <int D>
-void Emitter<D>::pushOpening(ParticleSet<D>& particles, double speed) const {
+void Emitter<D>::pushOpening(ParticleSet<D>& particles, double speed, double dt) const {
   const Vec<D> dir = fromComponents<D>(desc_.direction), c = fromComponents<D>(desc_.center);
   const double s = desc_.spacing;
-  const auto x = particles.positions();
+  auto x = particles.positions();
   auto v = particles.velocities();
+  const auto state = std::as_const(particles).attribute(kState);  // a frozen plug is not pushed
   for (std::size_t i = 0; i < x.size(); ++i) {
+    if (!state.empty() && state[i] >= 0.5f) continue;
     const Vec<D> r = x[i] - c;
     const double along = dot(r, dir);
     if (along < -0.5 * s || along > s) continue;
     if (!insideVentOutline(desc_, dot(r, axisA_), D == 3 ? dot(r, axisB_) : 0.0)) continue;
     const double vn = dot(v[i], dir);
-    if (vn < speed) v[i] += dir * (speed - vn);
+    if (vn >= speed) continue;
+    v[i] += dir * (speed - vn);
+    x[i] += dir * ((speed - vn) * dt);  // the piston's stroke this step, whatever drags on the lava
   }
 }
 
@@ -252,7 +257,7 @@ std::size_t Emitter<D>::emit(ParticleSet<D>& particles, double time, double dt) 
   // layer at the opening goes first: when it is blocked, nothing leaves.
   const double layer = double(layer_.size()), due = particleRate(mid) * active;
   requested_ += due;
-  if (desc_.kind == EmitterKind::Vent && due > 0.0) pushOpening(particles, ventSpeed(desc_, D, mid));
+  if (desc_.kind == EmitterKind::Vent && due > 0.0) pushOpening(particles, ventSpeed(desc_, D, mid), active);
   owed_ = std::min(owed_ + due, (std::ceil(due / layer) + 1.0) * layer);
   std::size_t total = 0;
   const int layers = int(std::floor(owed_ / layer + 1e-9));

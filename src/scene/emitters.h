@@ -51,9 +51,10 @@ class Emitter {
   std::size_t emitLayer(ParticleSet<D>& particles, std::size_t wanted, double time, double downstream);
   std::vector<Vec<D>> candidateFill() const;
   /// An effusive vent extrudes: lava in its opening (from half a spacing behind its centre to one
-  /// spacing downstream) leaves at least at the exit speed, so a mound settled on the vent is pushed
-  /// on rather than closing it (an inflow zone, as SPH inlets set the velocity in theirs).
-  void pushOpening(ParticleSet<D>& particles, double speed) const;
+  /// spacing downstream) leaves at least at the exit speed, moved on by the stroke it lacks, so a
+  /// mound settled on the vent is pushed on rather than closing it (a piston, as SPH inlets move
+  /// the particles of their zone kinematically). Solid particles (state 1) are a plug: not pushed.
+  void pushOpening(ParticleSet<D>& particles, double speed, double dt) const;
 
   EmitterDesc desc_;
   double mass_;

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/attributes.h"
 #include "scene/emitters.h"
 #include "scene/simulation.h"
 #include "scene/scene.h"
@@ -85,9 +86,9 @@ TEST(Vent, EmitsNothingIntoOccupiedSpace) {
   EXPECT_GT(vent.emit(p, 100 / 240.0, 1.0 / 240.0), 300u);
 }
 
-// A vent that cannot emit what its curve asks says so: the lid above keeps the opening occupied, and
-// the shortfall (beyond the one layer a vent may owe) grows with what the curve asks. The lid's
-// particles in the opening are pushed out at the exit speed (an extruding vent).
+// A vent that cannot emit what its curve asks says so: a frozen lid keeps the opening occupied, and
+// the shortfall (beyond the one layer a vent may owe) grows with what the curve asks. Molten, the
+// lid's particles in the opening are pushed out at the exit speed (an extruding vent).
 TEST(Vent, ABlockedVentReportsItsShortfallAndPushesTheLid) {
   EmitterDesc e = ellipticVent();
   e.rateKeys = {{0.0, 0.02}};
@@ -95,16 +96,15 @@ TEST(Vent, ABlockedVentReportsItsShortfallAndPushesTheLid) {
   ParticleSet<3> p;
   for (double x = -0.33; x <= 0.33; x += 0.015)
     for (double y = -0.33; y <= 0.33; y += 0.015) p.add(Vec3{{x, y, 0.0}}, Vec3{}, 1.0);
+  auto state = p.addAttribute(kState, 1.0f);  // a frozen lid: a plug the vent cannot push
   const double dt = 1.0 / 240.0, speed = ventSpeed(e, 3, 0.0);
-  for (int k = 0; k < 240; ++k) {
-    vent.emit(p, k * dt, dt);
-    for (Vec3& v : p.velocities()) v = Vec3{};  // the lid is held (as a frozen crust would be)
-  }
+  for (int k = 0; k < 240; ++k) vent.emit(p, k * dt, dt);
   const double layer = M_PI * 0.3 * 0.15 / (0.02 * 0.02) * std::pow(0.02, 3);
   EXPECT_NEAR(vent.requestedVolume(), 0.02, 1e-9);  // 1 s at 0.02 m^3/s
   EXPECT_EQ(vent.emittedVolume(), 0.0);
   EXPECT_NEAR(vent.shortfallVolume(), 0.02 - layer, 0.05 * layer);  // the layer: lattice points in the ellipse
-  // One more step without holding it: the lid particles inside the opening leave at the exit speed.
+  // Molten, the lid's particles inside the opening leave at the exit speed.
+  for (float& st : state) st = 0.0f;
   vent.emit(p, 1.0, dt);
   std::size_t pushed = 0, inside = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
