@@ -10,5 +10,6 @@ inline constexpr const char* kState = "state";                 ///< 0 molten, 1 
 inline constexpr const char* kViscosity = "viscosity";         ///< Pa s
 inline constexpr const char* kYieldStress = "yield_stress";    ///< Pa
 inline constexpr const char* kDensity = "density";             ///< kg/m^3 (SPH: summation density)
+inline constexpr const char* kInlet = "inlet";                 ///< 1: moved by its vent at the exit velocity (inflow zone)
 
 }  // namespace molten

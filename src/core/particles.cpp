@@ -183,20 +183,34 @@ NonFiniteReport findNonFinite(const ParticleSet<D>& particles) {
 
 namespace {
 inline bool solid(float state) { return state >= 0.5f; }
+
+/// Whether particle i is prescribed (solid or inlet); the spans may be empty (no such attribute).
+inline bool prescribed(std::span<const float> state, std::span<const float> inlet, std::size_t i) {
+  return (!state.empty() && solid(state[i])) || (!inlet.empty() && inlet[i] >= 0.5f);
+}
 }  // namespace
 
 template <int D>
-void moveSolidsLast(const ParticleSet<D>& particles, std::vector<std::uint32_t>& order) {
-  const auto state = particles.attribute(kState);
-  if (state.empty()) return;
-  std::stable_partition(order.begin(), order.end(), [&](std::uint32_t k) { return !solid(state[k]); });
+void movePrescribedLast(const ParticleSet<D>& particles, std::vector<std::uint32_t>& order) {
+  const auto state = particles.attribute(kState), inlet = particles.attribute(kInlet);
+  if (state.empty() && inlet.empty()) return;
+  std::stable_partition(order.begin(), order.end(), [&](std::uint32_t k) { return !prescribed(state, inlet, k); });
 }
 
 template <int D>
-std::size_t moltenPrefix(const ParticleSet<D>& particles) {
-  const auto state = particles.attribute(kState);
-  return std::size_t(std::find_if(state.begin(), state.end(), solid) - state.begin()) +
-         (state.empty() ? particles.size() : 0);
+std::size_t freePrefix(const ParticleSet<D>& particles) {
+  const auto state = particles.attribute(kState), inlet = particles.attribute(kInlet);
+  std::size_t i = 0;
+  while (i < particles.size() && !prescribed(state, inlet, i)) ++i;
+  return i;
+}
+
+template <int D>
+std::size_t freeCount(const ParticleSet<D>& particles) {
+  const auto state = particles.attribute(kState), inlet = particles.attribute(kInlet);
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < particles.size(); ++i) n += !prescribed(state, inlet, i);
+  return n;
 }
 
 template <int D>
@@ -216,10 +230,12 @@ template Vec3 angularMomentum(const ParticleSet<3>&);
 template std::uint64_t stateHash(const ParticleSet<3>&);
 template NonFiniteReport findNonFinite(const ParticleSet<2>&);
 template NonFiniteReport findNonFinite(const ParticleSet<3>&);
-template void moveSolidsLast(const ParticleSet<2>&, std::vector<std::uint32_t>&);
-template void moveSolidsLast(const ParticleSet<3>&, std::vector<std::uint32_t>&);
-template std::size_t moltenPrefix(const ParticleSet<2>&);
-template std::size_t moltenPrefix(const ParticleSet<3>&);
+template void movePrescribedLast(const ParticleSet<2>&, std::vector<std::uint32_t>&);
+template void movePrescribedLast(const ParticleSet<3>&, std::vector<std::uint32_t>&);
+template std::size_t freePrefix(const ParticleSet<2>&);
+template std::size_t freePrefix(const ParticleSet<3>&);
+template std::size_t freeCount(const ParticleSet<2>&);
+template std::size_t freeCount(const ParticleSet<3>&);
 template std::size_t moltenCount(const ParticleSet<2>&);
 template std::size_t moltenCount(const ParticleSet<3>&);
 

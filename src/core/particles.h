@@ -122,14 +122,18 @@ struct NonFiniteReport {
 template <int D>
 NonFiniteReport findNonFinite(const ParticleSet<D>& particles);
 
-/// Solid particles ("state" 1) behind the molten ones: stably partitions `order` (new k = old
-/// order[k]) so that models that treat solids as walls (SPH) find the molten ones first.
+/// Particles a model's solve does not move: solid ("state" 1, static) or in a vent's inflow zone
+/// ("inlet" 1, moved at the exit velocity). Stably partitions `order` (new k = old order[k]) so that
+/// they come after the free ones, for models that treat them as walls (SPH).
 template <int D>
-void moveSolidsLast(const ParticleSet<D>& particles, std::vector<std::uint32_t>& order);
-/// The number of molten particles before the first solid one (all of them without a "state").
+void movePrescribedLast(const ParticleSet<D>& particles, std::vector<std::uint32_t>& order);
+/// The number of free particles (neither solid nor inlet) before the first prescribed one.
 template <int D>
-std::size_t moltenPrefix(const ParticleSet<D>& particles);
-/// The number of molten particles.
+std::size_t freePrefix(const ParticleSet<D>& particles);
+/// The number of free particles.
+template <int D>
+std::size_t freeCount(const ParticleSet<D>& particles);
+/// The number of molten particles (not "state" 1; all of them without a "state").
 template <int D>
 std::size_t moltenCount(const ParticleSet<D>& particles);
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "core/attributes.h"
 #include "core/byte_stream.h"
@@ -126,8 +127,10 @@ const SphBoundary<D>& SphModel<D>::gatherWalls(const ParticleSet<D>& p, std::siz
     walls = &walls_;
   }
   scratch_.boundaryVelocity.resize(walls->x.size());
-  for (std::size_t b = 0; b < walls->x.size(); ++b)
-    scratch_.boundaryVelocity[b] = walls->frozen(b) ? Vec<D>{} : colliders[walls->collider[b]].velocity;
+  const std::size_t samples = boundary_.x.size();
+  const auto v = p.velocities();
+  for (std::size_t b = 0; b < walls->x.size(); ++b)  // prescribed particles at their velocities
+    scratch_.boundaryVelocity[b] = walls->frozen(b) ? v[molten + (b - samples)] : colliders[walls->collider[b]].velocity;
   return *walls;
 }
 
@@ -191,6 +194,9 @@ void SphModel<D>::subStep(ParticleSet<D>& p, std::size_t molten, std::span<const
     box.wrap(x[i]);
   }, 4096);
   projectOutOfColliders<D>(x, v, colliders, 0.5 * s.particleSpacing);
+  const auto all = p.positions();
+  const auto allV = p.velocities();
+  for (std::size_t i = molten; i < p.size(); ++i) all[i] += allV[i] * dt;  // inlets move; solids are at rest
   for (std::size_t b = 0; b < boundary_.x.size(); ++b) boundary_.x[b] += colliders[boundary_.collider[b]].velocity * dt;
   if (!std::isfinite(residual) || residual > s.viscosityTolerance * 1e6)
     report.failure = "the implicit viscosity solve diverged (CG residual not finite or growing)";
@@ -232,16 +238,26 @@ StepReport SphModel<D>::step(ParticleSet<D>& particles, std::span<const Collider
     for (std::size_t b = 0; b < boundary_.x.size(); ++b)
       boundary_.depth[b] = -colliders[boundary_.collider[b]].distance(boundary_.x[b]);
   }
-  if (moltenPrefix(particles) != moltenCount(particles)) {  // solids last (a caller without the sort)
+  if (freePrefix(particles) != freeCount(particles)) {  // prescribed last (a caller without the sort)
     std::vector<std::uint32_t> order(particles.size());
     for (std::uint32_t k = 0; k < order.size(); ++k) order[k] = k;
-    moveSolidsLast(particles, order);
+    movePrescribedLast(particles, order);
     const std::uint64_t before = particles.layoutVersion();
     particles.permute(order);
     warm_.permute(order, before, particles.layoutVersion());
   }
-  const std::size_t molten = moltenPrefix(particles);
-  for (Vec<D>& u : particles.velocities().subspan(molten)) u = Vec<D>{};  // solids are static
+  const std::size_t molten = freePrefix(particles);
+  {
+    const auto state = std::as_const(particles).attribute(kState);
+    auto v = particles.velocities();
+    for (std::size_t i = molten; i < particles.size(); ++i)  // solids are static
+      if (!state.empty() && state[i] >= 0.5f) v[i] = Vec<D>{};
+  }
+  if (molten == 0) {  // nothing to solve: the inlets still move (the solids are at rest)
+    auto x = particles.positions();
+    const auto v = std::as_const(particles).velocities();
+    for (std::size_t i = 0; i < particles.size(); ++i) x[i] += v[i] * dt;
+  }
   double done = 0.0;
   report.dt = std::numeric_limits<double>::infinity();
   while (done < dt * (1.0 - 1e-12) && molten > 0) {

@@ -78,7 +78,7 @@ PeriodicBox<D> periodicBoxOf(const SphSettings& s) {
 }
 
 /// Boundary particles (Akinci 2012): positions, volumes, the collider each samples, or
-/// kFrozenParticle for a solid lava particle (state 1) that walls the molten ones in.
+/// kFrozenParticle for a lava particle that walls the free ones in (solid, or an inlet's).
 template <int D>
 struct SphBoundary {
   static constexpr std::uint32_t kFrozenParticle = 0xffffffffu;
@@ -161,8 +161,9 @@ class SphModel {
   explicit SphModel(const SphSettings& settings);
 
   /// Advances by dt in CFL sub-steps (each <= dt and <= maxTimeStep). Solid particles (state 1 of
-  /// the thermal stage) do not move: they join the boundary particles, with their rest volumes, as
-  /// no-slip walls of the molten ones (moved behind them first unless the caller's sort did).
+  /// the thermal stage) do not move, and particles in a vent's inflow zone (inlet 1) move at their
+  /// velocity: both join the boundary particles, with their rest volumes, as no-slip walls of the
+  /// free ones (moved behind them first unless the caller's sort did).
   StepReport step(ParticleSet<D>& particles, std::span<const Collider<D>> colliders,
                   const Vec<D>& gravity, double dt);
 
@@ -173,8 +174,8 @@ class SphModel {
   /// Steps between spatial sorts: every step, as a step holds many CFL sub-steps and the
   /// Gauss-Seidel sweeps walk the particles block by block in memory order.
   static constexpr long sortInterval() { return 1; }
-  /// Solid particles are static walls (see step()); the sort puts them behind the molten ones.
-  static constexpr bool solidsLast() { return true; }
+  /// Solid and inlet particles are walls (see step()); the sort puts them behind the free ones.
+  static constexpr bool prescribedLast() { return true; }
   const SphSettings& settings() const { return settings_; }
   SphSettings& settings() { return settings_; }
   const SphBoundary<D>& boundary() const { return boundary_; }
@@ -197,7 +198,8 @@ class SphModel {
                     std::span<double> warm, bool warmApplied);
   void subStep(ParticleSet<D>& particles, std::size_t molten, std::span<const Collider<D>> colliders,
                const Vec<D>& gravity, double dt, StepReport& report);
-  /// The walls of this sub-step: the collider samples, and the frozen particles [molten, size).
+  /// The walls of this sub-step: the collider samples, and the prescribed particles [molten, size)
+  /// at their velocities (solids at rest, inlets at the exit velocity).
   const SphBoundary<D>& gatherWalls(const ParticleSet<D>& particles, std::size_t molten,
                                     std::span<const Collider<D>> colliders);
 

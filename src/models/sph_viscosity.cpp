@@ -103,8 +103,10 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
       const double kernel = -pairs.dWr[k] / (squaredNorm(x) + eps);
       double g;
       if (pairs.isBoundary(k) && boundary.frozen(j - pairs.fluidCount)) {
-        // A frozen particle is a fluid neighbour held at rest (no slip, on the fluid's lattice).
-        g = factor * s.viscosity[i] * Vi * boundary.volume[j - pairs.fluidCount] * kernel;
+        // A prescribed particle is a fluid neighbour held at its velocity (no slip, on the fluid's lattice).
+        const std::uint32_t b = j - pairs.fluidCount;
+        g = factor * s.viscosity[i] * Vi * boundary.volume[b] * kernel;
+        rhs += x * (dt * g * dot(x, s.boundaryVelocity[b]));
       } else if (pairs.isBoundary(k)) {
         const std::uint32_t b = j - pairs.fluidCount;
         const Collider<D>& wall = colliders[boundary.collider[b]];
@@ -157,12 +159,12 @@ namespace {
 // v_j - v_i of a wall pair as the viscosity solve sees it: a collider sample carries the Morris
 // velocity v_w - (beta)(v_i - v_w) (morrisFactor = 1 + beta) scaled by the friction, so the rate
 // of a fluid particle sheared against a no-slip floor is its velocity over its distance to the
-// surface, not over the distance to the sample (half of it); a frozen particle is at rest.
+// surface, not over the distance to the sample (half of it); a prescribed particle has its own.
 template <int D>
 Vec<D> wallVelocityDifference(const SphBoundary<D>& boundary, std::span<const Collider<D>> colliders,
                               const SphScratch<D>& s, std::uint32_t b, const Vec<D>& xi, const Vec<D>& vi,
                               std::uint32_t& distanceOf, double& distance) {
-  if (boundary.frozen(b)) return -vi;
+  if (boundary.frozen(b)) return s.boundaryVelocity[b] - vi;
   const Collider<D>& wall = colliders[boundary.collider[b]];
   if (boundary.collider[b] != distanceOf) {
     distanceOf = boundary.collider[b];

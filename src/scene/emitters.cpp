@@ -61,8 +61,8 @@ inline double symmetricUnit(std::mt19937& rng) { return double(rng()) / 21474836
 }  // namespace
 
 template <int D>
-Emitter<D>::Emitter(const EmitterDesc& desc, double density)
-    : desc_(desc), mass_(density * std::pow(desc.spacing, D)) {
+Emitter<D>::Emitter(const EmitterDesc& desc, double density, float inletId)
+    : desc_(desc), mass_(density * std::pow(desc.spacing, D)), inletId_(inletId) {
   if (desc_.kind != EmitterKind::Nozzle && desc_.kind != EmitterKind::Vent) return;
   const bool vent = desc_.kind == EmitterKind::Vent;
   // Disc or ellipse (3D) or segment (2D) of lattice offsets perpendicular to the emission direction.
@@ -85,8 +85,6 @@ Emitter<D>::Emitter(const EmitterDesc& desc, double density)
     }
     for (int k = 0; k < D; ++k) { u[k] = a[k]; w[k] = b[k]; }
   }
-  axisA_ = u;
-  axisB_ = w;
   const double s = desc_.spacing;
   const double semiB = vent && D == 3 ? desc_.radiusB : desc_.radius;
   const int reachA = int(std::floor(desc_.radius / s)), reachB = D == 3 ? int(std::floor(semiB / s)) : 0;
@@ -201,6 +199,7 @@ std::size_t Emitter<D>::emitLayer(ParticleSet<D>& particles, std::size_t wanted,
   const double speed = vent ? ventSpeed(desc_, D, time) : desc_.speed;
   const bool heat = desc_.temperature.has_value();
   if (heat) particles.addAttribute(kTemperature, float(*desc_.temperature));
+  if (vent) particles.addAttribute(kInlet, 0.0f);
   Occupancy<D> occupancy(particles, c, desc_.radius + 2.0 * desc_.spacing, desc_.spacing);
   std::mt19937 rng(desc_.seed * 7919u + layerCounter_++);
   std::size_t added = 0;
@@ -212,6 +211,7 @@ std::size_t Emitter<D>::emitLayer(ParticleSet<D>& particles, std::size_t wanted,
     if (occupancy.occupied(y)) continue;
     const std::uint32_t i = particles.add(y, dir * speed, mass_);
     if (heat) particles.attribute(kTemperature)[i] = float(*desc_.temperature);
+    if (vent) particles.attribute(kInlet)[i] = inletId_;
     occupancy.rebind(particles.positions());
     occupancy.insert(i);
     ++added;
@@ -220,22 +220,16 @@ std::size_t Emitter<D>::emitLayer(ParticleSet<D>& particles, std::size_t wanted,
 }
 
 template <int D>
-void Emitter<D>::pushOpening(ParticleSet<D>& particles, double speed, double dt) const {
+void Emitter<D>::driveInlet(ParticleSet<D>& particles, double speed) const {
+  auto inlet = particles.attribute(kInlet);
+  if (inlet.empty()) return;
   const Vec<D> dir = fromComponents<D>(desc_.direction), c = fromComponents<D>(desc_.center);
-  const double s = desc_.spacing;
-  auto x = particles.positions();
+  const auto x = particles.positions();
   auto v = particles.velocities();
-  const auto state = std::as_const(particles).attribute(kState);  // a frozen plug is not pushed
   for (std::size_t i = 0; i < x.size(); ++i) {
-    if (!state.empty() && state[i] >= 0.5f) continue;
-    const Vec<D> r = x[i] - c;
-    const double along = dot(r, dir);
-    if (along < -0.5 * s || along > s) continue;
-    if (!insideVentOutline(desc_, dot(r, axisA_), D == 3 ? dot(r, axisB_) : 0.0)) continue;
-    const double vn = dot(v[i], dir);
-    if (vn >= speed) continue;
-    v[i] += dir * (speed - vn);
-    x[i] += dir * ((speed - vn) * dt);  // the piston's stroke this step, whatever drags on the lava
+    if (inlet[i] != inletId_) continue;
+    if (dot(x[i] - c, dir) > kInletDepth * desc_.spacing) inlet[i] = 0.0f;  // released into the flow
+    else v[i] = dir * speed;
   }
 }
 
@@ -247,8 +241,12 @@ std::size_t Emitter<D>::emit(ParticleSet<D>& particles, double time, double dt) 
     emitted_ += n;
     return n;
   }
+  const bool vent = desc_.kind == EmitterKind::Vent;
   const double active = std::max(0.0, std::min(time + dt, desc_.stop) - std::max(time, desc_.start));
-  if (active <= 0.0 || layer_.empty()) return 0;
+  if (active <= 0.0 || layer_.empty()) {
+    if (vent) driveInlet(particles, 0.0);  // a vent that stopped lets its last lava go
+    return 0;
+  }
   // Owed particles accumulate at the rate; a layer goes out when a whole one is due. What the
   // occupancy test refuses stays owed (capped at two layers so a blocked vent does not burst).
   const double mid = std::max(time, desc_.start) + 0.5 * active;  // midpoint rule: exact for linear keys
@@ -257,7 +255,7 @@ std::size_t Emitter<D>::emit(ParticleSet<D>& particles, double time, double dt) 
   // layer at the opening goes first: when it is blocked, nothing leaves.
   const double layer = double(layer_.size()), due = particleRate(mid) * active;
   requested_ += due;
-  if (desc_.kind == EmitterKind::Vent && due > 0.0) pushOpening(particles, ventSpeed(desc_, D, mid), active);
+  if (vent) driveInlet(particles, ventSpeed(desc_, D, mid));
   owed_ = std::min(owed_ + due, (std::ceil(due / layer) + 1.0) * layer);
   std::size_t total = 0;
   const int layers = int(std::floor(owed_ / layer + 1e-9));

@@ -12,7 +12,8 @@ namespace molten {
 template <int D>
 class Emitter {
  public:
-  Emitter(const EmitterDesc& desc, double density);
+  /// inletId: this vent's mark in the "inlet" attribute (distinct per vent of a simulation, > 0).
+  Emitter(const EmitterDesc& desc, double density, float inletId = 1.0f);
 
   /// Emits what is due in [time, time + dt). Returns the number of particles added.
   std::size_t emit(ParticleSet<D>& particles, double time, double dt);
@@ -50,18 +51,19 @@ class Emitter {
   /// One disc layer, `downstream` metres out along the jet from the nozzle centre.
   std::size_t emitLayer(ParticleSet<D>& particles, std::size_t wanted, double time, double downstream);
   std::vector<Vec<D>> candidateFill() const;
-  /// An effusive vent extrudes: lava in its opening (from half a spacing behind its centre to one
-  /// spacing downstream) leaves at least at the exit speed, moved on by the stroke it lacks, so a
-  /// mound settled on the vent is pushed on rather than closing it (a piston, as SPH inlets move
-  /// the particles of their zone kinematically). Solid particles (state 1) are a plug: not pushed.
-  void pushOpening(ParticleSet<D>& particles, double speed, double dt) const;
+  /// A vent's inflow zone: what it emitted moves out at the exit velocity (its "inlet" attribute
+  /// holds this vent's id; SPH treats such particles as moving walls) until it is kInletDepth
+  /// spacings out of the opening, then joins the flow. So the vent extrudes at its rate whatever
+  /// the lava in front resists, as SPH inlets prescribe the velocity of their buffer zone.
+  void driveInlet(ParticleSet<D>& particles, double speed) const;
+  static constexpr double kInletDepth = 2.0;
 
   EmitterDesc desc_;
   double mass_;
   bool filled_ = false;
   double owed_ = 0.0;                // particles due but not yet placed
   std::vector<Vec<D>> layer_;        // nozzle disc offsets (in world axes)
-  Vec<D> axisA_{}, axisB_{};         // the opening's axes (a vent's semi-axes a and b)
+  float inletId_ = 1.0f;
   std::size_t emitted_ = 0;
   double requested_ = 0.0;           // particles asked for so far (fractional for rates)
   unsigned layerCounter_ = 0;

@@ -68,7 +68,7 @@ Simulation<D>::Simulation(const Scene& scene)
   if (thermal_) thermal_->attach(particles_);
   for (const ColliderDesc& c : scene_.colliders) colliders_.push_back(makeCollider<D>(c));
   for (EmitterDesc& e : scene_.emitters) placeVentOnSurface<D>(e, colliders_);  // scene/vent_keys.h
-  for (const EmitterDesc& e : scene_.emitters) emitters_.emplace_back(e, scene_.density);
+  for (const EmitterDesc& e : scene_.emitters) emitters_.emplace_back(e, scene_.density, float(emitters_.size() + 1));
 }
 
 template <int D>
@@ -90,13 +90,13 @@ std::size_t Simulation<D>::removeOutsideDomain() {
 template <int D>
 void Simulation<D>::spatialSort() {
   // All particle arrays are reordered in one place (ParticleSet::permute) by grid cell, so that
-  // neighbours are close in memory; solids last for models that treat them as walls.
+  // neighbours are close in memory; solid and inlet particles last for models that treat them as walls.
   const double h = std::visit([](const auto& m) { return m.settings().radius; }, model_);
   sortGrid_.build(particles_.positions(), h, 0);
   std::vector<std::uint32_t> order(sortGrid_.sortedOrder().begin(), sortGrid_.sortedOrder().end());
   std::visit([&](const auto& model) {
-    if constexpr (requires { model.solidsLast(); })
-      if (model.solidsLast()) moveSolidsLast(particles_, order);
+    if constexpr (requires { model.prescribedLast(); })
+      if (model.prescribedLast()) movePrescribedLast(particles_, order);
   }, model_);
   const std::uint64_t before = particles_.layoutVersion();
   particles_.permute(order);

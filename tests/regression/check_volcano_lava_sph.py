@@ -49,10 +49,6 @@ def curve_integral(keys, t_end):
     return total
 
 
-def heights(cols, count, dem):
-    return sorted(cols["z"][k] - bilinear(dem, cols["x"][k], cols["y"][k]) for k in range(count))
-
-
 def exposure(cols, count, h):
     """Neighbours of each particle within h (a cell grid): few neighbours = exposed surface."""
     cells = {}
@@ -108,15 +104,18 @@ with tempfile.TemporaryDirectory() as tmp:
     frozen_surface = sum(cols["state"][k] for k in range(count) if n[k] < 0.6 * median) / len(surface)
     frozen_core = sum(cols["state"][k] for k in range(count) if n[k] >= median) / len(core)
     check(frozen_surface > frozen_core, f"solid share at the surface {frozen_surface:.3f} > in the core {frozen_core:.3f}")
-    # Thickening while the vent feeds it: the 90th-percentile height above the DEM at 2 s and when
-    # the vent stops.
+    # Thickening while the vent feeds it: the 90th-percentile height above the DEM of the flow's
+    # body (particles over 0.3 m from the vent, clear of its inflow zone) at 2 s and when the vent stops.
     dem = read_asc(dem_path)
+    vent = scene["emitters"][0]["center"]
     def p90_at(t):
         k = next(k for k in range(len(frames)) if frames[k]["time"] >= t - 1e-9)
         c, m, _ = read_ply(os.path.join(cache, names[k]))
-        return heights(c, m, dem)[int(0.9 * m)]
+        body = sorted(c["z"][i] - bilinear(dem, c["x"][i], c["y"][i]) for i in range(m)
+                      if math.hypot(c["x"][i] - vent[0], c["y"][i] - vent[1]) > 0.3)
+        return body[int(0.9 * len(body))]
     early, late = p90_at(2.0), p90_at(keys[-1]["time"])
-    check(late > 1.1 * early, f"the flow thickened while fed: 90th-percentile height {early:.3f} m at 2 s, "
+    check(late > 1.2 * early, f"the flow thickened while fed: 90th-percentile height of its body {early:.3f} m at 2 s, "
           f"{late:.3f} m when the vent stops")
     print(f"{'FAILED' if failed else 'passed'}: {count} particles, front {front[-1]:.3f} m, solid {solid[-1]:.3f}, "
           f"emitted {emitted:.5f} of {asked:.5f} m^3")

@@ -87,36 +87,59 @@ TEST(Vent, EmitsNothingIntoOccupiedSpace) {
 }
 
 // A vent that cannot emit what its curve asks says so: a frozen lid keeps the opening occupied, and
-// the shortfall (beyond the one layer a vent may owe) grows with what the curve asks. Molten, the
-// lid's particles in the opening are pushed out at the exit speed (an extruding vent).
-TEST(Vent, ABlockedVentReportsItsShortfallAndPushesTheLid) {
+// the shortfall (beyond the one layer a vent may owe) grows with what the curve asks.
+TEST(Vent, ABlockedVentReportsItsShortfall) {
   EmitterDesc e = ellipticVent();
   e.rateKeys = {{0.0, 0.02}};
   Emitter<3> vent(e, 2600.0);
   ParticleSet<3> p;
   for (double x = -0.33; x <= 0.33; x += 0.015)
     for (double y = -0.33; y <= 0.33; y += 0.015) p.add(Vec3{{x, y, 0.0}}, Vec3{}, 1.0);
-  auto state = p.addAttribute(kState, 1.0f);  // a frozen lid: a plug the vent cannot push
-  const double dt = 1.0 / 240.0, speed = ventSpeed(e, 3, 0.0);
+  p.addAttribute(kState, 1.0f);  // a frozen lid
+  const double dt = 1.0 / 240.0;
   for (int k = 0; k < 240; ++k) vent.emit(p, k * dt, dt);
   const double layer = M_PI * 0.3 * 0.15 / (0.02 * 0.02) * std::pow(0.02, 3);
   EXPECT_NEAR(vent.requestedVolume(), 0.02, 1e-9);  // 1 s at 0.02 m^3/s
   EXPECT_EQ(vent.emittedVolume(), 0.0);
   EXPECT_NEAR(vent.shortfallVolume(), 0.02 - layer, 0.05 * layer);  // the layer: lattice points in the ellipse
-  // Molten, the lid's particles inside the opening leave at the exit speed.
-  for (float& st : state) st = 0.0f;
-  vent.emit(p, 1.0, dt);
-  std::size_t pushed = 0, inside = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const Vec3& x = p.positions()[i];
-    const double u = (x[0] + x[1]) / std::sqrt(2.0), w = (x[1] - x[0]) / std::sqrt(2.0);
-    const bool in = (u / 0.3) * (u / 0.3) + (w / 0.15) * (w / 0.15) < 0.95;
-    inside += in;
-    if (in && p.velocities()[i][2] >= speed * (1.0 - 1e-12)) ++pushed;
-    if ((u / 0.3) * (u / 0.3) + (w / 0.15) * (w / 0.15) > 1.05) EXPECT_EQ(p.velocities()[i][2], 0.0);
+}
+
+// What a vent emits moves out at the exit speed (its inflow zone, "inlet" = the vent's id) until
+// it is two spacings out, then joins the flow (inlet 0): the vent keeps its rate however hard the
+// lava in front is braked.
+TEST(Vent, EmittedLavaLeavesAtTheExitSpeedThenJoinsTheFlow) {
+  EmitterDesc e = ellipticVent();
+  e.rateKeys = {{0.0, 0.02}};
+  Emitter<3> vent(e, 2600.0, 3.0f);
+  ParticleSet<3> p;
+  const double dt = 1.0 / 240.0, speed = ventSpeed(e, 3, 0.0);
+  for (int k = 0; k < 120; ++k) {
+    vent.emit(p, k * dt, dt);
+    const auto mark = p.attribute(kInlet);
+    for (std::size_t i = 0; i < p.size(); ++i) {  // a model that moves inlets as walls and brakes the rest hard
+      if (mark[i] == 0.0f) p.velocities()[i] *= 0.1;
+      p.positions()[i] += p.velocities()[i] * dt;
+    }
   }
-  EXPECT_GT(inside, 100u);
-  EXPECT_EQ(pushed, inside);
+  ASSERT_GT(p.size(), 1000u);
+  vent.emit(p, 120 * dt, dt);
+  const auto inlet = p.attribute(kInlet);
+  std::size_t driven = 0, released = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double along = p.positions()[i][2];  // the vent points up from the origin
+    if (inlet[i] == 3.0f) {
+      ++driven;
+      EXPECT_LE(along, 2.0 * 0.02 + 1e-12);
+      EXPECT_NEAR(p.velocities()[i][2], speed, 1e-12);
+    } else {
+      ++released;
+      EXPECT_EQ(inlet[i], 0.0f);
+      EXPECT_GT(along, 2.0 * 0.02);
+    }
+  }
+  EXPECT_GT(driven, 100u);
+  EXPECT_GT(released, 100u);
+  EXPECT_NEAR(vent.emittedVolume(), 0.01, 2.0 * 357 * std::pow(0.02, 3));  // 0.5 s at 0.02 m^3/s: it kept up
 }
 
 // The simulation names the emitter that falls behind (the manifest's "emission_shortfall" and the
