@@ -30,6 +30,15 @@ def read_asc(path):
     return rows, nx, ny, x0, y0, cell
 
 
+def height(dem, x, y):
+    """Bilinear height of the DEM at (x, y), clamped to the grid."""
+    rows, nx, ny, x0, y0, cell = dem
+    u, v = min(max((x - x0) / cell, 0.0), nx - 1.0), min(max((y - y0) / cell, 0.0), ny - 1.0)
+    i, j = min(int(u), nx - 2), min(int(v), ny - 2)
+    fx, fy = u - i, v - j
+    return (rows[j][i] * (1 - fx) + rows[j][i + 1] * fx) * (1 - fy) + (rows[j + 1][i] * (1 - fx) + rows[j + 1][i + 1] * fx) * fy
+
+
 def downhill(dem, x, y):
     rows, nx, ny, x0, y0, cell = dem
     u = min(max((x - x0) / cell, 0.0), nx - 1.0)

@@ -20,9 +20,12 @@
 #include "core/attributes.h"
 #include "scene/simulation.h"
 #include "sph_fixtures.h"
+#include "thermal_fixtures.h"
 
 namespace molten {
 namespace {
+
+using testing::stefanLambda;
 
 constexpr double kRho = 2600.0, kGravity = 9.81;
 
@@ -131,15 +134,6 @@ TEST(SphSolids, FreezingStopsAFlowAndThawingReleasesIt) {
   EXPECT_GT(x2 - x1, 1.0 * s);  // it flows again
 }
 
-// Stefan: lambda e^(lambda^2) erf(lambda) = St / sqrt(pi), by bisection.
-double stefanLambda(double St) {
-  double lo = 1e-6, hi = 5.0;
-  for (int k = 0; k < 200; ++k) {
-    const double mid = 0.5 * (lo + hi);
-    (mid * std::exp(mid * mid) * std::erf(mid) < St / std::sqrt(std::numbers::pi) ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
 
 constexpr double kHeat = 1150.0, kConductivity = 1.5, kSolidus = 1253.0, kFloor = 300.0;
 

@@ -12,6 +12,8 @@
 namespace molten {
 namespace {
 
+using testing::stefanLambda;
+
 using testing::Strip;
 using testing::unitMaterial;
 
@@ -73,16 +75,6 @@ TEST(ThermalClosedForm, ConductionIntoAHalfSpaceFollowsErf) {
   EXPECT_LE(fine, coarse * 1.05);  // the error must not grow with refinement
 }
 
-// One-phase Stefan problem: liquid at Tm, surface at Ts: s = 2 lambda sqrt(kappa t) with
-// lambda e^(lambda^2) erf(lambda) = St / sqrt(pi), St = c (Tm - Ts) / L.
-double stefanLambda(double St) {
-  double lo = 1e-6, hi = 5.0;
-  for (int k = 0; k < 200; ++k) {
-    const double mid = 0.5 * (lo + hi);
-    (mid * std::exp(mid * mid) * std::erf(mid) < St / std::sqrt(std::numbers::pi) ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
 
 TEST(ThermalClosedForm, StefanCrustGrowth) {
   const double Tm = 1253.0, Ts = 300.0, St = 1.0, L = (Tm - Ts) / St, s = 1.0, dt = 0.05;

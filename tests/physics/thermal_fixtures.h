@@ -2,6 +2,7 @@
 // Shared set-ups for the thermal physics tests: a 2D strip of particles on a square lattice whose
 // left layers are held at a surface temperature (a Dirichlet boundary at x = 0).
 #include <cmath>
+#include <numbers>
 #include <vector>
 
 #include "core/kernels.h"
@@ -49,6 +50,17 @@ struct Strip {
       }
   }
 };
+
+/// One-phase Stefan problem (liquid at Tm, surface held at Ts): the crust is s = 2 lambda sqrt(kappa t)
+/// with lambda e^(lambda^2) erf(lambda) = St / sqrt(pi), St = c (Tm - Ts) / L; lambda by bisection.
+inline double stefanLambda(double St) {
+  double lo = 1e-6, hi = 5.0;
+  for (int k = 0; k < 200; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (mid * std::exp(mid * mid) * std::erf(mid) < St / std::sqrt(std::numbers::pi) ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
 
 /// A material with rho = c = k = 1 (kappa = 1 in lattice units), latent heat L, solidus Tm.
 inline MaterialSettings unitMaterial(double L, double Tm) {

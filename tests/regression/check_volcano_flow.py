@@ -8,7 +8,7 @@ import os, subprocess, sys, tempfile
 molten, source = sys.argv[1], sys.argv[2]
 sys.path.insert(0, os.path.join(source, "scripts"))
 sys.path.insert(0, os.path.join(source, "tests", "regression"))
-from measure_flow_descent import measure, read_asc  # noqa: E402
+from measure_flow_descent import height, measure, read_asc  # noqa: E402
 from plyread import read_ply  # noqa: E402
 
 scene = os.path.join(source, "scenes", "volcano_vent.json")
@@ -22,14 +22,6 @@ def check(ok, what):
     print(("ok   " if ok else "FAIL ") + what)
 
 
-def bilinear(dem, x, y):
-    rows, nx, ny, x0, y0, cell = dem
-    u, v = min(max((x - x0) / cell, 0.0), nx - 1.0), min(max((y - y0) / cell, 0.0), ny - 1.0)
-    i, j = min(int(u), nx - 2), min(int(v), ny - 2)
-    fx, fy = u - i, v - j
-    return (rows[j][i] * (1 - fx) + rows[j][i + 1] * fx) * (1 - fy) + (rows[j + 1][i] * (1 - fx) + rows[j + 1][i + 1] * fx) * fy
-
-
 with tempfile.TemporaryDirectory() as tmp:
     cache = os.path.join(tmp, "cache")
     run = subprocess.run([molten, "run", scene, "-o", cache, "--threads", "2"], capture_output=True, text=True, timeout=300)
@@ -40,7 +32,7 @@ with tempfile.TemporaryDirectory() as tmp:
     last = sorted(n for n in os.listdir(cache) if n.endswith(".ply"))[-1]
     cols, count, _ = read_ply(os.path.join(cache, last))
     dem = read_asc(dem_path)
-    below = sum(cols["z"][k] < bilinear(dem, cols["x"][k], cols["y"][k]) for k in range(count))
+    below = sum(cols["z"][k] < height(dem, cols["x"][k], cols["y"][k]) for k in range(count))
     check(count > 500 and below == 0, f"{count} particles, {below} below the terrain surface (want 0)")
     check(set(cols.get("temperature", [])) == {1400.0}, "every particle carries the vent temperature 1400 K")
     past = sum(x > 2.4 for x in cols["x"])

@@ -13,7 +13,7 @@ import json, math, os, subprocess, sys, tempfile
 molten, source = sys.argv[1], sys.argv[2]
 sys.path.insert(0, os.path.join(source, "scripts"))
 sys.path.insert(0, os.path.join(source, "tests", "regression"))
-from measure_flow_descent import read_asc  # noqa: E402
+from measure_flow_descent import height, read_asc  # noqa: E402
 from plyread import read_ply  # noqa: E402
 
 scene_path = os.path.join(source, "scenes", "volcano_lava_sph.json")
@@ -26,14 +26,6 @@ def check(ok, what):
     global failed
     failed += 0 if ok else 1
     print(("ok   " if ok else "FAIL ") + what)
-
-
-def bilinear(dem, x, y):
-    rows, nx, ny, x0, y0, cell = dem
-    u, v = min(max((x - x0) / cell, 0.0), nx - 1.0), min(max((y - y0) / cell, 0.0), ny - 1.0)
-    i, j = min(int(u), nx - 2), min(int(v), ny - 2)
-    fx, fy = u - i, v - j
-    return (rows[j][i] * (1 - fx) + rows[j][i + 1] * fx) * (1 - fy) + (rows[j + 1][i] * (1 - fx) + rows[j + 1][i + 1] * fx) * fy
 
 
 def curve_integral(keys, t_end):
@@ -111,7 +103,7 @@ with tempfile.TemporaryDirectory() as tmp:
     def p90_at(t):
         k = next(k for k in range(len(frames)) if frames[k]["time"] >= t - 1e-9)
         c, m, _ = read_ply(os.path.join(cache, names[k]))
-        body = sorted(c["z"][i] - bilinear(dem, c["x"][i], c["y"][i]) for i in range(m)
+        body = sorted(c["z"][i] - height(dem, c["x"][i], c["y"][i]) for i in range(m)
                       if math.hypot(c["x"][i] - vent[0], c["y"][i] - vent[1]) > 0.3)
         return body[int(0.9 * len(body))]
     early, late = p90_at(2.0), p90_at(keys[-1]["time"])

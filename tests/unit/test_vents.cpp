@@ -68,15 +68,19 @@ TEST(Vent, EffusedVolumeFollowsTheRateAndParticlesCarryTheTemperature) {
   EXPECT_NEAR(across, 0.15, 0.02);
 }
 
+/// A lid on the vent: every point of the opening is within the emitter's clearance (0.6 spacing)
+/// of a lid particle.
+void addLid(ParticleSet<3>& p) {
+  for (double x = -0.33; x <= 0.33; x += 0.015)
+    for (double y = -0.33; y <= 0.33; y += 0.015) p.add(Vec3{{x, y, 0.0}}, Vec3{}, 1.0);
+}
+
 TEST(Vent, EmitsNothingIntoOccupiedSpace) {
   EmitterDesc e = ellipticVent();
   e.rateKeys = {{0.0, 0.02}};
   Emitter<3> vent(e, 2600.0);
   ParticleSet<3> p;
-  // A lid on the vent: every point of the opening is within the emitter's clearance (0.6 spacing)
-  // of a lid particle.
-  for (double x = -0.33; x <= 0.33; x += 0.015)
-    for (double y = -0.33; y <= 0.33; y += 0.015) p.add(Vec3{{x, y, 0.0}}, Vec3{}, 1.0);
+  addLid(p);
   const std::size_t before = p.size();
   double emitted = 0.0;
   for (int k = 0; k < 100; ++k) emitted += double(vent.emit(p, k / 240.0, 1.0 / 240.0));
@@ -93,8 +97,7 @@ TEST(Vent, ABlockedVentReportsItsShortfall) {
   e.rateKeys = {{0.0, 0.02}};
   Emitter<3> vent(e, 2600.0);
   ParticleSet<3> p;
-  for (double x = -0.33; x <= 0.33; x += 0.015)
-    for (double y = -0.33; y <= 0.33; y += 0.015) p.add(Vec3{{x, y, 0.0}}, Vec3{}, 1.0);
+  addLid(p);
   p.addAttribute(kState, 1.0f);  // a frozen lid
   const double dt = 1.0 / 240.0;
   for (int k = 0; k < 240; ++k) vent.emit(p, k * dt, dt);
