@@ -62,11 +62,9 @@ bool containerLayers(const Collider<D>& c, const Vec<D>& x, double a, int layers
   return beyond;
 }
 
-/// Planes not along an axis and heightfields at rest are sampled on their own surfaces (below);
+/// Planes not along an axis and heightfields at rest are sampled on their own surfaces (below):
 /// projected onto a tilted surface, the lattice points of a layer cluster and leave gaps (a moire
-/// of the lattice: on planes tilted 20-45 degrees a fluid particle half a spacing above saw 0.33-3.5
-/// times the wall density a flat floor gives it, and a vent flow down the volcano DEM sank into the
-/// gaps and was thrown out at tens of m/s).
+/// of the lattice), through which the fluid sinks (docs/sph.md, walls).
 template <int D>
 bool surfaceSampled(const Collider<D>& c) {
   if (c.motion.moved || !c.motion.keys.empty()) return false;
