@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
 
 #include "core/kernels.h"
 #include "core/parallel.h"
@@ -89,20 +92,42 @@ void ThermalStage<D>::holdSolids(ParticleSet<D>& p) const {
 }
 
 template <int D>
-void ThermalStage<D>::transferHeat(ParticleSet<D>& p, std::span<const Collider<D>> colliders, double dt) {
+void ThermalStage<D>::transferHeat(ParticleSet<D>& p, std::span<const Collider<D>> colliders, double dt, int steps) {
   const CubicSplineKernel<D> W{kernelRadius_};
-  grid_.build(p.positions(), kernelRadius_);
+  grid_.build(p.positions(), kernelRadius_);  // the positions, densities and exposure hold over the sub-steps
   summationDensity(p, grid_, W, rho_);
-  heat_.assign(p.size(), 0.0);
-  if (settings_.conduction)
-    conductHeat(p, grid_, W, settings_.material, rho_, heat_, 1.0 / latticeConductionFactor(D, spacing_, kernelRadius_));
   surfaceExposure(p, rho_, spacing_, W, exposure_);
-  surfaceHeatLoss(p, settings_.material, settings_.surface, exposure_, spacing_, heat_);
   std::vector<ThermalContact<D>> contacts;
   for (const ColliderTemperature& c : settings_.colliders)
     contacts.push_back({&colliders[c.collider], c.temperature, settings_.contactConductance, spacing_});
-  contactHeatExchange<D>(p, contacts, spacing_, heat_);
-  applyHeat(p, settings_.material, heat_, dt * settings_.timeScale);
+  for (int k = 0; k < steps; ++k) {
+    heat_.assign(p.size(), 0.0);
+    if (settings_.conduction)
+      conductHeat(p, grid_, W, settings_.material, rho_, heat_, 1.0 / latticeConductionFactor(D, spacing_, kernelRadius_));
+    surfaceHeatLoss(p, settings_.material, settings_.surface, exposure_, spacing_, heat_);
+    contactHeatExchange<D>(p, contacts, spacing_, heat_);
+    applyHeat(p, settings_.material, heat_, dt / steps);
+  }
+}
+
+// Explicit Euler limits (per particle of side s, heat capacity rho c s^D): conduction
+// dt <= s^2 / (2 D kappa) (FTCS on the lattice), taken at 0.1 s^2 / kappa for the kernel's wider
+// stencil and the enthalpy steps; a face exchange of conductance g (radiation linearised,
+// 4 eps sigma T^3; convection h_c; contact G) dt <= rho c s / g, taken at half of it.
+template <int D>
+double ThermalStage<D>::stableStep(const ParticleSet<D>& p) const {
+  const MaterialSettings& m = settings_.material;
+  const auto T = p.attribute(kTemperature);
+  const double hottest = std::max(m.eruptionTemperature,
+                                  parallelMax(T.size(), 0.0, [&](std::size_t i) { return double(T[i]); }));
+  const double capacity = m.density * m.heatCapacity * spacing_;  // J/K per m^2 of face
+  double limit = std::numeric_limits<double>::infinity();
+  if (settings_.conduction && m.conductivity > 0.0) limit = 0.1 * spacing_ * spacing_ / diffusivity(m);
+  double g = settings_.surface.convection;
+  if (settings_.surface.radiation) g += 4.0 * m.emissivity * kStefanBoltzmann * std::pow(hottest, 3);
+  if (!settings_.colliders.empty()) g = std::max(g, settings_.contactConductance);
+  if (g > 0.0) limit = std::min(limit, 0.5 * capacity / g);
+  return limit;
 }
 
 template <int D>
@@ -111,9 +136,21 @@ ThermalReport ThermalStage<D>::afterModelStep(ParticleSet<D>& p, std::span<const
   holdSolids(p);
   const auto T = p.attribute(kTemperature);
   before_.assign(T.begin(), T.end());
-  transferHeat(p, colliders, dt);
+  const double thermalDt = dt * settings_.timeScale, limit = stableStep(p);
+  const double needed = std::ceil(thermalDt / limit - 1e-9);
+  if (!(needed <= kMaxThermalSubSteps)) {  // NaN-safe: refuse, transfer nothing
+    ThermalReport r = report(p);
+    r.failure = fmt::format(
+        "the thermal step (thermal.time_scale x dt = {:.3g} s) is {:.3g} times its stability limit {:.3g} s, "
+        "more than {} explicit sub-steps: lower thermal.time_scale to at most {:.3g} (or the time step)",
+        thermalDt, thermalDt / limit, limit, kMaxThermalSubSteps, settings_.timeScale * kMaxThermalSubSteps * limit / thermalDt);
+    return r;
+  }
+  const int steps = std::max(1, int(needed));
+  transferHeat(p, colliders, thermalDt, steps);
   updateMaterialState(p, settings_, 0, p.size());
   ThermalReport r = report(p);
+  r.subSteps = steps;
   r.maxTemperatureStep = parallelMax(p.size(), 0.0, [&](std::size_t i) { return std::abs(T[i] - before_[i]); });
   return r;
 }

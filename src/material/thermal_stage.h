@@ -47,7 +47,12 @@ struct ThermalReport {
   double solidFraction = 0.0;      ///< share of particles in state 1
   double meanViscosity = 0.0;      ///< Pa s
   double maxTemperatureStep = 0.0; ///< K, the largest |dT| of the step (explicit stability)
+  int subSteps = 0;                ///< explicit heat steps the step took (stableStep)
+  std::string failure;             ///< non-empty: the step was refused (nothing was transferred)
 };
+
+/// At most this many explicit heat sub-steps per simulation step; beyond it the stage refuses.
+inline constexpr int kMaxThermalSubSteps = 1000;
 
 template <int D>
 class ThermalStage {
@@ -65,10 +70,13 @@ class ThermalStage {
   ThermalReport afterModelStep(ParticleSet<D>& p, std::span<const Collider<D>> colliders, double dt);
 
   const ThermalSettings& settings() const { return settings_; }
+  /// The longest stable explicit heat step for the particles' hottest temperature, s (thermal time).
+  double stableStep(const ParticleSet<D>& p) const;
 
  private:
   void holdSolids(ParticleSet<D>& p) const;
-  void transferHeat(ParticleSet<D>& p, std::span<const Collider<D>> colliders, double dt);
+  /// Transfers heat over the thermal time dt in `steps` equal explicit sub-steps.
+  void transferHeat(ParticleSet<D>& p, std::span<const Collider<D>> colliders, double dt, int steps);
   ThermalReport report(const ParticleSet<D>& p) const;
 
   ThermalSettings settings_;

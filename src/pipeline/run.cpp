@@ -12,6 +12,7 @@
 
 #include "core/parallel.h"
 #include "io/atomic_file.h"
+#include "core/attributes.h"
 #include "io/strict_json.h"
 #include "io/ply.h"
 #include "pipeline/cache_frames.h"
@@ -185,6 +186,15 @@ RunProgress progressAt(int f, int first, int frames, long steps, Clock::time_poi
   return p;
 }
 
+/// What to change after a divergence, from its cause: the thermal stage's refusal says it itself;
+/// a non-finite thermal attribute points at the heat step; anything else at the model's step.
+std::string divergenceAdvice(const std::string& why) {
+  if (why.find("thermal.time_scale") != std::string::npos) return "Change the scene as it says";
+  for (const char* a : {kTemperature, kMeltFraction, kEnthalpyResidual, kViscosity, kYieldStress})
+    if (why.rfind(fmt::format("non-finite {} ", a), 0) == 0) return "Lower thermal.time_scale or the time step (time.substeps)";
+  return "Lower the time step (time.substeps) or the stiffness";
+}
+
 std::string resumeHint(const Scene& scene, const std::string& dir) {
   return fmt::format("molten run {} -o {} --resume", scene.file, dir);
 }
@@ -223,14 +233,14 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
     if (!report.finite) {
       summary.status = "diverged";
       const std::string why = report.failure ? report.failure : "non-finite values";
+      const std::string advice = divergenceAdvice(why);
       summary.message =
           f == first
-              ? fmt::format("the simulation diverged ({}) during frame {}; no new frame was written. Lower the "
-                            "time step (time.substeps) or the stiffness and run again.", why, f)
+              ? fmt::format("the simulation diverged ({}) during frame {}; no new frame was written. {} and run "
+                            "again.", why, f, advice)
               : fmt::format("the simulation diverged ({}) during frame {}; frames 1..{} in {} are intact. "
-                            "Lower the time step (time.substeps) or the stiffness, then continue from frame {} "
-                            "with `{} --resume-changed`, or run again.",
-                            why, f, f - 1, dir, f - 1, resumeHint(scene, dir));
+                            "{}, then continue from frame {} with `{} --resume-changed`, or run again.",
+                            why, f, f - 1, dir, advice, f - 1, resumeHint(scene, dir));
       break;
     }
     if (Status s = writeFrame(sim, report, f, seconds(frameStart, Clock::now()), dir, scene.output.format,

@@ -126,7 +126,14 @@ StepReport Simulation<D>::step(double dt) {
   if (thermal_) thermal_->beforeModelStep(particles_);
   StepReport report = std::visit(
       [&](auto& model) { return model.step(particles_, colliders_, gravity_, dt); }, model_);
-  if (thermal_) thermalReport_ = thermal_->afterModelStep(particles_, colliders_, dt);
+  if (thermal_) {
+    thermalReport_ = thermal_->afterModelStep(particles_, colliders_, dt);
+    if (!thermalReport_.failure.empty() && report.finite) {  // refused: stop as a divergence does
+      failure_ = thermalReport_.failure;
+      report.failure = failure_.c_str();
+      report.finite = false;
+    }
+  }
   for (float& a : particles_.ages()) a += float(dt);
   removedThisFrame_ += removeOutsideDomain();
   time_ += dt;

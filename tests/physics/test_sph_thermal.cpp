@@ -91,20 +91,33 @@ TEST_P(SphThermal, LoneParticleCoolsAsTheLumpedRadiativeParcel) {
   EXPECT_LT(T, 0.8 * T0);  // it really cooled
 }
 
-TEST_P(SphThermal, TwoBlocksInContactFollowErf) {
-  const double s = GetParam(), T1 = 1400.0, T2 = 1000.0, frames = 96;
+/// Two blocks at T1 and T2 against erf after `frames` frames of a thermal step of `stepOverKappa`
+/// s^2 / kappa (8 steps a frame). Returns the NRMSE and the worst error over the middle rows, as
+/// fractions of T1 - T2, and the explicit sub-steps the stage took per step.
+struct ErfFit {
+  double nrmse = 1.0, worst = 1.0;
+  int subSteps = 0;
+};
+
+ErfFit twoBlocksAgainstErf(double s, double stepOverKappa, int frames) {
+  const double T1 = 1400.0, T2 = 1000.0;
   const int half = 24, rows = 9;
-  // Thermal step 0.05 s^2 / kappa (explicit conduction, well inside its limit); 768 steps give a
-  // diffusion length 2 sqrt(kappa t) of 12 spacings.
   const double kappa = kConductivity / (kRho * kHeat), dt = 1.0 / (24.0 * 8.0);
-  const double timeScale = 0.05 * s * s / kappa / dt;
-  nlohmann::json j = thermalScene(2, s, timeScale, false, int(frames));
+  const double timeScale = stepOverKappa * s * s / kappa / dt;
+  nlohmann::json j = thermalScene(2, s, timeScale, false, frames);
   j["emitters"] = {box(2, 0.0, half * s, rows * s, T1), box(2, -half * s, 0.0, rows * s, T2)};
   j["emitters"][1]["name"] = "cold";
   auto scene = parseScene(j, "sph_thermal.json");
-  ASSERT_TRUE(scene) << scene.error().message;
+  EXPECT_TRUE(scene) << scene.error().message;
+  ErfFit r;
+  if (!scene) return r;
   Simulation<2> sim(scene.value());
-  for (int f = 0; f < frames; ++f) ASSERT_TRUE(sim.advanceFrame().finite) << "frame " << f;
+  for (int f = 0; f < frames; ++f) {
+    const FrameReport report = sim.advanceFrame();
+    EXPECT_TRUE(report.finite) << "frame " << f << ": " << (report.failure ? report.failure : "");
+    if (!report.finite) return r;
+  }
+  r.subSteps = sim.thermalReport().subSteps;
   const double t = sim.time() * timeScale, length = 2.0 * std::sqrt(kappa * t);
   const auto x = sim.particles().positions();
   const auto T = sim.particles().attribute(kTemperature);
@@ -118,12 +131,32 @@ TEST_P(SphThermal, TwoBlocksInContactFollowErf) {
     worst = std::max(worst, std::abs(e));
     ++count;
   }
-  ASSERT_GT(count, 100);
-  const double nrmse = std::sqrt(sum2 / count);
-  std::printf("SPH + thermal, s = %g m: two blocks against erf, NRMSE %.3f %%, worst %.3f %% of T1 - T2 "
-              "(%d particles, diffusion length %.1f spacings)\n", s, 100.0 * nrmse, 100.0 * worst, count, length / s);
-  EXPECT_LT(nrmse, 0.02);
-  EXPECT_LT(worst, 0.04);
+  EXPECT_GT(count, 100);
+  r.nrmse = std::sqrt(sum2 / std::max(count, 1));
+  r.worst = worst;
+  std::printf("SPH + thermal, s = %g m, thermal step %g s^2/kappa (%d sub-steps): two blocks against erf, NRMSE "
+              "%.3f %%, worst %.3f %% of T1 - T2 (%d particles, diffusion length %.1f spacings)\n", s, stepOverKappa,
+              r.subSteps, 100.0 * r.nrmse, 100.0 * worst, count, length / s);
+  return r;
+}
+
+// Thermal step 0.05 s^2 / kappa (explicit conduction, well inside its limit); 768 steps give a
+// diffusion length 2 sqrt(kappa t) of 12 spacings.
+TEST_P(SphThermal, TwoBlocksInContactFollowErf) {
+  const ErfFit r = twoBlocksAgainstErf(GetParam(), 0.05, 96);
+  EXPECT_EQ(r.subSteps, 1);
+  EXPECT_LT(r.nrmse, 0.02);
+  EXPECT_LT(r.worst, 0.04);
+}
+
+// A thermal step 20 times the explicit limit (1 s^2 / kappa against 0.1 s^2 / kappa, e.g. a large
+// thermal.time_scale) is taken in 10 sub-steps: stable, and the same diffusion length in a tenth
+// of the frames matches erf as well. In one step it would be unstable (FTCS: 0.25 s^2 / kappa in 2D).
+TEST(SphThermalStability, AStepBeyondTheExplicitLimitIsSubCycled) {
+  const ErfFit r = twoBlocksAgainstErf(0.1, 1.0, 5);
+  EXPECT_EQ(r.subSteps, 10);
+  EXPECT_LT(r.nrmse, 0.02);
+  EXPECT_LT(r.worst, 0.04);
 }
 
 INSTANTIATE_TEST_SUITE_P(Spacings, SphThermal, ::testing::Values(1.0, 0.1, 0.01),

@@ -2,7 +2,7 @@
 """Bad scenes and bad output paths: each gives a one-line error naming the key or path, a nonzero
 exit code, and no output directory. Also: Ctrl-C stops after a frame with every frame intact.
 Usage: check_bad_input.py MOLTEN_BINARY SCENES_DIR"""
-import copy, json, os, signal, subprocess, sys, tempfile, time
+import copy, json, math, os, signal, subprocess, sys, tempfile, time
 
 sys.path.insert(0, os.path.dirname(__file__))
 from plyread import read_ply
@@ -152,16 +152,26 @@ with tempfile.TemporaryDirectory() as tmp:
            and all(os.path.exists(os.path.join(boom, e["file"])) for e in manifest["frames"]),
            f"divergence stops the run after {manifest['frames_written']} frames", run.stderr)
 
-    # A non-finite attribute (here the temperature of an unstable explicit thermal step) stops the
-    # run the same way, names the attribute, and no frame holding it is written.
+    # The explicit thermal step sub-cycles within its stability limit: a thousandfold-accelerated
+    # cooling (time_scale 1e6) runs and cools to the ambient 300 K without a NaN; past 1000
+    # sub-steps a step (time_scale 1e9) is refused before any frame, naming the key and its limit.
+    warm = os.path.join(tmp, "warm")
+    run = subprocess.run([molten, "run", os.path.join(scenes, "lava_cooling.json"), "-o", warm, "--frames", "3",
+                          "--set", "thermal.time_scale=1e6"], capture_output=True, text=True)
+    cols, count, _ = read_ply(os.path.join(warm, "frame_0003.ply")) if run.returncode == 0 else ({"temperature": []}, 0, [])
+    T = cols["temperature"]
+    report(run.returncode == 0 and count > 0 and all(math.isfinite(t) and 299.0 < t < 301.0 for t in T),
+           "time_scale 1e6: sub-cycled, every temperature finite and at the ambient 300 K",
+           f"exit {run.returncode}: {run.stderr[-300:]} T {min(T) if T else None}..{max(T) if T else None}")
     hot = os.path.join(tmp, "hot")
     run = subprocess.run([molten, "run", os.path.join(scenes, "lava_cooling.json"), "-o", hot, "--frames", "3",
-                          "--set", "thermal.time_scale=1e6"], capture_output=True, text=True)
+                          "--set", "thermal.time_scale=1e9"], capture_output=True, text=True)
     manifest = json.load(open(os.path.join(hot, "manifest.json")))
     frames = [f for f in os.listdir(hot) if f.startswith("frame_")]
-    report(run.returncode == 3 and manifest["status"] == "diverged" and "non-finite temperature" in run.stderr
+    report(run.returncode == 3 and manifest["status"] == "diverged" and "thermal.time_scale" in run.stderr
+           and "stability limit" in run.stderr and "stiffness" not in run.stderr
            and manifest["frames_written"] == 0 and not frames,
-           "a NaN temperature stops the run before any frame holds it", f"exit {run.returncode}: {run.stderr}")
+           "time_scale 1e9: refused before any frame, naming thermal.time_scale", f"exit {run.returncode}: {run.stderr}")
 
 print(f"{results['passed']} passed, {results['failed']} failed")
 sys.exit(1 if results["failed"] else 0)
