@@ -228,7 +228,8 @@ void Emitter<D>::driveInlet(ParticleSet<D>& particles, double speed) const {
   auto v = particles.velocities();
   for (std::size_t i = 0; i < x.size(); ++i) {
     if (inlet[i] != inletId_) continue;
-    if (dot(x[i] - c, dir) > kInletDepth * desc_.spacing) inlet[i] = 0.0f;  // released into the flow
+    // Released into the flow two spacings out, or all at once when the vent stops pushing.
+    if (speed <= 0.0 || dot(x[i] - c, dir) > kInletDepth * desc_.spacing) inlet[i] = 0.0f;
     else v[i] = dir * speed;
   }
 }

@@ -143,6 +143,11 @@ TEST(Vent, EmittedLavaLeavesAtTheExitSpeedThenJoinsTheFlow) {
   EXPECT_GT(driven, 100u);
   EXPECT_GT(released, 100u);
   EXPECT_NEAR(vent.emittedVolume(), 0.01, 2.0 * 357 * std::pow(0.02, 3));  // 0.5 s at 0.02 m^3/s: it kept up
+  // Stopped (its rate at 0), the vent lets its last lava go: nothing stays held in the opening.
+  e.rateKeys = {{0.0, 0.0}};
+  Emitter<3> stopped(e, 2600.0, 3.0f);
+  stopped.emit(p, 0.0, dt);
+  for (float mark : p.attribute(kInlet)) EXPECT_EQ(mark, 0.0f);
 }
 
 // The simulation names the emitter that falls behind (the manifest's "emission_shortfall" and the
