@@ -34,8 +34,7 @@ void sweepInPlace(const NeighborGrid<D>& grid, ClavetExecution mode, std::size_t
 /// a moves by m_b/(m_a+m_b) of it, b by the rest.
 inline double share(double ma, double mb) { return mb / (ma + mb); }
 
-// --- thermal: solid particles and per-particle coefficients (docs/thermal.md) ---
-// Attribute names are the shared contract: "state" (0 molten, 1 solid) and the coefficient curves'
+// Thermal coupling (docs/thermal.md): attribute names are the shared contract: "state" (0 molten, 1 solid) and the coefficient curves'
 // "clavet_linear_viscosity" / "clavet_quadratic_viscosity" (written by material/thermal_stage;
 // pairCoefficient() in clavet.h).
 
@@ -45,8 +44,6 @@ inline double pairShare(std::span<const double> m, std::span<const float> state,
   if (!state.empty() && (state[a] >= 0.5f) != (state[b] >= 0.5f)) return state[a] >= 0.5f ? 0.0 : 1.0;
   return share(m[a], m[b]);
 }
-
-// --- end thermal ---
 
 }  // namespace
 

@@ -14,13 +14,12 @@ struct StepReport {
   int pressureIterations = 0;
   int viscosityIterations = 0;
   int neighborBuilds = 0;          ///< neighbour-list builds this step (0 when the lists were reused)
-  // --- SPH (models/sph.h): sums and maxima over the step's CFL sub-steps ---
+  // SPH (models/sph.h): sums and maxima over the step's CFL sub-steps
   int divergenceIterations = 0;
   int subSteps = 0;
   double pressureResidual = 0.0;   ///< final mean density error of the density solve (max over sub-steps)
   double viscosityResidual = 0.0;  ///< CG relative residual (max over sub-steps)
   const char* failure = nullptr;   ///< set when a solve diverged: why (the run stops)
-  // --- end SPH ---
   bool finite = true;              ///< false: a NaN/Inf appeared or the step blew up; the run must stop
 };
 
