@@ -85,7 +85,8 @@ struct SphBoundary {
   std::vector<Vec<D>> x;
   std::vector<double> volume;        ///< V_b = 1 / sum_k W_bk, m^D (a frozen particle: its rest volume)
   std::vector<std::uint32_t> collider;
-  std::vector<double> depth;         ///< m behind the collider's surface (rigid motion keeps it); 0: frozen
+  std::vector<double> depth;         ///< m behind the collider's surface (rigid motion keeps it); 0: frozen.
+                                     ///< The Morris factor reads it, so every sample has one.
   std::vector<double> areaScale;     ///< surface per lattice area a sample stands for (heightfield columns: > 1)
   bool sampled = false;
   bool frozen(std::size_t b) const { return collider[b] == kFrozenParticle; }
@@ -117,7 +118,6 @@ struct SphScratch {
   std::vector<Vec<D>> pressureSum;   ///< per particle: sum over all pairs of V_j gradW_ij (d v_i / d kappa_i / -dt)
   std::vector<double> blockError;    ///< per cell block of one colour: the Gauss-Seidel sweep's error sum
   std::vector<Vec<D>> boundaryVelocity;
-  std::vector<double> boundaryDepth;     ///< per boundary particle: its depth behind its collider's surface
   std::vector<double> viscosity;     ///< effective mu_i, Pa s
   std::vector<Vec<D>> viscousVector; ///< per fluid pair: sqrt(dt g_ij) x_ij
   std::vector<double> diagonalBlock; ///< D x D diagonal block of M + dt L per particle

@@ -60,19 +60,6 @@ inline double morrisFactor(double fluidDistance, double wallDepth) {
   return 1.0 + (fluidDistance > 0.0 ? std::min(wallDepth / fluidDistance, kBetaMax) : kBetaMax);
 }
 
-/// Depth of each wall sample behind its collider's surface (0 for frozen particles).
-template <int D>
-void computeWallDepths(const SphBoundary<D>& boundary, std::span<const Collider<D>> colliders, SphScratch<D>& s) {
-  if (boundary.depth.size() == boundary.x.size()) {  // kept by sampleBoundary (rigid motion keeps it)
-    s.boundaryDepth.assign(boundary.depth.begin(), boundary.depth.end());
-    return;
-  }
-  s.boundaryDepth.resize(boundary.x.size());
-  parallelFor(0, boundary.x.size(), [&](std::size_t b) {
-    s.boundaryDepth[b] = boundary.frozen(b) ? 0.0 : -colliders[boundary.collider[b]].distance(boundary.x[b]);
-  }, 4096);
-}
-
 /// The CG pair vectors a_ij = sqrt(dt g_ij) x_ij, the right-hand side M v* + dt sum_b g_ib x_ib (x_ib . v_b) and the inverse
 /// diagonal blocks m_i I + dt sum_j g_ij x_ij x_ij^T. Wall pairs use mu_b = friction mu_i (frozen
 /// particles: mu_i, at rest).
@@ -88,9 +75,8 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
   s.diagonalBlock.resize(n * D * D);
   s.blockInverse.resize(n * D * D);
   s.rhs.resize(n);
-  // Wall distances once per boundary particle and, below, once per fluid particle and collider
-  // (not per pair). A periodic image of a wall particle has its original's depth.
-  computeWallDepths(boundary, colliders, s);
+  // Wall depths are kept by sampleBoundary (SphBoundary::depth); the fluid particle's distance is
+  // taken once per collider (not per pair). A periodic image of a wall particle has its original's depth.
   parallelFor(0, n, [&](std::size_t i) {
     const double Vi = s.latticeSum * s.volume[i] / s.density[i];
     double block[D * D] = {};
@@ -114,7 +100,7 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
           distanceOf = boundary.collider[b];
           distance = wall.distance(xi[i]);
         }
-        const double beta = morrisFactor(distance, s.boundaryDepth[b]);
+        const double beta = morrisFactor(distance, boundary.depth[b]);
         g = factor * wall.friction * s.viscosity[i] * Vi * boundary.volume[b] * kernel * beta;
         rhs += x * (dt * g * dot(x, s.boundaryVelocity[b]));
       } else {
@@ -170,7 +156,7 @@ Vec<D> wallVelocityDifference(const SphBoundary<D>& boundary, std::span<const Co
     distanceOf = boundary.collider[b];
     distance = wall.distance(xi);
   }
-  return (s.boundaryVelocity[b] - vi) * (wall.friction * morrisFactor(distance, s.boundaryDepth[b]));
+  return (s.boundaryVelocity[b] - vi) * (wall.friction * morrisFactor(distance, boundary.depth[b]));
 }
 
 template <int D>
@@ -225,7 +211,6 @@ void computeViscosities(const ParticleSet<D>& p, const SphPairs<D>& pairs, const
   const auto yield = p.attribute(kYieldStress);  // tau0(T) of the thermal stage, per particle
   const auto x = p.positions();
   s.viscosity.resize(n);
-  computeWallDepths(boundary, colliders, s);
   parallelFor(0, n, [&](std::size_t i) {
     double mu = field.empty() ? st.viscosity : double(field[i]);
     const double tau0 = yield.empty() ? st.yieldStress : double(yield[i]);

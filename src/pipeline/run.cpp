@@ -98,7 +98,7 @@ Result<int> resumeRun(const Scene& scene, const RunOptions& options, const std::
 /// Writes frame f (PLY, preview, checkpoint, manifest entry). The checkpoint goes last, so it never
 /// runs ahead of the frames on disk.
 template <int D>
-Status writeFrame(const Simulation<D>& sim, const FrameReport& report, int f, double wall,
+Status writeFrame(const Simulation<D>& sim, const FrameReport& report, const FlowReport& flow, int f, double wall,
                   const std::string& dir, const std::string& format, PreviewSession* preview,
                   Manifest& manifest) {
   ParticleFrame frame = frameFromParticles(sim.particles());
@@ -123,7 +123,6 @@ Status writeFrame(const Simulation<D>& sim, const FrameReport& report, int f, do
                                      {"viscosity_residual", report.viscosityResidual},
                                      {"density_residual", report.densityResidual},
                                      {"neighbor_builds", report.neighborBuilds}});
-  const FlowReport flow = sim.flowReport();
   auto& entry = manifest.json["frames"].back();
   entry["front_m"] = flow.front;
   entry["emitted_volume_m3"] = flow.emittedVolume;
@@ -243,14 +242,14 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
                             why, f, f - 1, dir, advice, f - 1, resumeHint(scene, dir));
       break;
     }
-    if (Status s = writeFrame(sim, report, f, seconds(frameStart, Clock::now()), dir, scene.output.format,
+    const FlowReport flow = sim.flowReport();
+    if (Status s = writeFrame(sim, report, flow, f, seconds(frameStart, Clock::now()), dir, scene.output.format,
                               preview.get(), manifest); !s)
       return s.error();
     summary.framesWritten = f;
     summary.steps = sim.steps();
     if (progress)
-      progress(progressAt(f, first, frames, sim.steps() - stepsBefore, started, report, sim.flowReport(),
-                          scene.thermal.has_value()));
+      progress(progressAt(f, first, frames, sim.steps() - stepsBefore, started, report, flow, scene.thermal.has_value()));
     if (options.stop && options.stop->load() && f < frames) {
       summary.status = "interrupted";
       summary.message = fmt::format("interrupted after frame {}; frames 1..{} in {} are complete. Continue with `{}`.",
