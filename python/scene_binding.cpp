@@ -6,6 +6,7 @@
 #include <pybind11/stl.h>
 
 #include "bindings.h"
+#include "io/strict_json.h"
 #include "pipeline/probe.h"
 #include "pipeline/run.h"
 #include "scene/scene.h"
@@ -23,6 +24,7 @@ py::dict summaryDict(const RunSummary& s) {
   d["status"] = s.status;
   d["message"] = s.message;
   d["film"] = s.film;
+  d["warnings"] = s.warnings;
   return d;
 }
 
@@ -45,7 +47,7 @@ py::dict progressDict(const RunProgress& p) {
 /// Runs with the GIL released; the progress callback (if any) gets the GIL back for each frame
 /// and stops the run after that frame by returning False. Its exceptions are re-raised at the end.
 py::dict runScenePy(const Scene& scene, const std::string& outputDir, std::optional<int> frames, int threads,
-                    const py::object& progress) {
+                    const py::object& progress, bool overwrite) {
   if (frames && *frames < 1) throw MoltenError("Scene.run: frames must be >= 1");
   if (threads < 0) throw MoltenError("Scene.run: threads must be >= 0");
   std::atomic<bool> stop{false};
@@ -54,6 +56,7 @@ py::dict runScenePy(const Scene& scene, const std::string& outputDir, std::optio
   options.outputDirectory = outputDir;
   options.frames = frames;
   options.threads = threads;
+  options.overwrite = overwrite;
   options.stop = &stop;
   ProgressSink sink;
   if (!progress.is_none())
@@ -79,9 +82,9 @@ py::dict runScenePy(const Scene& scene, const std::string& outputDir, std::optio
 Scene parseSceneText(const std::string& text, const std::string& file) {
   nlohmann::json root;
   try {
-    root = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception& e) {
-    throw MoltenError(file + ": " + e.what());
+    root = parseJsonText(text, file);
+  } catch (const SettingsError& e) {
+    throw MoltenError(e.what());
   }
   return unwrap(parseScene(root, file));
 }
@@ -103,9 +106,10 @@ void bindScene(py::module_& m) {
       .def_property_readonly("json", [](const Scene& s) { return s.source.dump(); },
                              "the scene as JSON text, overrides applied")
       .def("run", &runScenePy, py::arg("output_dir"), py::arg("frames") = py::none(), py::arg("threads") = 0,
-           py::arg("progress") = py::none(),
+           py::arg("progress") = py::none(), py::arg("overwrite") = false,
            "Runs the scene to output_dir like `molten run` and returns the summary as a dict.\n"
-           "progress(dict) is called after each frame; returning False stops after that frame.")
+           "progress(dict) is called after each frame; returning False stops after that frame.\n"
+           "A directory holding another cache is refused unless overwrite=True (which replaces it whole).")
       .def("__repr__", [](const Scene& s) {
         return "<molten.Scene '" + s.name + "' " + std::to_string(s.dimension) + "D " + std::string(modelName(s.model)) + ">";
       });

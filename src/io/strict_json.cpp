@@ -1,6 +1,7 @@
 #include "io/strict_json.h"
 
 #include <cmath>
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 
@@ -149,22 +150,84 @@ void ObjectReader::finish() const {
       fail(it.key(), "unknown key");
 }
 
-nlohmann::json readJsonFile(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw SettingsError(fmt::format("{}: cannot open file for reading", file));
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
+namespace {
+
+/// Where the parser is: one level per open object or array, for depth and duplicate-key checks
+/// and to name the key path in messages.
+struct JsonLevel {
+  bool object = false;
+  std::set<std::string> keys;
+  std::string key;   ///< the object's current key
+  long index = -1;   ///< the array's current entry
+};
+
+std::string levelPath(const std::vector<JsonLevel>& levels) {
+  std::string path;
+  for (const JsonLevel& l : levels) {
+    if (l.object && !l.key.empty()) path += (path.empty() ? "" : ".") + l.key;
+    else if (!l.object && l.index >= 0) path += fmt::format("[{}]", l.index);
+  }
+  return path;
+}
+
+}  // namespace
+
+bool isUtf8(const std::string& text) {
   try {
-    return nlohmann::json::parse(text);
+    (void)nlohmann::json(text).dump();
+    return true;
+  } catch (const nlohmann::json::type_error&) {
+    return false;
+  }
+}
+
+nlohmann::json parseJsonText(const std::string& text, const std::string& origin) {
+  using Event = nlohmann::json::parse_event_t;
+  std::vector<JsonLevel> levels;
+  const auto check = [&](int depth, Event event, nlohmann::json& parsed) {
+    const bool opens = event == Event::object_start || event == Event::array_start;
+    if ((opens || event == Event::value) && !levels.empty() && !levels.back().object) ++levels.back().index;
+    if (opens) {
+      if (depth >= kMaxJsonDepth) {
+        std::string path = levelPath(levels);
+        if (path.size() > 60) path = path.substr(0, 60) + "...";
+        throw SettingsError(fmt::format("{}: {}: nested deeper than {} levels", origin, path, kMaxJsonDepth));
+      }
+      levels.push_back(JsonLevel{event == Event::object_start, {}, {}, -1});
+    } else if (event == Event::object_end || event == Event::array_end) {
+      if (!levels.empty()) levels.pop_back();
+    } else if (event == Event::key && !levels.empty()) {
+      JsonLevel& top = levels.back();
+      top.key = parsed.get<std::string>();
+      if (!top.keys.insert(top.key).second)
+        throw SettingsError(fmt::format("{}: {}: duplicate key (an object must not repeat a key)", origin,
+                                        levelPath(levels)));
+    }
+    return true;
+  };
+  try {
+    return nlohmann::json::parse(text, check);
   } catch (const nlohmann::json::parse_error& e) {
     // Turn the byte offset into a line number for the message.
     const std::size_t at = std::min<std::size_t>(e.byte, text.size());
     const long line = 1 + std::count(text.begin(), text.begin() + long(at), '\n');
-    throw SettingsError(fmt::format("{}:{}: invalid JSON ({})", file, line, e.what()));
+    throw JsonSyntaxError(fmt::format("{}:{}: invalid JSON ({})", origin, line, e.what()));
   } catch (const nlohmann::json::exception& e) {  // e.g. a number that overflows a double
-    throw SettingsError(fmt::format("{}: invalid JSON ({})", file, e.what()));
+    throw JsonSyntaxError(fmt::format("{}: invalid JSON ({})", origin, e.what()));
   }
+}
+
+nlohmann::json readJsonFile(const std::string& file) {
+  std::ifstream in(file, std::ios::binary | std::ios::ate);
+  if (!in) throw SettingsError(fmt::format("{}: cannot open file for reading", file));
+  const auto size = std::size_t(std::max<std::streamoff>(0, in.tellg()));
+  if (size > kMaxJsonBytes)
+    throw SettingsError(fmt::format("{}: {} bytes is larger than a settings file may be ({} MiB)", file, size,
+                                    kMaxJsonBytes >> 20));
+  in.seekg(0);
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return parseJsonText(buffer.str(), file);
 }
 
 }  // namespace molten

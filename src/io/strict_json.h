@@ -21,6 +21,10 @@ namespace molten {
 struct SettingsError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
+/// Text that is not JSON at all (as opposed to JSON the limits or strictness refuse).
+struct JsonSyntaxError : SettingsError {
+  using SettingsError::SettingsError;
+};
 
 struct Range {
   double lo = -std::numeric_limits<double>::infinity();
@@ -130,7 +134,17 @@ std::string describeFields(std::span<const FieldSpec<S>> table) {
   return out;
 }
 
-/// Parses a JSON file; errors name the file and, for syntax errors, the byte offset.
+/// Limits of what a settings file may hold: deeper nesting or a larger file is refused before it
+/// can exhaust the stack (nlohmann's copy, compare and dump recurse) or the memory.
+inline constexpr int kMaxJsonDepth = 64;
+inline constexpr std::size_t kMaxJsonBytes = std::size_t(64) << 20;
+
+/// Parses JSON text strictly: syntax errors, nesting deeper than kMaxJsonDepth and a key repeated
+/// within one object are SettingsErrors naming `origin` (the file) and, where known, the line or key.
+nlohmann::json parseJsonText(const std::string& text, const std::string& origin);
+/// Reads and parses a JSON file (parseJsonText), refusing files over kMaxJsonBytes.
 nlohmann::json readJsonFile(const std::string& file);
+/// Whether a string is valid UTF-8 (JSON text must be; nlohmann refuses to write anything else).
+bool isUtf8(const std::string& text);
 
 }  // namespace molten

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <utility>
 #include <unordered_map>
@@ -91,7 +92,7 @@ Emitter<D>::Emitter(const EmitterDesc& desc, double density, float inletId)
   for (int a = -reachA; a <= reachA; ++a)
     for (int b = -reachB; b <= reachB; ++b) {
       const bool in = vent ? insideVentOutline(desc_, a * s, b * s)
-                           : double(a * a + b * b) * s * s <= desc_.radius * desc_.radius;
+                           : (double(a) * a + double(b) * b) * s * s <= desc_.radius * desc_.radius;
       if (in) layer_.push_back(u * (a * s) + w * (b * s));
     }
 }
@@ -137,6 +138,53 @@ bool insideFill(const EmitterDesc& e, const Vec<D>& y) {
 
 }  // namespace
 
+EmissionEstimate estimateEmission(const EmitterDesc& e, int dim, double duration) {
+  constexpr double pi = 3.14159265358979323846;
+  const double s = e.spacing, cell = std::pow(s, dim);
+  EmissionEstimate out;
+  if (e.kind == EmitterKind::Nozzle || e.kind == EmitterKind::Vent) {
+    const double semiB = e.kind == EmitterKind::Vent && dim == 3 ? e.radiusB : e.radius;
+    out.layer = dim == 3 ? pi * (e.radius / s + 0.5) * (semiB / s + 0.5) : 2.0 * e.radius / s + 1.0;
+    const double end = std::min(duration, e.stop), begin = std::max(0.0, e.start);
+    if (end <= begin) return out;
+    if (e.kind == EmitterKind::Nozzle) {
+      out.particles = (e.particleRate > 0.0 ? e.particleRate : e.flowRate / cell) * (end - begin);
+      return out;
+    }
+    // The vent's rate is linear between its keys: the trapezoid rule over the breakpoints is exact.
+    std::vector<double> t{begin, end};
+    for (const auto& key : e.rateKeys)
+      if (key[0] > begin && key[0] < end) t.push_back(key[0]);
+    std::sort(t.begin(), t.end());
+    double volume = 0.0;
+    for (std::size_t k = 1; k < t.size(); ++k) {
+      const double a = t[k - 1], b = t[k], eps = 1e-12 * std::max(1.0, b - a);
+      volume += 0.5 * (ventRate(e, a) + ventRate(e, std::max(a, b - eps))) * (b - a);
+    }
+    out.particles = volume / cell;
+    return out;
+  }
+  double count = 1.0, boxVolume = 1.0;
+  if (dim == 2) {
+    Vec<2> lo, hi;
+    fillBounds<2>(e, lo, hi);
+    for (int k = 0; k < 2; ++k) { count *= std::floor((hi[k] - lo[k]) / s + 1e-9); boxVolume *= hi[k] - lo[k]; }
+  } else {
+    Vec<3> lo, hi;
+    fillBounds<3>(e, lo, hi);
+    for (int k = 0; k < 3; ++k) { count *= std::floor((hi[k] - lo[k]) / s + 1e-9); boxVolume *= hi[k] - lo[k]; }
+  }
+  out.empty = !(count >= 1.0);
+  if (e.kind == EmitterKind::Box) out.particles = count;
+  else {  // the region's share of its bounding box, at the lattice's count
+    const double volume = e.kind == EmitterKind::Sphere ? (dim == 3 ? 4.0 / 3.0 * pi * std::pow(e.radius, 3) : pi * e.radius * e.radius)
+                                                        : (dim == 3 ? pi * e.radius * e.radius : 2.0 * e.radius) * e.height;
+    out.particles = count * std::min(1.0, volume / boxVolume);
+  }
+  if (!std::isfinite(out.particles)) out.particles = std::numeric_limits<double>::infinity();
+  return out;
+}
+
 template <int D>
 std::vector<Vec<D>> Emitter<D>::candidateFill() const {
   const double s = desc_.spacing;
@@ -169,10 +217,31 @@ double Emitter<D>::shortfallVolume() const {
   return std::max(0.0, requested_ - double(emitted_) - lag) * std::pow(desc_.spacing, D);
 }
 
+namespace {
+
 template <int D>
-std::size_t Emitter<D>::fill(ParticleSet<D>& particles) {
+bool insideAnySolid(const Vec<D>& y, std::span<const Collider<D>> solids) {
+  for (const Collider<D>& c : solids)
+    if (c.distance(y) < 0.0) return true;
+  return false;
+}
+
+}  // namespace
+
+template <int D>
+std::vector<std::size_t> Emitter<D>::pointsInsideSolids(std::span<const Collider<D>> solids) const {
+  std::vector<std::size_t> inside(solids.size(), 0);
+  if (desc_.kind == EmitterKind::Nozzle || desc_.kind == EmitterKind::Vent) return inside;
+  for (const Vec<D>& y : candidateFill())
+    for (std::size_t c = 0; c < solids.size(); ++c) inside[c] += solids[c].distance(y) < 0.0;
+  return inside;
+}
+
+template <int D>
+std::size_t Emitter<D>::fill(ParticleSet<D>& particles, std::span<const Collider<D>> solids) {
   filled_ = true;
-  const std::vector<Vec<D>> points = candidateFill();
+  std::vector<Vec<D>> points = candidateFill();
+  std::erase_if(points, [&](const Vec<D>& y) { return insideAnySolid<D>(y, solids); });
   requested_ = double(points.size());
   if (points.empty()) return 0;
   Vec<D> centre{};
@@ -235,10 +304,10 @@ void Emitter<D>::driveInlet(ParticleSet<D>& particles, double speed) const {
 }
 
 template <int D>
-std::size_t Emitter<D>::emit(ParticleSet<D>& particles, double time, double dt) {
+std::size_t Emitter<D>::emit(ParticleSet<D>& particles, double time, double dt, std::span<const Collider<D>> solids) {
   if (desc_.kind != EmitterKind::Nozzle && desc_.kind != EmitterKind::Vent) {
     if (filled_) return 0;
-    const std::size_t n = fill(particles);
+    const std::size_t n = fill(particles, solids);
     emitted_ += n;
     return n;
   }

@@ -4,10 +4,20 @@
 #include <cmath>
 #include <vector>
 
+#include "core/collider.h"
 #include "core/particles.h"
 #include "scene/scene.h"
 
 namespace molten {
+
+/// What an emitter will place over [0, duration] s, from its description alone (nothing is
+/// allocated): particles in all, and its largest single batch (a nozzle's or vent's disc layer).
+struct EmissionEstimate {
+  double particles = 0.0;
+  double layer = 0.0;
+  bool empty = false;  ///< a fill whose region holds no lattice point at its spacing
+};
+EmissionEstimate estimateEmission(const EmitterDesc& e, int dimension, double duration);
 
 template <int D>
 class Emitter {
@@ -15,8 +25,11 @@ class Emitter {
   /// inletId: this vent's mark in the "inlet" attribute (distinct per vent of a simulation, > 0).
   Emitter(const EmitterDesc& desc, double density, float inletId = 1.0f);
 
-  /// Emits what is due in [time, time + dt). Returns the number of particles added.
-  std::size_t emit(ParticleSet<D>& particles, double time, double dt);
+  /// Emits what is due in [time, time + dt). Returns the number of particles added. A fill leaves
+  /// out the lattice points inside a solid collider (they would be thrown out at the first step).
+  std::size_t emit(ParticleSet<D>& particles, double time, double dt, std::span<const Collider<D>> solids = {});
+  /// A fill's lattice points inside each of the colliders (the fill leaves them out), by collider.
+  std::vector<std::size_t> pointsInsideSolids(std::span<const Collider<D>> solids) const;
   const EmitterDesc& desc() const { return desc_; }
   std::size_t emitted() const { return emitted_; }
   /// Volume of the particles emitted so far (spacing^D each), m^3 (m^2 in 2D).
@@ -47,7 +60,7 @@ class Emitter {
   }
 
  private:
-  std::size_t fill(ParticleSet<D>& particles);
+  std::size_t fill(ParticleSet<D>& particles, std::span<const Collider<D>> solids);
   /// One disc layer, `downstream` metres out along the jet from the nozzle centre.
   std::size_t emitLayer(ParticleSet<D>& particles, std::size_t wanted, double time, double downstream);
   std::vector<Vec<D>> candidateFill() const;

@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "io/strict_json.h"
+#include "scene/budget.h"
 #include "scene/model_keys.h"
 #include "scene/seed_field_keys.h"
 #include "scene/sph_keys.h"
@@ -129,11 +130,21 @@ ColliderDesc parseCollider(const ObjectReader& r, int dim, std::size_t index, bo
   return c;
 }
 
+/// A kernel reaching more than kMaxRadiusSpacings lattice spacings has thousands of neighbours per
+/// particle (and the rest-density sum over its lattice alone would not finish).
+constexpr double kMaxRadiusSpacings = 8.0;
+void checkRadiusReach(const ObjectReader& r, double radius, double spacing) {
+  if (radius > kMaxRadiusSpacings * spacing)
+    r.fail("radius", fmt::format("the interaction radius {} m is more than {} particle spacings ({} m): reduce "
+                                 "the radius or coarsen particle_spacing", radius, kMaxRadiusSpacings, spacing));
+}
+
 void parseModel(const ObjectReader& r, Scene& scene) {
   const std::string type = r.choice("type", {kModelNames, kModelNames + std::variant_size_v<ModelSettings>});
   if (type == "clavet") {
     ClavetSettings s;
     readFields<ClavetSettings>(r, s, clavetKeys());
+    checkRadiusReach(r, s.radius, scene.particleSpacing);
     if (!r.has("rest_density"))
       s.restDensity = latticeRestDensity(scene.dimension, scene.particleSpacing, s.radius);
     if (!r.has("collision_margin")) s.collisionMargin = 0.5 * scene.particleSpacing;
@@ -144,10 +155,12 @@ void parseModel(const ObjectReader& r, Scene& scene) {
   } else if (type == "seed_field") {
     SeedFieldSettings s;
     readSeedFieldModel(r, scene.time, scene.particleSpacing, s);
+    checkRadiusReach(r, 2.0 * s.radius, scene.particleSpacing);
     scene.model = s;
   } else {
     SphSettings s;
     readSphModel(r, scene.dimension, scene.particleSpacing, scene.density, scene.thermal.has_value(), s);
+    checkRadiusReach(r, s.radius, scene.particleSpacing);
     scene.model = s;
   }
   r.finish();
@@ -177,12 +190,15 @@ Status applyOverride(nlohmann::json& root, const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos || eq == 0)
     return Error{fmt::format("--set {}: expected key.path=value", assignment)};
+  if (!isUtf8(assignment)) return Error{"--set: the assignment is not valid UTF-8"};
   const std::string path = assignment.substr(0, eq), text = assignment.substr(eq + 1);
   nlohmann::json value;
   try {
-    value = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::exception&) {
+    value = parseJsonText(text, "--set " + path);
+  } catch (const JsonSyntaxError&) {
     value = text;  // a bare word (or an unparseable number) is a string
+  } catch (const SettingsError& e) {  // JSON the limits refuse (too deep, a repeated key)
+    return Error{e.what()};
   }
   nlohmann::json* node = &root;
   std::size_t start = 0;
@@ -251,7 +267,9 @@ Result<Scene> parseScene(const nlohmann::json& root, const std::string& file) {
       scene.domain = box;
     }
     parseOutput(r.object("output"), scene.output);
+    if (r.has("max_particles")) scene.maxParticles = r.number("max_particles", Range{1.0, 1e12});
     r.finish();
+    if (Status s = checkParticleBudget(scene, scene.time.frames); !s) return s.error();
     return scene;
   } catch (const SettingsError& e) {
     return Error{e.what()};
@@ -261,6 +279,8 @@ Result<Scene> parseScene(const nlohmann::json& root, const std::string& file) {
 }
 
 Result<Scene> loadScene(const std::string& file, const std::vector<std::string>& overrides) {
+  if (!isUtf8(file))  // the cache manifest records the scene's file name, and JSON holds only UTF-8
+    return Error{fmt::format("{}: the scene file's name is not valid UTF-8; rename it", file)};
   nlohmann::json root;
   try {
     root = readJsonFile(file);

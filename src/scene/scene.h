@@ -106,6 +106,7 @@ struct Scene {
   std::optional<DomainDesc> domain;
   std::optional<ThermalSettings> thermal;  ///< the "thermal" section (scene/thermal_keys.h)
   OutputSettings output;
+  std::optional<double> maxParticles; ///< the particle budget's limit (scene/budget.h); omitted: the default
   nlohmann::json source;              ///< the file's JSON after --set overrides (for the manifest)
 };
 

@@ -72,6 +72,19 @@ Simulation<D>::Simulation(const Scene& scene)
 }
 
 template <int D>
+std::vector<std::string> Simulation<D>::sceneWarnings() const {
+  std::vector<std::string> out;
+  for (std::size_t e = 0; e < emitters_.size(); ++e) {
+    const std::vector<std::size_t> inside = emitters_[e].pointsInsideSolids(colliders_);
+    for (std::size_t c = 0; c < inside.size(); ++c)
+      if (inside[c] > 0)
+        out.push_back(fmt::format("{}: emitters[{}] ('{}'): {} fill points lie inside collider '{}' and are left out",
+                                  scene_.file, e, emitters_[e].desc().name, inside[c], scene_.colliders[c].name));
+  }
+  return out;
+}
+
+template <int D>
 std::size_t Simulation<D>::removeOutsideDomain() {
   if (!scene_.domain) return 0;
   const Vec<D> lo = fromComponents<D>(scene_.domain->min), hi = fromComponents<D>(scene_.domain->max);
@@ -110,7 +123,7 @@ template <int D>
 StepReport Simulation<D>::step(double dt) {
   for (Emitter<D>& e : emitters_) {
     const std::size_t before = particles_.size();
-    emittedThisFrame_ += e.emit(particles_, time_, dt);
+    emittedThisFrame_ += e.emit(particles_, time_, dt, colliders_);
     if (thermal_)  // thermal: emission temperature (default: the material's eruption temperature)
       thermal_->initialise(particles_, before,
                            e.desc().temperature.value_or(thermal_->settings().material.eruptionTemperature));

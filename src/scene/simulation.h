@@ -55,6 +55,9 @@ class Simulation {
   explicit Simulation(const Scene& scene);
   /// The flow's figures now (after a frame).
   FlowReport flowReport() const;
+  /// What the scene does that its author may not mean, one line each: fill points inside a solid
+  /// collider (left out of the fill), with their count.
+  std::vector<std::string> sceneWarnings() const;
 
   /// Advances one frame (scene.time.substeps fixed steps).
   FrameReport advanceFrame();

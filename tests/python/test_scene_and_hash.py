@@ -56,6 +56,22 @@ def test_bad_scenes_raise_the_library_message(scenes_dir, tmp_path):
         text["bogus"] = 1
         molten.parse_scene(json.dumps(text), "inline")
     assert isinstance(molten.Error("x"), ValueError)
+    plain = open(path).read().rstrip().rstrip("}")
+    with pytest.raises(molten.Error, match=r"inline: name: duplicate key"):
+        molten.parse_scene(plain + ', "name": "again"}', "inline")
+    with pytest.raises(molten.Error, match=r"inline: zzz.*nested deeper than 64 levels"):
+        molten.parse_scene(plain + ', "zzz": ' + "[" * 100000 + "]" * 100000 + "}", "inline")
+
+
+def test_run_into_another_cache_needs_overwrite(scenes_dir, tmp_path):
+    scene = molten.load_scene(os.path.join(scenes_dir, "lava_blob_incline.json"))
+    out = str(tmp_path / "cache")
+    scene.run(out, frames=3)
+    with pytest.raises(molten.Error, match=r"holds another cache \(3 frames of .*overwrite"):
+        scene.run(out, frames=1)
+    summary = scene.run(out, frames=1, overwrite=True)
+    assert summary["frames_written"] == 1 and summary["warnings"] == []
+    assert sorted(p.name for p in (tmp_path / "cache").iterdir()) == ["checkpoint.bin", "frame_0001.ply", "manifest.json"]
 
 
 def test_parse_scene_accepts_what_load_scene_accepts(scenes_dir):
