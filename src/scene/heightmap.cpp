@@ -18,11 +18,14 @@ std::string lower(std::string s) {
   return s;
 }
 
-bool parseNumber(const std::string& token, double& out) {
+/// Whether the whole token reads as a number (finite or not: "nan" is data, not a header key).
+bool readsAsNumber(const std::string& token, double& out) {
   char* end = nullptr;
   out = std::strtod(token.c_str(), &end);
-  return !token.empty() && *end == '\0' && std::isfinite(out);
+  return !token.empty() && *end == '\0';
 }
+
+bool parseNumber(const std::string& token, double& out) { return readsAsNumber(token, out) && std::isfinite(out); }
 
 /// The .asc header: "key value" lines before the first line that starts with a number.
 Status readAscHeader(std::istream& in, const std::string& file, std::map<std::string, double>& header,
@@ -34,7 +37,7 @@ Status readAscHeader(std::istream& in, const std::string& file, std::map<std::st
     std::string key, value;
     if (!(f >> key)) continue;
     double number = 0.0;
-    if (parseNumber(key, number)) {
+    if (readsAsNumber(key, number)) {
       firstDataLine = text;
       return okStatus();
     }
@@ -51,8 +54,11 @@ Status checkAscHeader(const std::map<std::string, double>& h, const std::string&
   if (!(h.count("xllcorner") || h.count("xllcenter")) || !(h.count("yllcorner") || h.count("yllcenter")))
     return Error{fmt::format("{}: ESRI ASCII grid header lacks xllcorner/xllcenter or yllcorner/yllcenter", file)};
   if (h.at("ncols") < 2 || h.at("nrows") < 2 || h.at("ncols") != std::floor(h.at("ncols")) ||
-      h.at("nrows") != std::floor(h.at("nrows")) || h.at("ncols") * h.at("nrows") > 1e8)
+      h.at("nrows") != std::floor(h.at("nrows")))
     return Error{fmt::format("{}: degenerate grid: ncols and nrows must be whole numbers >= 2", file)};
+  if (h.at("ncols") * h.at("nrows") > double(kMaxHeightmapSamples))
+    return Error{fmt::format("{}: {} x {} samples exceed the height map limit of {} (resample the DEM)", file,
+                             h.at("ncols"), h.at("nrows"), kMaxHeightmapSamples)};
   if (!(h.at("cellsize") > 0.0)) return Error{fmt::format("{}: degenerate grid: cellsize must be > 0", file)};
   return okStatus();
 }
@@ -70,7 +76,10 @@ Status readAscValues(std::istream& in, const std::string& file, const std::map<s
     std::string token;
     while (f >> token) {
       double v = 0.0;
-      if (!parseNumber(token, v)) return Error{fmt::format("{}:{}: '{}' is not a number", file, line, token)};
+      if (!readsAsNumber(token, v)) return Error{fmt::format("{}:{}: '{}' is not a number", file, line, token)};
+      if (!std::isfinite(v))
+        return Error{fmt::format("{}:{}: '{}' is not a finite height (row {}, column {})", file, line, token,
+                                 n / std::size_t(r.nx), n % std::size_t(r.nx))};
       if (n == total) return Error{fmt::format("{}:{}: more than ncols x nrows = {} values", file, line, total)};
       const std::size_t row = n / std::size_t(r.nx), col = n % std::size_t(r.nx);
       if (hasNodata && v == nodata)

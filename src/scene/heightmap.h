@@ -28,6 +28,9 @@ struct HeightmapOptions {
   std::optional<double> verticalScale;
 };
 
+/// Samples a height map may hold (8192 x 8192); headers are checked against it before decoding.
+inline constexpr std::size_t kMaxHeightmapSamples = std::size_t(8192) * 8192;
+
 Result<Raster> readAsciiGrid(const std::string& file);
 Result<Raster> readPngHeights(const std::string& file);
 /// Loads by extension (.asc, .png) and builds the height grid.

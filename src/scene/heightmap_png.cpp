@@ -55,8 +55,12 @@ Result<Raster> readPngHeights(const std::string& file) {
   const int depth = png_get_bit_depth(r.png, r.info), colour = png_get_color_type(r.png, r.info);
   if (colour != PNG_COLOR_TYPE_GRAY || (depth != 16 && depth != 8))
     return Error{fmt::format("{}: height map PNG must be 8- or 16-bit greyscale (no colour, no alpha)", file)};
-  out.nx = int(png_get_image_width(r.png, r.info));
-  out.ny = int(png_get_image_height(r.png, r.info));
+  const double width = png_get_image_width(r.png, r.info), height = png_get_image_height(r.png, r.info);
+  if (width * height > double(kMaxHeightmapSamples))
+    return Error{fmt::format("{}: {} x {} pixels exceed the height map limit of {} samples (resample the DEM)", file,
+                             width, height, kMaxHeightmapSamples)};
+  out.nx = int(width);
+  out.ny = int(height);
   if (out.nx < 2 || out.ny < 2) return Error{fmt::format("{}: degenerate height map: fewer than 2x2 pixels", file)};
   const std::size_t bytes = depth / 8, stride = bytes * std::size_t(out.nx);
   data.resize(stride * std::size_t(out.ny));

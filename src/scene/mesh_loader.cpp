@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -85,15 +86,47 @@ Result<TriangleMesh> loadMesh(const std::string& file) {
   return Error{fmt::format("{}: unknown mesh format '{}' (use .obj or .ply)", file, ext)};
 }
 
+namespace {
+
+/// The inside of a solid is its winding number (sdf_grid.h), which only a closed surface defines:
+/// every edge, with vertices welded by position, must be shared by at least two faces.
+Status checkClosed(const std::vector<Vec3>& vertices, const std::vector<std::array<std::uint32_t, 3>>& triangles,
+                   const std::string& file) {
+  std::map<std::array<double, 3>, std::uint32_t> weld;
+  std::vector<std::uint32_t> canonical(vertices.size());
+  for (std::size_t i = 0; i < vertices.size(); ++i) {
+    const Vec3& v = vertices[i];
+    canonical[i] = weld.try_emplace({v[0], v[1], v[2]}, std::uint32_t(i)).first->second;
+  }
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> edges;
+  for (const auto& t : triangles)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t a = canonical[t[k]], b = canonical[t[(k + 1) % 3]];
+      if (a != b) ++edges[{std::min(a, b), std::max(a, b)}];
+    }
+  std::size_t open = 0;
+  std::pair<std::uint32_t, std::uint32_t> first{};
+  for (const auto& [edge, faces] : edges)
+    if (faces < 2 && open++ == 0) first = edge;
+  if (open == 0) return okStatus();
+  return Error{fmt::format("{}: open mesh: {} edges belong to one face only (the first between vertices {} and {}); a "
+                           "mesh collider must be a closed surface (use a heightfield for terrain)",
+                           file, open, first.first + 1, first.second + 1)};
+}
+
+}  // namespace
+
 Status validateMesh(TriangleMesh& mesh, const std::string& file) {
   if (mesh.triangles.empty()) return Error{fmt::format("{}: degenerate mesh: no faces", file)};
   for (const Vec3& v : mesh.vertices)
     if (!isFinite(v)) return Error{fmt::format("{}: degenerate mesh: non-finite vertex coordinate", file)};
-  std::vector<std::array<std::uint32_t, 3>> kept;
-  for (const auto& t : mesh.triangles) {
+  for (const auto& t : mesh.triangles)
     for (std::uint32_t i : t)
       if (i >= mesh.vertices.size())
         return Error{fmt::format("{}: face index {} out of range ({} vertices)", file, i + 1, mesh.vertices.size())};
+  const std::vector<std::array<std::uint32_t, 3>> all = mesh.triangles;
+  std::vector<std::array<std::uint32_t, 3>> kept;
+  for (const auto& t : mesh.triangles) {
     const Vec3 n = cross(mesh.vertices[t[1]] - mesh.vertices[t[0]], mesh.vertices[t[2]] - mesh.vertices[t[0]]);
     if (squaredNorm(n) > 0.0) kept.push_back(t);
   }
@@ -109,7 +142,7 @@ Status validateMesh(TriangleMesh& mesh, const std::string& file) {
   for (int k = 0; k < 3; ++k)
     if (!(hi[k] > lo[k]))
       return Error{fmt::format("{}: degenerate mesh: flat (no thickness along {}), not a solid", file, "xyz"[k])};
-  return okStatus();
+  return checkClosed(mesh.vertices, all, file);
 }
 
 }  // namespace molten

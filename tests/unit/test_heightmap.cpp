@@ -147,6 +147,10 @@ TEST(Heightmap, BadFilesGiveErrorsNamingTheFileAndLine) {
       {"badhead.asc", "ncols two\n", "badhead.asc:1: header line 'ncols' needs a numeric value"},
       {"dem.tif", "II*", "unknown height map format '.tif'"},
       {"fake.png", "not a png", "fake.png: not a PNG file"},
+      {"nanfirst.asc", head + "nan 2 3\n4 5 6\n", "nanfirst.asc:6: 'nan' is not a finite height (row 0, column 0)"},
+      {"inf.asc", head + "1 2 3\n4 inf 6\n", "inf.asc:7: 'inf' is not a finite height (row 1, column 1)"},
+      {"huge.asc", "ncols 100000\nnrows 100000\nxllcorner 0\nyllcorner 0\ncellsize 1\n1 2\n",
+       "100000 x 100000 samples exceed the height map limit of 67108864"},
   };
   HeightmapOptions o;
   o.cellSize = 1.0;
@@ -172,6 +176,31 @@ TEST(Heightmap, BadFilesGiveErrorsNamingTheFileAndLine) {
   const Result<HeightGrid> missing = loadHeightmap((kTmp / "gone.asc").string(), o);
   ASSERT_FALSE(missing.ok());
   EXPECT_NE(missing.error().message.find("gone.asc: height map file not found"), std::string::npos);
+}
+
+// A 100-byte PNG declaring 1e6 x 1e6 pixels is refused from its header, before any allocation.
+TEST(Heightmap, PngHeaderBeyondTheLimitIsRefusedBeforeDecoding) {
+  std::filesystem::create_directories(kTmp);
+  const std::string path = (kTmp / "bomb.png").string();
+  std::FILE* fp = std::fopen(path.c_str(), "wb");
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png_create_info_struct(png);
+  png_init_io(png, fp);
+  png_set_IHDR(png, info, 1000000, 1000000, 16, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(png, info);
+  const unsigned char junk[16] = {};
+  png_write_chunk(png, reinterpret_cast<png_const_bytep>("IDAT"), junk, sizeof junk);  // the reader stops here
+  png_destroy_write_struct(&png, &info);
+  std::fclose(fp);
+  ASSERT_LT(std::filesystem::file_size(path), 100u);
+  HeightmapOptions o;
+  o.cellSize = 1.0;
+  o.verticalScale = 1.0;
+  const Result<HeightGrid> g = loadHeightmap(path, o);
+  ASSERT_FALSE(g.ok());
+  EXPECT_NE(g.error().message.find(path + ": 1000000 x 1000000 pixels exceed the height map limit of 67108864 samples"),
+            std::string::npos) << g.error().message;
 }
 
 }  // namespace

@@ -162,6 +162,8 @@ TEST(MeshLoader, BadFilesGiveErrorsNamingTheFileAndLine) {
       {"truncated.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
                         "end_header\n0 0 0\n1 0\n", "truncated PLY data in element 'vertex' record 1"},
       {"mesh.stl", "solid x\n", "unknown mesh format '.stl'"},
+      {"open_box.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\nf 1 3 2\nf 1 4 3\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n",
+       "open mesh: 4 edges belong to one face only"},
   };
   for (const Case& c : cases) {
     const std::string file = writeFile(c.name, c.text);
@@ -170,6 +172,11 @@ TEST(MeshLoader, BadFilesGiveErrorsNamingTheFileAndLine) {
     EXPECT_NE(m.error().message.find(file), std::string::npos) << m.error().message;
     EXPECT_NE(m.error().message.find(c.needle), std::string::npos) << m.error().message;
   }
+  // Closed once its vertices are welded by position: a cube whose top face has its own copies of
+  // four vertices (as exporters write split normals) is accepted.
+  const std::string split = writeFile("split_cube.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\nf 1 3 2\nf 1 4 3\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\nf 9 10 11\nf 9 11 12\n");
+  const Result<TriangleMesh> welded = loadMesh(split);
+  EXPECT_TRUE(welded.ok()) << welded.error().message;
   const Result<TriangleMesh> missing = loadMesh((kTmp / "nope.obj").string());
   ASSERT_FALSE(missing.ok());
   EXPECT_NE(missing.error().message.find("nope.obj: mesh file not found"), std::string::npos);
