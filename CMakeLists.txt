@@ -29,6 +29,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PNG REQUIRED)
+find_package(ZLIB REQUIRED)  # CRC-32 of checkpoints
 if(MOLTEN_WITH_TBB)
   find_package(TBB CONFIG REQUIRED)
 endif()
@@ -65,7 +66,7 @@ molten_layer(molten_io SOURCES ${IO_SOURCES} DEPS molten_core nlohmann_json::nlo
 
 file(GLOB SCENE_SOURCES CONFIGURE_DEPENDS src/scene/*.cpp)
 molten_layer(molten_scene SOURCES ${SCENE_SOURCES} DEPS molten_models molten_io nlohmann_json::nlohmann_json
-             PRIVATE_DEPS fmt::fmt PNG::PNG)  # PNG: 16-bit height maps (scene/heightmap_png.cpp)
+             PRIVATE_DEPS fmt::fmt PNG::PNG ZLIB::ZLIB)  # PNG: 16-bit height maps; zlib: checkpoint CRC-32
 # --- thermal: where the material presets live (overridable at run time by $MOLTEN_MATERIALS_DIR) ---
 target_compile_definitions(molten_scene PRIVATE MOLTEN_MATERIALS_DIR="${PROJECT_SOURCE_DIR}/materials")
 # --- end thermal ---

@@ -3,7 +3,9 @@
 
 #include <atomic>
 #include <csignal>
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -26,6 +28,19 @@ std::string duration(double s) {
   return fmt::format("{}m{:02d}s", int(s) / 60, int(s) % 60);
 }
 
+// CLI11's PositiveNumber and NonNegativeNumber print DBL_MAX in full in their messages.
+CLI::Validator atLeast(double lo, bool open) {
+  return CLI::Validator(
+      [lo, open](std::string& v) -> std::string {
+        char* end = nullptr;
+        const double x = std::strtod(v.c_str(), &end);
+        const bool ok = end != v.c_str() && *end == '\0' && std::isfinite(x) && (open ? x > lo : x >= lo);
+        return ok ? std::string() : fmt::format("must be a number {} {} (got {})", open ? ">" : ">=", lo, v);
+      },
+      open ? fmt::format("> {}", lo) : fmt::format(">= {}", lo));
+}
+const CLI::Validator kPositive = atLeast(0.0, true), kNonNegative = atLeast(0.0, false);
+
 int fail(const std::string& message) {
   fmt::print(stderr, "molten: error: {}\n", message);
   return 1;
@@ -35,6 +50,9 @@ int runCommand(const std::string& file, const std::vector<std::string>& sets,
                molten::RunOptions options) {
   auto scene = molten::loadScene(file, sets);
   if (!scene) return fail(scene.error().message);
+  auto warnings = molten::checkRun(scene.value(), options);
+  if (!warnings) return fail(warnings.error().message);
+  for (const std::string& w : warnings.value()) fmt::print(stderr, "molten: warning: {}\n", w);
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   options.stop = &gStop;
@@ -87,18 +105,29 @@ int main(int argc, char** argv) {
   CLI::App* run = app.add_subcommand("run", "simulate a scene file and write a cache of PLY frames");
   run->add_option("scene", file, "scene file (JSON)")->required();
   run->add_option("-o,--output", outDir, "output directory (default: the scene's output.directory)");
-  run->add_option("--frames", frames, "number of frames (default: the scene's time.frames)")->check(CLI::PositiveNumber);
-  run->add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  run->add_option("--frames", frames, "number of frames (default: the scene's time.frames)")->check(kPositive);
+  run->add_option("--threads", threads, "worker threads (default: all cores)")->check(kNonNegative);
   run->add_option("--set", sets, "override a scene key, e.g. --set model.radius=0.12 or --set colliders.0.friction=0 (repeatable)");
   run->add_flag("--preview", preview, "render preview PNGs and a film into OUTPUT/preview");
   bool resume = false, resumeChanged = false;
   run->add_flag("--resume", resume, "continue an interrupted or diverged run from its last checkpoint");
   run->add_flag("--resume-changed", resumeChanged,
                 "like --resume, but allow a changed scene (e.g. more substeps after a divergence)");
+  bool overwrite = false, strict = false;
+  double maxParticles = 0.0;
+  run->add_flag("--overwrite", overwrite, "replace a cache already in the output directory (its frames are removed "
+                                           "once the new manifest is written)");
 
-  CLI::App* validate = app.add_subcommand("validate", "check a scene file without running it");
+  CLI::App* validate = app.add_subcommand("validate", "check a scene file without running it (everything run checks)");
   validate->add_option("scene", file, "scene file (JSON)")->required();
   validate->add_option("--set", sets, "override a scene key (repeatable)");
+  validate->add_option("--frames", frames, "number of frames to check the particle budget for")->check(kPositive);
+  for (CLI::App* c : {run, validate}) {
+    c->add_flag("--strict", strict, "treat warnings (fill points inside a solid collider) as errors");
+    c->add_option("--max-particles", maxParticles, "particle budget: refuse scenes estimated above this many "
+                                                   "(default: the scene's max_particles, else 5e7 or 80 % of RAM)")
+        ->check(kPositive);
+  }
 
   std::string cache;
   CLI::App* info = app.add_subcommand("info", "describe a cache directory");
@@ -111,11 +140,11 @@ int main(int argc, char** argv) {
   render->add_option("cache", cache, "cache directory (manifest.json and frame_NNNN.ply)")->required();
   render->add_option("-o,--output", renderOut, "directory for the PNGs (default: CACHE/preview)");
   render->add_option("--attribute", attribute, "colour by: age, temperature or speed (default: age)");
-  render->add_option("--width", width, "image width in pixels (default 640)")->check(CLI::PositiveNumber);
-  render->add_option("--height", height, "image height in pixels (default 360)")->check(CLI::PositiveNumber);
+  render->add_option("--width", width, "image width in pixels (default 640)")->check(kPositive);
+  render->add_option("--height", height, "image height in pixels (default 360)")->check(kPositive);
   render->add_option("--film", film, "also encode this MP4 (H.264, the cache's fps; needs ffmpeg)");
   render->add_option("--frames", frameSpan, "frames A:B, A:, :B or A (default: all written)");
-  render->add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  render->add_option("--threads", threads, "worker threads (default: all cores)")->check(kNonNegative);
   // end render
 
   // mesh: surface meshes (and optionally VDB level sets) from a cache
@@ -125,11 +154,11 @@ int main(int argc, char** argv) {
   CLI::App* mesh = app.add_subcommand("mesh", "surface meshes (binary PLY, particle attributes on the vertices) from a 3D cache");
   mesh->add_option("cache", cache, "cache directory (manifest.json and frame_NNNN.ply or .vdb)")->required();
   mesh->add_option("-o,--output", meshOut, "directory for surface_NNNN.ply (default: CACHE/mesh)");
-  mesh->add_option("--radius", meshRadius, "sphere radius per particle, m (default: 1.5 x the particle spacing)")->check(CLI::PositiveNumber);
-  mesh->add_option("--voxel", meshVoxel, "voxel size, m (default: 2/3 of the particle spacing)")->check(CLI::PositiveNumber);
+  mesh->add_option("--radius", meshRadius, "sphere radius per particle, m (default: 1.5 x the particle spacing)")->check(kPositive);
+  mesh->add_option("--voxel", meshVoxel, "voxel size, m (default: 2/3 of the particle spacing)")->check(kPositive);
   mesh->add_option("--frames", meshFrames, "frames A:B, A:, :B or A (default: all written)");
   mesh->add_flag("--vdb", levelSets, "also write each frame's level set as surface_NNNN.vdb");
-  mesh->add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  mesh->add_option("--threads", threads, "worker threads (default: all cores)")->check(kNonNegative);
   // end mesh
 
   // probe: the front of a release per frame, from a cache
@@ -150,8 +179,11 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
 
+  if (maxParticles > 0.0) sets.push_back(fmt::format("max_particles={}", maxParticles));
   if (run->parsed()) {
     molten::RunOptions options;
+    options.overwrite = overwrite;
+    options.strict = strict;
     if (!outDir.empty()) options.outputDirectory = outDir;
     if (frames > 0) options.frames = frames;
     options.threads = threads;
@@ -163,6 +195,12 @@ int main(int argc, char** argv) {
   if (validate->parsed()) {
     auto scene = molten::loadScene(file, sets);
     if (!scene) return fail(scene.error().message);
+    molten::RunOptions options;
+    options.strict = strict;
+    if (frames > 0) options.frames = frames;
+    auto warnings = molten::checkRun(scene.value(), options);
+    if (!warnings) return fail(warnings.error().message);
+    for (const std::string& w : warnings.value()) fmt::print(stderr, "molten: warning: {}\n", w);
     fmt::print("{}: valid ({}D, model {}, {} emitters, {} colliders, {} frames)\n", file,
                scene->dimension, molten::modelName(scene->model), scene->emitters.size(), scene->colliders.size(),
                scene->time.frames);

@@ -27,8 +27,9 @@ class BakeJob:
 
     def run(self):
         try:
+            # A re-bake replaces the earlier cache whole (no stale frames of a longer bake).
             self.summary = self.scene.run(self.cache_dir, frames=self.frames, threads=self.threads,
-                                          progress=self._progress)
+                                          progress=self._progress, overwrite=True)
         except Exception as e:  # reported in the UI by the modal operator
             self.error = str(e)
 

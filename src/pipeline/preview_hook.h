@@ -20,6 +20,8 @@ class PreviewSession {
   virtual Result<std::string> finish(double fps) = 0;
 };
 
+/// Validates the scene's preview settings (output.preview), writing nothing.
+Status checkPreviewSettings(const Scene& scene);
 /// Validates the scene's preview settings and prepares <dir>/preview/.
 Result<std::unique_ptr<PreviewSession>> makePreviewSession(const Scene& scene, const std::string& directory);
 

@@ -120,6 +120,12 @@ Status checkForScene(const Scene& scene, const PreviewSettings& s) {
 
 }  // namespace
 
+Status checkPreviewSettings(const Scene& scene) {
+  auto settings = parsePreviewSettings(scene.output.previewJson, scene.file);
+  if (!settings) return settings.error();
+  return checkForScene(scene, settings.value());
+}
+
 Result<std::unique_ptr<PreviewSession>> makePreviewSession(const Scene& scene, const std::string& directory) {
   auto settings = parsePreviewSettings(scene.output.previewJson, scene.file);
   if (!settings) return settings.error();

@@ -15,8 +15,10 @@
 #include "core/attributes.h"
 #include "io/strict_json.h"
 #include "io/ply.h"
+#include "pipeline/cache_directory.h"
 #include "pipeline/cache_frames.h"
 #include "pipeline/preview_hook.h"
+#include "scene/budget.h"
 #include "scene/simulation.h"
 #include "vdb/vdb.h"
 
@@ -87,7 +89,18 @@ Result<int> resumeRun(const Scene& scene, const RunOptions& options, const std::
   if (Status s = sim.loadCheckpoint(bytes, path, !changed); !s) return s.error();
   const int done = sim.frame();
   auto& list = manifest.json["frames"];
+  if (!list.is_array()) list = nlohmann::json::array();
   while (!list.empty() && list.back().value("frame", 0) > done) list.erase(list.size() - 1);
+  // Frames the checkpoint covers but the manifest lost (an older molten wrote the checkpoint
+  // first): listed again from their files.
+  const std::string format = manifest.json.value("format", scene.output.format);
+  for (int f = list.empty() ? 1 : list.back().value("frame", 0) + 1; f <= done; ++f) {
+    const std::string file = cacheFrameFileName(f, format);
+    auto frame = readCacheFrame((fs::path(dir) / file).string());
+    if (!frame) return Error{fmt::format("--resume: frame {} is in the checkpoint but {} is unreadable ({})", f, file,
+                                         frame.error().message)};
+    list.push_back({{"frame", f}, {"file", file}, {"particles", frame->count}, {"recovered", true}});
+  }
   manifest.json["frames_written"] = done;
   manifest.json["status"] = "running";
   manifest.json["resumed_at"] = done;
@@ -95,8 +108,9 @@ Result<int> resumeRun(const Scene& scene, const RunOptions& options, const std::
   return done;
 }
 
-/// Writes frame f (PLY, preview, checkpoint, manifest entry). The checkpoint goes last, so it never
-/// runs ahead of the frames on disk.
+/// Writes frame f (PLY, preview, manifest entry, checkpoint). The checkpoint goes last, so it never
+/// runs ahead of the frames or the manifest: a kill at any instant leaves a manifest that lists only
+/// frames on disk, and a resume that truncates the manifest to the checkpoint's frame.
 template <int D>
 Status writeFrame(const Simulation<D>& sim, const FrameReport& report, const FlowReport& flow, int f, double wall,
                   const std::string& dir, const std::string& format, PreviewSession* preview,
@@ -108,7 +122,6 @@ Status writeFrame(const Simulation<D>& sim, const FrameReport& report, const Flo
   if (Status s = writeCacheFrame((fs::path(dir) / file).string(), frame, format); !s) return s;
   if (preview)
     if (Status s = preview->addFrame(f, frame); !s) return s;
-  if (Status s = writeFileAtomic((fs::path(dir) / kCheckpoint).string(), sim.saveCheckpoint()); !s) return s;
   manifest.json["frames"].push_back({{"frame", f}, {"file", file}, {"time", sim.time()},
                                      {"particles", report.particles}, {"steps", report.steps},
                                      {"wall_s", wall}, {"max_speed", report.maxSpeed},
@@ -133,7 +146,8 @@ Status writeFrame(const Simulation<D>& sim, const FrameReport& report, const Flo
   }
   if (!flow.shortfall.empty()) entry["emission_shortfall"] = flow.shortfall;
   manifest.json["frames_written"] = f;
-  return manifest.write();
+  if (Status s = manifest.write(); !s) return s;
+  return writeFileAtomic((fs::path(dir) / kCheckpoint).string(), sim.saveCheckpoint());
 }
 
 /// Run-level figures of the models that report solver numerics (SPH): worst and mean density errors,
@@ -199,7 +213,8 @@ std::string resumeHint(const Scene& scene, const std::string& dir) {
 }
 
 template <int D>
-Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, const ProgressSink& progress) {
+Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, const ProgressSink& progress,
+                                const std::vector<std::string>& earlier) {
   const std::string dir = options.outputDirectory.value_or(scene.output.directory);
   const int frames = options.frames.value_or(scene.time.frames);
   const auto started = Clock::now();
@@ -220,6 +235,7 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
     preview->continueAfter(first - 1);
   }
   if (Status s = manifest.write(); !s) return s.error();
+  if (!options.resume) removeCacheFiles(earlier, {manifest.path});  // --overwrite: the new manifest exists
 
   RunSummary summary;
   summary.directory = dir;
@@ -283,14 +299,50 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
 
 }  // namespace
 
-Result<RunSummary> runScene(const Scene& scene, const RunOptions& options, const ProgressSink& progress) {
-  const std::string dir = options.outputDirectory.value_or(scene.output.directory);
+template <int D>
+std::vector<std::string> sceneWarnings(const Scene& scene) {
+  return Simulation<D>(scene).sceneWarnings();
+}
+
+Result<std::vector<std::string>> checkRun(const Scene& scene, const RunOptions& options) {
   if (scene.output.format == "vdb" && !vdbAvailable())
     return Error{fmt::format("{}: output.format: {}", scene.file, vdbUnavailableMessage("\"vdb\"")) };
+  if (scene.output.preview || options.preview)
+    if (Status s = checkPreviewSettings(scene); !s) return s.error();
+  if (options.frames && *options.frames != scene.time.frames)
+    if (Status s = checkParticleBudget(scene, *options.frames); !s) return s.error();
+  std::vector<std::string> warnings = scene.dimension == 2 ? sceneWarnings<2>(scene) : sceneWarnings<3>(scene);
+  if (options.strict && !warnings.empty())
+    return Error{fmt::format("{} (an error under --strict)", warnings.front())};
+  return warnings;
+}
+
+/// What an earlier cache in the directory says of itself, for the refusal.
+std::string describeEarlierCache(const std::string& dir) {
+  try {
+    const nlohmann::json m = readJsonFile((fs::path(dir) / "manifest.json").string());
+    return fmt::format(" ({} frames of {})", m.value("frames_written", 0), m.value("scene_file", std::string("?")));
+  } catch (const std::exception&) {
+    return "";
+  }
+}
+
+Result<RunSummary> runScene(const Scene& scene, const RunOptions& options, const ProgressSink& progress) {
+  const std::string dir = options.outputDirectory.value_or(scene.output.directory);
+  auto warnings = checkRun(scene, options);
+  if (!warnings) return warnings.error();
+  const std::vector<std::string> earlier = options.resume ? std::vector<std::string>{} : cacheFiles(dir);
+  if (!earlier.empty() && !options.overwrite)
+    return Error{fmt::format("{}: the directory holds another cache{}; add --overwrite to replace it (its frames are "
+                             "removed once the new manifest is written), --resume to continue it, or choose another "
+                             "directory", dir, describeEarlierCache(dir))};
   if (Status s = prepareDirectory(dir); !s) return s.error();
+  removeStaleTemporaries(dir);
   ThreadLimit limit(options.threads);
-  return scene.dimension == 2 ? runDimension<2>(scene, options, progress)
-                              : runDimension<3>(scene, options, progress);
+  auto summary = scene.dimension == 2 ? runDimension<2>(scene, options, progress, earlier)
+                                      : runDimension<3>(scene, options, progress, earlier);
+  if (summary) summary->warnings = std::move(warnings.value());
+  return summary;
 }
 
 Result<std::string> describeCache(const std::string& directory) {

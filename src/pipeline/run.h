@@ -5,6 +5,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "core/result.h"
 #include "scene/scene.h"
@@ -18,6 +19,8 @@ struct RunOptions {
   bool preview = false;                        ///< force preview frames and film on
   bool resume = false;                         ///< continue a cache from its checkpoint
   bool resumeChanged = false;                  ///< allow resuming with a changed scene (e.g. substeps)
+  bool overwrite = false;                      ///< replace a cache already in the directory
+  bool strict = false;                         ///< warnings (checkRun) are errors
   const std::atomic<bool>* stop = nullptr;     ///< set asynchronously to stop after a frame
 };
 
@@ -48,9 +51,15 @@ struct RunSummary {
   std::string status;  ///< "complete", "interrupted" or "diverged"
   std::string message; ///< for interrupted/diverged runs: what happened and how to continue
   std::string film;    ///< path of the preview film, if any
+  std::vector<std::string> warnings;  ///< checkRun's, one line each
 };
 
 using ProgressSink = std::function<void(const RunProgress&)>;
+
+/// Everything a run checks before its first step, writing nothing (`molten validate` calls it
+/// too): the output format, the preview settings, the particle budget at the run's frame count.
+/// Returns the warnings (fill points inside solid colliders), or an error for them under strict.
+Result<std::vector<std::string>> checkRun(const Scene& scene, const RunOptions& options);
 
 /// Runs the scene. Errors (unwritable output, encoder failure) come back as Error; a diverging
 /// or interrupted run is a RunSummary with its status, every frame already written kept.

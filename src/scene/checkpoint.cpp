@@ -3,6 +3,8 @@
 #include <cstring>
 #include <type_traits>
 
+#include <zlib.h>
+
 #include <fmt/format.h>
 
 #include "core/byte_stream.h"
@@ -12,8 +14,13 @@ namespace molten {
 namespace {
 
 constexpr char kMagic[8] = {'M', 'O', 'L', 'T', 'C', 'K', 'P', 'T'};
-constexpr std::uint32_t kVersion = 3;  // 2: model state (SPH boundary and warm starts) at the end;
-                                       // 3: emitters keep the volume asked for
+constexpr std::uint32_t kVersion = 4;  // 2: model state (SPH boundary and warm starts) at the end;
+                                       // 3: emitters keep the volume asked for;
+                                       // 4: a CRC-32 of all preceding bytes closes the file
+
+std::uint32_t checksum(std::string_view bytes) {
+  return std::uint32_t(crc32(0L, reinterpret_cast<const Bytef*>(bytes.data()), uInt(bytes.size())));
+}
 
 }  // namespace
 
@@ -54,6 +61,7 @@ std::string Simulation<D>::saveCheckpoint() const {
     if constexpr (requires { m.saveState(); }) model = m.saveState();
   }, model_);
   w.text(model);
+  w.pod(checksum(w.out));
   return std::move(w.out);
 }
 
@@ -67,6 +75,15 @@ Status Simulation<D>::loadCheckpoint(std::string_view bytes, const std::string& 
   std::int64_t steps = 0;
   double time = 0.0;
   if (!r.pod(version) || version < 1 || version > kVersion) return bad("unknown version");
+  if (version >= 4) {  // verify the whole file before trusting any count in it
+    std::uint32_t stored = 0;
+    if (bytes.size() < sizeof(kMagic) + 2 * sizeof(stored)) return bad("truncated");
+    std::memcpy(&stored, bytes.data() + bytes.size() - sizeof(stored), sizeof(stored));
+    bytes.remove_suffix(sizeof(stored));
+    if (checksum(bytes) != stored) return bad("checksum mismatch: the file is damaged");
+    r = ByteReader(bytes.substr(sizeof(kMagic)));
+    r.pod(version);
+  }
   if (!r.pod(dim) || dim != D) return bad("dimension differs from the scene");
   if (!r.pod(time) || !r.pod(frame) || !r.pod(steps)) return bad("truncated");
   std::vector<Vec<D>> x, v, prev;

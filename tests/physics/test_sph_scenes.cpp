@@ -100,6 +100,7 @@ TEST(SphScenes, ReleaseFrontIsReadableFromTheCache) {
   const std::string dir = (std::filesystem::temp_directory_path() / "molten_sph_release").string();
   RunOptions options;
   options.outputDirectory = dir;
+  options.overwrite = true;  // the cache of an earlier test run
   auto summary = runScene(scene.value(), options, {});
   ASSERT_TRUE(summary) << summary.error().message;
   ASSERT_EQ(summary->status, "complete");
@@ -123,6 +124,7 @@ Result<ProbeResult> probedRelease(const std::string& file, const std::vector<std
   if (!scene) return scene.error();
   RunOptions options;
   options.outputDirectory = (std::filesystem::temp_directory_path() / ("molten_probe_" + file)).string();
+  options.overwrite = true;  // the cache of an earlier test run
   auto summary = runScene(scene.value(), options, {});
   if (!summary) return summary.error();
   if (summary->status != "complete") return Error{summary->message};

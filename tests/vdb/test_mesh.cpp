@@ -117,6 +117,7 @@ TEST(Mesh, TwoDimensionalCacheIsRefusedWithItsName) {
   ASSERT_TRUE(scene.ok()) << scene.error().message;
   RunOptions run;
   run.outputDirectory = dir;
+  run.overwrite = true;  // the cache of an earlier test run
   ASSERT_TRUE(runScene(scene.value(), run, nullptr).ok());
   MeshOptions options;
   options.cache = dir;

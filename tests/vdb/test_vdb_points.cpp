@@ -135,6 +135,7 @@ TEST(VdbPoints, RunWithVdbFormatWritesVdbFramesThatInfoReads) {
   ASSERT_TRUE(scene.ok()) << scene.error().message;
   RunOptions options;
   options.outputDirectory = dir;
+  options.overwrite = true;  // the cache of an earlier test run
   auto run = runScene(scene.value(), options, nullptr);
   ASSERT_TRUE(run.ok()) << run.error().message;
   ASSERT_EQ(run->framesWritten, 2);

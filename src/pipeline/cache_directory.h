@@ -1,0 +1,19 @@
+#pragma once
+// One cache per directory: what a run's directory holds of an earlier cache (its frames,
+// checkpoint and manifest, and what `render`, `mesh` and the run's preview derived from them),
+// so that a new run refuses to mix with it or, with --overwrite, replaces it whole.
+#include <string>
+#include <vector>
+
+namespace molten {
+
+/// The files of a cache in `directory`: manifest.json, checkpoint.bin, frame_NNNN.ply|vdb,
+/// preview/frame_NNNN.png, preview.mp4, mesh/surface_NNNN.ply|vdb. Empty when there is none.
+std::vector<std::string> cacheFiles(const std::string& directory);
+/// Removes the files of an earlier cache except those the new run has written (`keep`, by name).
+void removeCacheFiles(const std::vector<std::string>& files, const std::vector<std::string>& keep);
+/// Removes NAME.tmpPID files left in the directory (and its preview/, mesh/) by writers that
+/// were killed: PID names no running process.
+void removeStaleTemporaries(const std::string& directory);
+
+}  // namespace molten
