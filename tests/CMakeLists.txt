@@ -39,10 +39,13 @@ add_test(NAME regression.scenes_write_readable_caches
          COMMAND ${SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/regression/check_scenes.py $<TARGET_FILE:molten> ${PROJECT_SOURCE_DIR}/scenes)
 add_test(NAME regression.bad_input_is_reported
          COMMAND ${SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/regression/check_bad_input.py $<TARGET_FILE:molten> ${PROJECT_SOURCE_DIR}/scenes)
+add_test(NAME regression.main_job_lava_flow_meets_the_boulder_and_cools
+         COMMAND ${SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/regression/check_lava_flow.py $<TARGET_FILE:molten> ${PROJECT_SOURCE_DIR}/scenes)
 add_test(NAME regression.limits_and_cache_safety
          COMMAND ${SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/regression/check_limits.py $<TARGET_FILE:molten> ${PROJECT_SOURCE_DIR}/scenes)
 set_tests_properties(regression.scenes_write_readable_caches regression.bad_input_is_reported
-                     regression.limits_and_cache_safety PROPERTIES LABELS regression)
+                     regression.limits_and_cache_safety regression.main_job_lava_flow_meets_the_boulder_and_cools
+                     PROPERTIES LABELS regression)
 
 # --- terrain: the volcano demo follows the DEM's steepest descent (issue 7) ---
 add_test(NAME regression.volcano_flow_follows_steepest_descent
