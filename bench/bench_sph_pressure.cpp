@@ -81,13 +81,13 @@ void pressureIterations(benchmark::State& state) {
   long done = 0;
   for (auto _ : state) {
     v = f.v;
-    double error = 0.0;
     if (state.range(0) == 0)
-      done += solvePressure<3>(false, f.pairs, v, dt, 0.0, kIterations, automaticRelaxation(f.settings.radius, f.settings.particleSpacing),
-                               scratch, error);
+      done += solvePressure<3>(f.pairs, PressureSolve{false, dt, 0.0, kIterations,
+                                                      automaticRelaxation(f.settings.radius, f.settings.particleSpacing)},
+                               v, scratch).iterations;
     else
-      done += solvePressureGS<3>(false, f.pairs, f.builder.grid, false, v, dt, 0.0, kIterations, kGaussSeidelRelaxation,
-                                 scratch, error);
+      done += solvePressureGS<3>(f.pairs, f.builder.grid, false,
+                                 PressureSolve{false, dt, 0.0, kIterations, kGaussSeidelRelaxation}, v, scratch).iterations;
     benchmark::DoNotOptimize(v.data());
   }
   state.counters["particles"] = double(f.pairs.fluidCount);
@@ -108,9 +108,8 @@ void viscosityIterations(benchmark::State& state) {
   long done = 0;
   for (auto _ : state) {
     v = f.v;
-    double residual = 0.0;
-    done += solveViscosity<3>(f.particles, f.pairs, f.boundary, f.colliders, scratch, f.settings.radius, 0.005, 0.0,
-                              kIterations, v, residual);
+    done += solveViscosity<3>(f.particles, f.pairs, f.boundary, f.colliders,
+                              ViscositySolve<3>{f.settings.radius, 0.005, 0.0, kIterations}, v, scratch).iterations;
     benchmark::DoNotOptimize(v.data());
   }
   state.counters["particles"] = double(f.pairs.fluidCount);

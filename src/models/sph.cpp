@@ -134,85 +134,131 @@ const SphBoundary<D>& SphModel<D>::gatherWalls(const ParticleSet<D>& p, std::siz
   return *walls;
 }
 
-// One DFSPH step (BK17 Alg. 1) with the implicit viscosity as the non-pressure force, on the
-// molten particles [0, molten).
+// One DFSPH step (BK17 Alg. 1) with the implicit viscosity (Weiler 2018) as the non-pressure
+// force, on the molten particles [0, molten).
 template <int D>
 void SphModel<D>::subStep(ParticleSet<D>& p, std::size_t molten, std::span<const Collider<D>> colliders,
                           const Vec<D>& g, double dt, StepReport& report) {
-  const SphSettings& s = settings_;
-  const PeriodicBox<D> box = periodicBoxOf<D>(s);
-  auto x = p.positions().first(molten);
-  auto v = p.velocities().first(molten);
+  const auto v = p.velocities().first(molten);
+  const SphBoundary<D>& walls = densitiesAndFactors(p, molten, colliders, report);
+  chooseSolver();
+  warm_.prepare(p.layoutVersion(), p.size());
+  if (settings_.divergenceSolve) divergenceFreeSolve(v, dt, report);
+  const SolveResult viscous = nonPressureForces(p, walls, colliders, g, dt, v, report);
+  const SolveResult density = densitySolve(v, dt, report);
+  advect(p, molten, colliders, dt);
+  classifyFailure(viscous, density, report);
+}
+
+// BK17 Alg. 1 lines 1-2: neighbourhoods at x^n, densities rho_i = sum_j V_j W_ij over fluid and
+// walls (Akinci 2012) and the DFSPH factors.
+template <int D>
+const SphBoundary<D>& SphModel<D>::densitiesAndFactors(const ParticleSet<D>& p, std::size_t molten,
+                                                       std::span<const Collider<D>> colliders, StepReport& report) {
   const SphBoundary<D>& walls = gatherWalls(p, molten, colliders);
-  // Neighbourhoods, densities and DFSPH factors at x^n.
-  builder_.build(x, walls.x, box, kernel_, pairs_);
+  builder_.build(p.positions().first(molten), walls.x, periodicBoxOf<D>(settings_), kernel_, pairs_);
   scratch_.latticeSum = latticeSum_;
   scratch_.laplacianCalibration = laplacianCalibration_;
   scratch_.volume.resize(molten);
   const auto m = p.masses();
-  for (std::size_t i = 0; i < molten; ++i) scratch_.volume[i] = m[i] / (s.restDensity * latticeSum_);
+  for (std::size_t i = 0; i < molten; ++i) scratch_.volume[i] = m[i] / (settings_.restDensity * latticeSum_);
   computeDensities(pairs_, walls, kernel_, scratch_);
   recordDensityError(report);
-  // Gauss-Seidel needs g_ji = -g_ij, i.e. equal rest volumes (one particle mass); else Jacobi.
+  return walls;
+}
+
+// Gauss-Seidel needs g_ji = -g_ij, i.e. equal rest volumes (one particle mass); else Jacobi.
+template <int D>
+void SphModel<D>::chooseSolver() {
+  const SphSettings& s = settings_;
   const auto [vLo, vHi] = std::minmax_element(scratch_.volume.begin(), scratch_.volume.end());
   gaussSeidel_ = s.pressureSolver == PressureSolver::GaussSeidel &&
                  (vLo == scratch_.volume.end() || *vHi - *vLo <= 1e-12 * *vHi);
   relaxation_ = s.pressureRelaxation > 0.0 ? s.pressureRelaxation
                 : gaussSeidel_               ? kGaussSeidelRelaxation
                                              : automaticRelaxation(s.radius, s.particleSpacing);
-  warm_.prepare(p.layoutVersion(), p.size());
-  const auto warmPressure = std::span<double>(warm_.pressure).first(molten);
-  const auto warmDivergence = std::span<double>(warm_.divergence).first(molten);
-  double err = 0.0;
-  if (s.divergenceSolve)  // Alg. 1 line 3: make v^n divergence-free
-    report.divergenceIterations += pressureSolve(true, v, dt, s.divergenceTolerance, err,
-                                                 s.warmStart ? warmDivergence : std::span<double>{}, false);
-  // Yield-stress viscosities from the strain rate of v^n, the last solved velocity (lagged one
-  // step, as in Shao & Lo 2003): a deposit at rest then has the plug viscosity. The predicted v*
-  // carries g dt against the no-slip walls (a shear rate of g dt / spacing) and never comes to rest.
+}
+
+// BK17 Alg. 1 line 3 (Alg. 2): make v^n divergence-free.
+template <int D>
+void SphModel<D>::divergenceFreeSolve(std::span<Vec<D>> v, double dt, StepReport& report) {
+  const SphSettings& s = settings_;
+  PressureSolve solve{true, dt, s.divergenceTolerance, s.maxPressureIterations, relaxation_};
+  if (s.warmStart) solve.warm = std::span<double>(warm_.divergence).first(v.size());
+  report.divergenceIterations += pressureSolve(solve, v).iterations;
+}
+
+// BK17 Alg. 1 lines 4-5: gravity explicitly, viscosity implicitly (Weiler 2018). The yield stress's
+// effective viscosity (Papanastasiou 1987) comes from the strain rate of v^n, the last solved
+// velocity (lagged one step, as in Shao & Lo 2003): a deposit at rest then has the plug viscosity;
+// the predicted v* carries g dt against the no-slip walls and would never come to rest.
+template <int D>
+SolveResult SphModel<D>::nonPressureForces(const ParticleSet<D>& p, const SphBoundary<D>& walls,
+                                           std::span<const Collider<D>> colliders, const Vec<D>& g, double dt,
+                                           std::span<Vec<D>> v, StepReport& report) {
+  const SphSettings& s = settings_;
+  const std::size_t molten = v.size();
   computeViscosities<D>(p, pairs_, walls, colliders, s, std::span<const Vec<D>>(v.data(), v.size()), scratch_);
-  // Non-pressure forces: gravity explicitly, viscosity implicitly (Weiler 2018).
   parallelFor(0, molten, [&](std::size_t i) { v[i] += g * dt; }, 4096);
   // The last sub-step's pressure (the density solve's warm start) goes in with gravity, before the
   // viscosity solve, as in incremental pressure-correction schemes (Goda 1979; van Kan 1986): the
   // viscosity step then no longer carries the fluid's weight on the no-slip walls only for the
   // density solve to move it back (noise of about g dt at the walls).
   if (s.warmStart)
-    warmStartPressure<D>(false, pairs_, v, dt, scratch_, std::span<const double>(warmPressure),
+    warmStartPressure<D>(false, pairs_, v, dt, scratch_, std::span<const double>(warm_.pressure).first(molten),
                          gaussSeidel_ ? WarmStartMode::Full : WarmStartMode::Halved);
-  double residual = 0.0;
-  report.viscosityIterations += solveViscosity(p, pairs_, walls, colliders, scratch_, s.radius, dt,
-                                               s.viscosityTolerance, s.maxViscosityIterations, v, residual,
-                                               s.warmStart ? std::span<Vec<D>>(warm_.viscousChange).first(molten) : std::span<Vec<D>>{});
-  report.viscosityResidual = std::max(report.viscosityResidual, residual);
-  // Alg. 1 line 7: constant density.
-  report.pressureIterations += pressureSolve(false, v, dt, s.densityTolerance, err,
-                                             s.warmStart ? warmPressure : std::span<double>{}, s.warmStart);
-  report.pressureResidual = std::max(report.pressureResidual, err);
+  ViscositySolve<D> solve{s.radius, dt, s.viscosityTolerance, s.maxViscosityIterations};
+  if (s.warmStart) solve.warm = std::span<Vec<D>>(warm_.viscousChange).first(molten);
+  const SolveResult viscous = solveViscosity(p, pairs_, walls, colliders, solve, v, scratch_);
+  report.viscosityIterations += viscous.iterations;
+  report.viscosityResidual = std::max(report.viscosityResidual, viscous.error);
+  return viscous;
+}
+
+// BK17 Alg. 1 line 7 (Alg. 3): constant density, from the pressure applied with gravity.
+template <int D>
+SolveResult SphModel<D>::densitySolve(std::span<Vec<D>> v, double dt, StepReport& report) {
+  const SphSettings& s = settings_;
+  PressureSolve solve{false, dt, s.densityTolerance, s.maxPressureIterations, relaxation_};
+  if (s.warmStart) {
+    solve.warm = std::span<double>(warm_.pressure).first(v.size());
+    solve.warmApplied = true;
+  }
+  const SolveResult density = pressureSolve(solve, v);
+  report.pressureIterations += density.iterations;
+  report.pressureResidual = std::max(report.pressureResidual, density.error);
+  return density;
+}
+
+// BK17 Alg. 1 line 8: x^{n+1} = x^n + dt v^{n+1}; the prescribed particles (inlets) and the
+// collider samples move with their own velocities.
+template <int D>
+void SphModel<D>::advect(ParticleSet<D>& p, std::size_t molten, std::span<const Collider<D>> colliders, double dt) {
+  const PeriodicBox<D> box = periodicBoxOf<D>(settings_);
+  const auto x = p.positions();
+  const auto v = p.velocities();
   parallelFor(0, molten, [&](std::size_t i) {
     x[i] += v[i] * dt;
     box.wrap(x[i]);
   }, 4096);
-  projectOutOfColliders<D>(x, v, colliders, 0.5 * s.particleSpacing);
-  const auto all = p.positions();
-  const auto allV = p.velocities();
-  for (std::size_t i = molten; i < p.size(); ++i) all[i] += allV[i] * dt;  // inlets move; solids are at rest
+  projectOutOfColliders<D>(x.first(molten), v.first(molten), colliders, 0.5 * settings_.particleSpacing);
+  for (std::size_t i = molten; i < p.size(); ++i) x[i] += v[i] * dt;  // inlets move; solids are at rest
   for (std::size_t b = 0; b < boundary_.x.size(); ++b) boundary_.x[b] += colliders[boundary_.collider[b]].velocity * dt;
-  if (!std::isfinite(residual) || residual > s.viscosityTolerance * 1e6)
+}
+
+template <int D>
+void SphModel<D>::classifyFailure(const SolveResult& viscous, const SolveResult& density, StepReport& report) const {
+  if (!std::isfinite(viscous.error) || viscous.error > settings_.viscosityTolerance * 1e6)
     report.failure = "the implicit viscosity solve diverged (CG residual not finite or growing)";
-  else if (!std::isfinite(err) || err > 0.1)
+  else if (!std::isfinite(density.error) || density.error > 0.1)
     report.failure = "the density solve diverged (compression above 10 %)";
 }
 
 template <int D>
-int SphModel<D>::pressureSolve(bool divergence, std::span<Vec<D>> v, double dt, double tolerance, double& error,
-                               std::span<double> warm, bool warmApplied) {
-  const SphSettings& s = settings_;
+SolveResult SphModel<D>::pressureSolve(const PressureSolve& solve, std::span<Vec<D>> v) {
   if (gaussSeidel_)
-    return solvePressureGS(divergence, pairs_, builder_.grid, periodicBoxOf<D>(s).any(), v, dt, tolerance,
-                           s.maxPressureIterations, relaxation_, scratch_, error, warm, warmApplied);
-  return solvePressure(divergence, pairs_, v, dt, tolerance, s.maxPressureIterations, relaxation_, scratch_, error,
-                       warm, warmApplied);
+    return solvePressureGS(pairs_, builder_.grid, periodicBoxOf<D>(settings_).any(), solve, v, scratch_);
+  return solvePressure(pairs_, solve, v, scratch_);
 }
 
 template <int D>
@@ -261,10 +307,10 @@ StepReport SphModel<D>::step(ParticleSet<D>& particles, std::span<const Collider
   double done = 0.0;
   report.dt = std::numeric_limits<double>::infinity();
   while (done < dt * (1.0 - 1e-12) && molten > 0) {
-    const double h = cflTimeStep(particles, gravity, dt - done);
-    subStep(particles, molten, colliders, gravity, h, report);
-    done += h;
-    report.dt = std::min(report.dt, h);
+    const double subDt = cflTimeStep(particles, gravity, dt - done);
+    subStep(particles, molten, colliders, gravity, subDt, report);
+    done += subDt;
+    report.dt = std::min(report.dt, subDt);
     ++report.subSteps;
     if (report.failure) break;
   }

@@ -155,6 +155,31 @@ struct SphWarmStart {
   }
 };
 
+/// One DFSPH pressure solve: BK17 Alg. 2 (divergence-free: dt Drho/Dt) or Alg. 3 (constant density).
+struct PressureSolve {
+  bool divergence = false;
+  double dt = 0.0;               ///< s
+  double tolerance = 1e-3;       ///< mean relative error to stop at
+  int maxIterations = 100;
+  double relaxation = 1.0;       ///< omega of the updates
+  std::span<double> warm = {};   ///< in: the last solve's kappa (times dt for divergence); out: this one's; empty: cold start
+  bool warmApplied = false;      ///< warmStartPressure already applied `warm`
+};
+/// What a solve did: iterations (Jacobi iterations, Gauss-Seidel sweeps, CG iterations) and its final
+/// error (mean relative compression or divergence; the CG's relative residual).
+struct SolveResult {
+  int iterations = 0;
+  double error = 0.0;
+};
+/// One Weiler 2018 implicit viscosity solve: (M + dt L) v = M v* by preconditioned CG.
+template <int D>
+struct ViscositySolve {
+  double radius = 0.1;           ///< h, m: the kernel support
+  double dt = 0.0;               ///< s
+  double tolerance = 1e-4;       ///< CG relative residual |r| / |b|
+  int maxIterations = 1000;
+  std::span<Vec<D>> warm = {};   ///< in: the last viscous change v^{n+1} - v*; out: this one's; empty: start from v*
+};
 template <int D>
 class SphModel {
  public:
@@ -193,11 +218,21 @@ class SphModel {
  private:
   double cflTimeStep(const ParticleSet<D>& particles, const Vec<D>& gravity, double remaining) const;
   void recordDensityError(StepReport& report) const;
-  /// The divergence or density solve with the configured pressure solver.
-  int pressureSolve(bool divergence, std::span<Vec<D>> v, double dt, double tolerance, double& error,
-                    std::span<double> warm, bool warmApplied);
+  /// The divergence or density solve with this sub-step's pressure solver.
+  SolveResult pressureSolve(const PressureSolve& solve, std::span<Vec<D>> v);
   void subStep(ParticleSet<D>& particles, std::size_t molten, std::span<const Collider<D>> colliders,
                const Vec<D>& gravity, double dt, StepReport& report);
+  // The stages of subStep, in its order (sph.cpp cites each).
+  const SphBoundary<D>& densitiesAndFactors(const ParticleSet<D>& particles, std::size_t molten,
+                                            std::span<const Collider<D>> colliders, StepReport& report);
+  void chooseSolver();
+  void divergenceFreeSolve(std::span<Vec<D>> v, double dt, StepReport& report);
+  SolveResult nonPressureForces(const ParticleSet<D>& particles, const SphBoundary<D>& walls,
+                                std::span<const Collider<D>> colliders, const Vec<D>& gravity, double dt,
+                                std::span<Vec<D>> v, StepReport& report);
+  SolveResult densitySolve(std::span<Vec<D>> v, double dt, StepReport& report);
+  void advect(ParticleSet<D>& particles, std::size_t molten, std::span<const Collider<D>> colliders, double dt);
+  void classifyFailure(const SolveResult& viscous, const SolveResult& density, StepReport& report) const;
   /// The walls of this sub-step: the collider samples, and the prescribed particles [molten, size)
   /// at their velocities (solids at rest, inlets at the exit velocity).
   const SphBoundary<D>& gatherWalls(const ParticleSet<D>& particles, std::size_t molten,
@@ -230,21 +265,17 @@ void computeBoundaryVolumes(SphBoundary<D>& boundary, const SphSettings& s, cons
 template <int D>
 void computeDensities(const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
                       const CubicSplineKernel<D>& W, SphScratch<D>& scratch);
-/// DFSPH pressure solve (BK17 Alg. 2 and 3). Returns iterations; error = final mean error.
-/// warm (empty: cold start): in, the previous solve's kappa (times dt for divergence); out, this one's.
+/// DFSPH pressure solve by BK17's Jacobi iterations (Alg. 2 and 3).
 template <int D>
-int solvePressure(bool divergence, const SphPairs<D>& pairs, std::span<Vec<D>> v, double dt, double tolerance,
-                  int maxIterations, double relaxation,
-                  SphScratch<D>& scratch, double& error, std::span<double> warm = {},
-                  bool warmApplied = false);
-/// solvePressure by projected Gauss-Seidel / SOR sweeps (relaxation = omega) over the colours of
+SolveResult solvePressure(const SphPairs<D>& pairs, const PressureSolve& solve, std::span<Vec<D>> v,
+                          SphScratch<D>& scratch);
+/// The same system by projected Gauss-Seidel / SOR sweeps (relaxation = omega) over the colours of
 /// grid's cell blocks (the pair builder's grid: fluid particle i is its point i); periodic: serial.
 /// Needs equal rest volumes (g_ji = -g_ij); SphModel falls back to solvePressure otherwise.
 /// Warm start WarmStartMode::Full. Iterations are sweeps; error is the mean e_i met in the last sweep.
 template <int D>
-int solvePressureGS(bool divergence, const SphPairs<D>& pairs, const NeighborGrid<D>& grid, bool periodic,
-                    std::span<Vec<D>> v, double dt, double tolerance, int maxIterations, double relaxation,
-                    SphScratch<D>& scratch, double& error, std::span<double> warm = {}, bool warmApplied = false);
+SolveResult solvePressureGS(const SphPairs<D>& pairs, const NeighborGrid<D>& grid, bool periodic,
+                            const PressureSolve& solve, std::span<Vec<D>> v, SphScratch<D>& scratch);
 /// How a pressure solve starts from the last sub-step's summed kappa. Halved: BK17 Sec. 4.4 and
 /// SPlisHSPlasH, half of it where the particle is predicted compressed, for the Jacobi iterations,
 /// whose increments are never negative (the halving keeps the sum from ratcheting up). Full: all
@@ -264,13 +295,11 @@ template <int D>
 void computeViscosities(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
                         std::span<const Collider<D>> colliders, const SphSettings& s,
                         std::span<const Vec<D>> v, SphScratch<D>& scratch);
-/// Weiler 2018 implicit viscosity solve on v (in: v*, out: v^{n+1}). Returns CG iterations.
-/// warm (empty: start from v*): in, the previous viscous change v^{n+1} - v*; out, this one's.
+/// Weiler 2018 implicit viscosity solve on v (in: v*, out: v^{n+1}).
 template <int D>
-int solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
-                   std::span<const Collider<D>> colliders, SphScratch<D>& scratch, double h, double dt,
-                   double tolerance, int maxIterations, std::span<Vec<D>> v, double& residual,
-                   std::span<Vec<D>> warm = {});
+SolveResult solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
+                           std::span<const Collider<D>> colliders, const ViscositySolve<D>& solve, std::span<Vec<D>> v,
+                           SphScratch<D>& scratch);
 
 /// Weiler's Laplacian of v = t (n.x)^2 / 2 (exact answer t, t perpendicular to n) at a site of the
 /// lattice, dotted with t (no calibration applied).

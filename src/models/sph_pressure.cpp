@@ -163,15 +163,16 @@ void warmStartPressure(bool divergence, const SphPairs<D>& pairs, std::span<Vec<
 }
 
 template <int D>
-int solvePressure(bool divergence, const SphPairs<D>& pairs, std::span<Vec<D>> v, double dt, double tolerance, int maxIterations, double relaxation,
-                  SphScratch<D>& s, double& error, std::span<double> warm, bool warmApplied) {
+SolveResult solvePressure(const SphPairs<D>& pairs, const PressureSolve& solve, std::span<Vec<D>> v, SphScratch<D>& s) {
   const std::size_t n = pairs.fluidCount;
+  const bool divergence = solve.divergence;
+  const double dt = solve.dt, relaxation = solve.relaxation;
   s.kappa.assign(n, 0.0);
-  if (!warmApplied) warmStartPressure<D>(divergence, pairs, v, dt, s, warm, WarmStartMode::Halved);
+  if (!solve.warmApplied) warmStartPressure<D>(divergence, pairs, v, dt, s, solve.warm, WarmStartMode::Halved);
   const int minIterations = divergence ? 1 : 2;
   int it = 0;
-  error = 0.0;
-  for (; it < maxIterations; ++it) {
+  double error = 0.0;
+  for (; it < solve.maxIterations; ++it) {
     const double sumError = parallelSum<double>(n, 0.0, [&](std::size_t i) {
       const double e = predictedError<D>(divergence, pairs, s, std::span<const Vec<D>>(v), dt, i);
       const double denom = s.pressureDenominator[i];
@@ -179,13 +180,13 @@ int solvePressure(bool divergence, const SphPairs<D>& pairs, std::span<Vec<D>> v
       return e;
     });
     error = n ? sumError / double(n) : 0.0;
-    if (!std::isfinite(error)) return it;
-    if (it >= minIterations && error <= tolerance) break;
+    if (!std::isfinite(error)) return {it, error};
+    if (it >= minIterations && error <= solve.tolerance) break;
     applyPressure<D>(pairs, s, s.kappa, v, dt);
     parallelFor(0, n, [&](std::size_t i) { s.kappaSum[i] += s.kappa[i]; }, 4096);
   }
-  storeWarmStart<D>(divergence, dt, s, warm);
-  return it;
+  storeWarmStart<D>(divergence, dt, s, solve.warm);
+  return {it, error};
 }
 
 // Projected Gauss-Seidel / SOR on the same system (the DFSPH Jacobi update applied particle by
@@ -350,14 +351,15 @@ double relaxSweep(const NeighborGrid<D>& grid, bool serial, SphScratch<D>& s, Re
 }  // namespace
 
 template <int D>
-int solvePressureGS(bool divergence, const SphPairs<D>& pairs, const NeighborGrid<D>& grid, bool periodic,
-                    std::span<Vec<D>> v, double dt, double tolerance, int maxIterations, double relaxation,
-                    SphScratch<D>& s, double& error, std::span<double> warm, bool warmApplied) {
+SolveResult solvePressureGS(const SphPairs<D>& pairs, const NeighborGrid<D>& grid, bool periodic,
+                            const PressureSolve& solve, std::span<Vec<D>> v, SphScratch<D>& s) {
   const std::size_t n = pairs.fluidCount;
-  if (!warmApplied) warmStartPressure<D>(divergence, pairs, v, dt, s, warm, WarmStartMode::Full);
+  const bool divergence = solve.divergence;
+  const double dt = solve.dt, relaxation = solve.relaxation;
+  if (!solve.warmApplied) warmStartPressure<D>(divergence, pairs, v, dt, s, solve.warm, WarmStartMode::Full);
   const int minIterations = divergence ? 1 : 2;
   int it = 0;
-  error = 0.0;
+  double error = 0.0;
   auto scalarBlock = [&](std::span<const std::uint32_t> particles) {
     double acc = 0.0;
     for (std::uint32_t i : particles)
@@ -384,30 +386,30 @@ int solvePressureGS(bool divergence, const SphPairs<D>& pairs, const NeighborGri
 #endif
     return relaxSweep<D>(grid, periodic, s, scalarBlock);
   };
-  while (it < maxIterations) {
+  while (it < solve.maxIterations) {
     const double sum = sweep();
     ++it;
     error = n ? sum / double(n) : 0.0;
     if (!std::isfinite(error)) break;
-    if (it >= minIterations && error <= tolerance) break;
+    if (it >= minIterations && error <= solve.tolerance) break;
   }
   if (wide)
     parallelFor(0, n, [&](std::size_t i) {
       for (int c = 0; c < D; ++c) v[i][c] = s.paddedVelocity[i].c[c];
     }, 4096);
-  storeWarmStart<D>(divergence, dt, s, warm);
-  return it;
+  storeWarmStart<D>(divergence, dt, s, solve.warm);
+  return {it, error};
 }
 
 #define MOLTEN_INSTANTIATE_SPH_PRESSURE(D)                                                              \
   template void computeDensities<D>(const SphPairs<D>&, const SphBoundary<D>&,                          \
                                     const CubicSplineKernel<D>&, SphScratch<D>&);                       \
-  template int solvePressure<D>(bool, const SphPairs<D>&, std::span<Vec<D>>,     \
-                                double, double, int, double, SphScratch<D>&, double&, std::span<double>, bool); \
+  template SolveResult solvePressure<D>(const SphPairs<D>&, const PressureSolve&, std::span<Vec<D>>,          \
+                                        SphScratch<D>&);                                                     \
   template void warmStartPressure<D>(bool, const SphPairs<D>&, std::span<Vec<D>>, double, SphScratch<D>&,        \
                                      std::span<const double>, WarmStartMode);                               \
-  template int solvePressureGS<D>(bool, const SphPairs<D>&, const NeighborGrid<D>&, bool, std::span<Vec<D>>,     \
-                                  double, double, int, double, SphScratch<D>&, double&, std::span<double>, bool);
+  template SolveResult solvePressureGS<D>(const SphPairs<D>&, const NeighborGrid<D>&, bool, const PressureSolve&, \
+                                          std::span<Vec<D>>, SphScratch<D>&);
 
 MOLTEN_INSTANTIATE_SPH_PRESSURE(2)
 MOLTEN_INSTANTIATE_SPH_PRESSURE(3)

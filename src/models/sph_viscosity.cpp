@@ -224,12 +224,12 @@ void computeViscosities(const ParticleSet<D>& p, const SphPairs<D>& pairs, const
 }
 
 template <int D>
-int solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
-                   std::span<const Collider<D>> colliders, SphScratch<D>& s, double h, double dt,
-                   double tolerance, int maxIterations, std::span<Vec<D>> v, double& residual,
-                   std::span<Vec<D>> warm) {
+SolveResult solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
+                           std::span<const Collider<D>> colliders, const ViscositySolve<D>& solve, std::span<Vec<D>> v,
+                           SphScratch<D>& s) {
   const std::size_t n = pairs.fluidCount;
-  assembleViscosity(p, pairs, boundary, colliders, s, h, dt, std::span<const Vec<D>>(v));
+  const std::span<Vec<D>> warm = solve.warm;
+  assembleViscosity(p, pairs, boundary, colliders, s, solve.radius, solve.dt, std::span<const Vec<D>>(v));
   // Warm start (as SPlisHSPlasH's Weiler solver): v* plus the previous sub-step's viscous change.
   const bool warmStart = warm.size() == n;
   if (warmStart) {
@@ -246,11 +246,11 @@ int solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphB
   }, 4096);
   const double bNorm = std::sqrt(dotAll<D>(s.rhs, s.rhs));
   double rz = dotAll<D>(r, z);
-  residual = bNorm > 0.0 ? std::sqrt(dotAll<D>(r, r)) / bNorm : 0.0;
+  double residual = bNorm > 0.0 ? std::sqrt(dotAll<D>(r, r)) / bNorm : 0.0;
   int it = 0;
   // Preconditioned CG; each iteration is three passes: q = A d (with d . q), the updates of v, r, z
   // (with r . z and r . r), and the new direction.
-  while (it < maxIterations && residual > tolerance && std::isfinite(residual)) {
+  while (it < solve.maxIterations && residual > solve.tolerance && std::isfinite(residual)) {
     const double alpha = rz / multiply<D>(pairs, s, d, q);
     struct Dots { double rz = 0.0, rr = 0.0; };
     const Dots dots = parallelReduce(n, Dots{}, [&](std::size_t i) {
@@ -266,16 +266,16 @@ int solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphB
     ++it;
   }
   if (warmStart) parallelFor(0, n, [&](std::size_t i) { warm[i] = v[i] - s.vStar[i]; }, 4096);
-  return it;
+  return {it, residual};
 }
 
 #define MOLTEN_INSTANTIATE_SPH_VISCOSITY(D)                                                                 \
   template void computeViscosities<D>(const ParticleSet<D>&, const SphPairs<D>&, const SphBoundary<D>&,     \
                                       std::span<const Collider<D>>, const SphSettings&,                     \
                                       std::span<const Vec<D>>, SphScratch<D>&);                             \
-  template int solveViscosity<D>(const ParticleSet<D>&, const SphPairs<D>&, const SphBoundary<D>&,           \
-                                 std::span<const Collider<D>>, SphScratch<D>&, double, double, double, int, \
-                                 std::span<Vec<D>>, double&, std::span<Vec<D>>);
+  template SolveResult solveViscosity<D>(const ParticleSet<D>&, const SphPairs<D>&, const SphBoundary<D>&,   \
+                                         std::span<const Collider<D>>, const ViscositySolve<D>&,             \
+                                         std::span<Vec<D>>, SphScratch<D>&);
 
 MOLTEN_INSTANTIATE_SPH_VISCOSITY(2)
 MOLTEN_INSTANTIATE_SPH_VISCOSITY(3)

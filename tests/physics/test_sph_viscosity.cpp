@@ -32,8 +32,10 @@ void solveOnce(double tolerance, Vec2& dP, double& dL, double& scaleP, double& s
     scaleP += p.masses()[i] * norm(p.velocities()[i]);
     scaleL += p.masses()[i] * norm(p.positions()[i]) * norm(p.velocities()[i]);
   }
-  const int it = solveViscosity<2>(p, pairs, boundary, {}, scratch, settings.radius, 0.05, tolerance, 2000,
-                                   p.velocities(), residual);
+  const SolveResult solved = solveViscosity<2>(p, pairs, boundary, {}, ViscositySolve<2>{settings.radius, 0.05, tolerance, 2000},
+                                               p.velocities(), scratch);
+  const int it = solved.iterations;
+  residual = solved.error;
   EXPECT_GT(it, 0);
   dP = linearMomentum(p) - P0;
   dL = angularMomentum(p)[2] - L0;

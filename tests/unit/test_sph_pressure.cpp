@@ -40,8 +40,10 @@ struct RestingBlock {
   /// The density solve from velocities g dt and the warm start `warm` (out: the summed kappa).
   std::vector<Vec3> solve(std::vector<double>& warm, int& sweeps, double& error) {
     std::vector<Vec3> v(particles.size(), Vec3{{0.0, 0.0, -9.81 * kDt}});
-    sweeps = solvePressureGS<3>(false, pairs, builder.grid, false, v, kDt, 1e-7, 2000, kGaussSeidelRelaxation,
-                                scratch, error, warm);
+    const SolveResult r = solvePressureGS<3>(pairs, builder.grid, false,
+                                             PressureSolve{false, kDt, 1e-7, 2000, kGaussSeidelRelaxation, warm}, v, scratch);
+    sweeps = r.iterations;
+    error = r.error;
     return v;
   }
 };
