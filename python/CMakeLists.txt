@@ -17,7 +17,7 @@ endif()
 
 # NO_EXTRAS: no -flto link (pybind11 adds one by default; it costs minutes on 2 cores for no
 # measurable gain: the hot loops live in the static libraries, which are not LTO-built).
-pybind11_add_module(molten_python MODULE NO_EXTRAS molten_module.cpp scene_binding.cpp simulation_binding.cpp field_binding.cpp)
+pybind11_add_module(molten_python MODULE NO_EXTRAS molten_module.cpp scene_binding.cpp simulation_binding.cpp field_binding.cpp cache_binding.cpp)
 set_target_properties(molten_python PROPERTIES OUTPUT_NAME molten LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python)
 target_link_libraries(molten_python PRIVATE molten_pipeline fmt::fmt)
 target_compile_definitions(molten_python PRIVATE MOLTEN_VERSION="${PROJECT_VERSION}")

@@ -32,5 +32,6 @@ inline void check(const Status& s) {
 void bindScene(py::module_& m);       // scene_binding.cpp: Scene, load_scene, parse_scene
 void bindSimulation(py::module_& m);  // simulation_binding.cpp: Simulation
 void bindField(py::module_& m);       // field_binding.cpp: SeedField, read_frame
+void bindCache(py::module_& m);       // cache_binding.cpp: read_cache_frame, mesh_cache
 
 }  // namespace molten::python

@@ -21,4 +21,5 @@ PYBIND11_MODULE(molten, m) {
   mp::bindScene(m);
   mp::bindSimulation(m);
   mp::bindField(m);
+  mp::bindCache(m);
 }
