@@ -6,6 +6,8 @@ endif()
 set(MOLTEN_ADDON_ZIP ${PROJECT_BINARY_DIR}/molten_blender.zip)
 add_custom_target(blender_addon ALL
   COMMAND ${PROJECT_SOURCE_DIR}/scripts/package_blender_addon.sh $<TARGET_FILE:molten_python> ${MOLTEN_ADDON_ZIP}
+  # The thermal presets the add-on lists (and points the engine at) travel inside the zip.
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/zip_materials.py ${MOLTEN_ADDON_ZIP} ${PROJECT_SOURCE_DIR}/materials
   DEPENDS molten_python
   COMMENT "Packaging the Blender add-on into ${MOLTEN_ADDON_ZIP}")
 

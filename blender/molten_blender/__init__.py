@@ -14,10 +14,12 @@ bl_info = {
 
 if "bpy" in locals():  # add-on reload: re-import the submodules
     import importlib
-    for _m in (properties, scene_export, bake, playback, shading, viscous_field, ui):  # noqa: F821
+    for _m in (cache, scene_export, properties, bake, playback, shading, viscous_field, ui):  # noqa: F821
         importlib.reload(_m)
 else:
-    from . import properties, scene_export, bake, playback, shading, viscous_field, ui
+    from . import cache, scene_export, properties, bake, playback, shading, viscous_field, ui
+
+import os  # noqa: E402
 
 import bpy  # noqa: E402
 
@@ -25,6 +27,11 @@ _MODULES = (properties, bake, playback, shading, viscous_field, ui)
 
 
 def register():
+    # The engine finds thermal presets by name in $MOLTEN_MATERIALS_DIR (else in the source tree it
+    # was built from); point it at the presets the add-on lists, which the zip carries.
+    presets = scene_export.materials_dir()
+    if presets and not os.environ.get("MOLTEN_MATERIALS_DIR"):
+        os.environ["MOLTEN_MATERIALS_DIR"] = presets
     for m in _MODULES:
         m.register()
 

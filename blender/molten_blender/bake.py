@@ -14,10 +14,12 @@ from .engine import molten
 class BakeJob:
     """One bake: owns the molten Scene; the worker thread touches no bpy data."""
 
-    def __init__(self, scene_text, cache_dir, frames, threads):
+    def __init__(self, scene_text, cache_dir, frames, threads, mesh=None):
         self.scene = molten.parse_scene(scene_text, os.path.join(cache_dir, "scene.json"))
         self.cache_dir, self.frames, self.threads = cache_dir, frames, threads
-        self.frame, self.summary, self.error = 0, None, None
+        self.mesh = mesh  # None, or mesh_cache keywords: surfaces of the written frames after the run
+        self.frame, self.summary, self.mesh_summary, self.error = 0, None, None, None
+        self.stage = "simulating"
         self.cancel = threading.Event()
         self.thread = None
 
@@ -29,6 +31,9 @@ class BakeJob:
         try:
             self.summary = self.scene.run(self.cache_dir, frames=self.frames, threads=self.threads,
                                           progress=self._progress)
+            if self.mesh is not None and self.summary["frames_written"] > 0 and not self.cancel.is_set():
+                self.stage = "meshing"
+                self.mesh_summary = molten.mesh_cache(self.cache_dir, threads=self.threads, **self.mesh)
         except Exception as e:  # reported in the UI by the modal operator
             self.error = str(e)
 
@@ -51,7 +56,10 @@ def prepare(context):
     text = scene_export.scene_json(context.scene, cache_dir)
     with open(os.path.join(cache_dir, "scene.json"), "w") as f:
         f.write(text)
-    return BakeJob(text, cache_dir, settings.frames, settings.threads)
+    mesh = None
+    if settings.mesh_after_bake:
+        mesh = {k: v for k, v in (("radius", settings.mesh_radius), ("voxel", settings.mesh_voxel)) if v > 0}
+    return BakeJob(text, cache_dir, settings.frames, settings.threads, mesh)
 
 
 def finish(context, job):
@@ -62,10 +70,13 @@ def finish(context, job):
         return False
     s = job.summary
     settings.status = f"{s['status']}: {s['frames_written']} frames, {s['particles']} particles, {s['wall_s']:.1f} s"
+    if job.mesh_summary:
+        m = job.mesh_summary
+        settings.status += f"; meshed {m['first_frame']}-{m['last_frame']} ({m['seconds_per_frame']:.1f} s/frame)"
     settings.progress = s["frames_written"] / max(job.frames, 1)
-    settings.playback = True
-    playback.ensure_points_object(context.scene)
-    playback.update(context.scene)
+    error = playback.start(context)
+    if error:
+        settings.status += f"; playback: {error}"
     return True
 
 
@@ -109,7 +120,8 @@ class MOLTEN_OT_bake(bpy.types.Operator):
             return {"PASS_THROUGH"}
         settings = context.scene.molten
         settings.progress = job.frame / max(job.frames, 1)
-        settings.status = f"baking frame {job.frame}/{job.frames}" + (" (cancelling)" if job.cancel.is_set() else "")
+        settings.status = (f"meshing frames 1-{job.frame}" if job.stage == "meshing" else
+                           f"baking frame {job.frame}/{job.frames}") + (" (cancelling)" if job.cancel.is_set() else "")
         context.window_manager.progress_update(job.frame)
         for area in context.screen.areas:
             area.tag_redraw()

@@ -1,8 +1,15 @@
-"""Cache playback: a frame_change_post handler loads CACHE/frame_NNNN.ply (molten.read_frame) into
-the vertices of a mesh object, with point attributes `age` (s), `temp_k` (K) and `velocity` (m/s),
-and a Geometry Nodes modifier (Mesh to Points) turns it into a Cycles point cloud.
-`temp_k`, not `temperature`: Cycles silently ignores an attribute named `temperature` on point
-clouds. When the cache has no temperature (thermal model absent), temp_k is a display proxy:
+"""Cache playback: a frame_change_post handler shows the cache's frame at Blender's current frame,
+as particles (object `molten_points`: vertices with point attributes and a Geometry Nodes *Mesh
+to Points* modifier, which Cycles renders as spheres) and/or as the surface mesh of `molten mesh`
+(object `molten_surface`: triangles with the sampled particle attributes on its vertices).
+Frames come from the manifest (cache.Manifest): frames past its frames_written show nothing, even
+if an older, longer bake left files there. Particle frames are PLY or VDB points
+(molten.read_cache_frame reads both; Blender itself reads no VDB point grids).
+
+Attributes: every cache column becomes a point attribute of the same name, except x y z (the
+positions), vx vy vz (one vector `velocity`), id (integer `id`) and `temperature`, which is stored
+as `temp_k`: Cycles silently ignores an attribute named `temperature` on meshes and point clouds.
+When the cache has no temperature (no thermal model), temp_k is a display proxy:
 T = 300 K + (T_vent - 300 K) exp(-age / cooling_time) (Newtonian cooling with age)."""
 import os
 
@@ -10,14 +17,15 @@ import bpy
 import numpy as np
 from bpy.app.handlers import persistent
 
+from . import cache
 from .engine import molten
 
 POINTS_NAME = "molten_points"
+SURFACE_NAME = "molten_surface"
 AMBIENT_K = 300.0
 
-
-def frame_path(cache_dir, frame):
-    return os.path.join(cache_dir, f"frame_{frame:04d}.ply")
+suspended = False  # set while the exporter steps through frames to sample collider animation
+last_error = ""    # the last playback problem (shown in the panel; a handler cannot report)
 
 
 def new_socket(group, in_out, socket_type, name):
@@ -27,7 +35,7 @@ def new_socket(group, in_out, socket_type, name):
     return (group.inputs if in_out == "INPUT" else group.outputs).new(socket_type, name)
 
 
-def points_node_group(radius, crust_age):
+def points_node_group(radius, material):
     group = bpy.data.node_groups.get("molten_points") or bpy.data.node_groups.new("molten_points", "GeometryNodeTree")
     group.nodes.clear()
     if not hasattr(group, "interface"):
@@ -39,65 +47,153 @@ def points_node_group(radius, crust_age):
     to_points = group.nodes.new("GeometryNodeMeshToPoints")
     to_points.inputs["Radius"].default_value = radius
     set_mat = group.nodes.new("GeometryNodeSetMaterial")
-    from . import shading
-    set_mat.inputs["Material"].default_value = shading.lava_material(crust_age=crust_age)
+    set_mat.inputs["Material"].default_value = material
     group.links.new(n_in.outputs[0], to_points.inputs["Mesh"])
     group.links.new(to_points.outputs["Points"], set_mat.inputs["Geometry"])
     group.links.new(set_mat.outputs["Geometry"], n_out.inputs[0])
     return group
 
 
-def ensure_points_object(scene):
-    obj = bpy.data.objects.get(POINTS_NAME)
+def _object(scene, name):
+    obj = bpy.data.objects.get(name)
     if obj is None:
-        obj = bpy.data.objects.new(POINTS_NAME, bpy.data.meshes.new(POINTS_NAME))
+        obj = bpy.data.objects.new(name, bpy.data.meshes.new(name))
     if obj.name not in scene.collection.all_objects:
         scene.collection.objects.link(obj)
-    mod = obj.modifiers.get("molten points") or obj.modifiers.new("molten points", "NODES")
-    mod.node_group = points_node_group(scene.molten.point_radius, scene.molten.crust_age)
     return obj
 
 
-def display_temperature(frame, ages, settings):
-    if "temperature" in frame:
-        return frame["temperature"].astype(np.float32)
+def ensure_objects(scene):
+    """Creates (or refreshes) the playback objects the scene's Display setting asks for; hides the
+    other one. Returns {name: object} of those shown."""
+    from . import shading
+    settings = scene.molten
+    material = shading.lava_material_for(settings)
+    shown = {}
+    for name, wanted in ((POINTS_NAME, settings.display in ("POINTS", "BOTH")),
+                         (SURFACE_NAME, settings.display in ("SURFACE", "BOTH"))):
+        obj = bpy.data.objects.get(name)
+        if not wanted:
+            if obj is not None:
+                obj.hide_render = obj.hide_viewport = True
+            continue
+        obj = _object(scene, name)
+        obj.hide_render = obj.hide_viewport = False
+        if name == POINTS_NAME:
+            mod = obj.modifiers.get("molten points") or obj.modifiers.new("molten points", "NODES")
+            mod.node_group = points_node_group(settings.point_radius, material)
+        elif material.name not in obj.data.materials:
+            obj.data.materials.clear()
+            obj.data.materials.append(material)
+        shown[name] = obj
+    return shown
+
+
+def display_temperature(columns, settings):
+    if "temperature" in columns:
+        return columns["temperature"]
     t0 = settings.vent_temperature
-    return (AMBIENT_K + (t0 - AMBIENT_K) * np.exp(-ages / settings.cooling_time)).astype(np.float32)
+    return AMBIENT_K + (t0 - AMBIENT_K) * np.exp(-columns["age"] / settings.cooling_time)
+
+
+def blender_attributes(columns, settings):
+    """(name, type, values) of the point attributes for a frame's or a mesh's columns."""
+    out = []
+    if all(k in columns for k in ("vx", "vy", "vz")):
+        out.append(("velocity", "FLOAT_VECTOR", np.stack([columns[k] for k in ("vx", "vy", "vz")], axis=1)))
+    if "id" in columns:
+        out.append(("id", "INT", columns["id"].astype(np.int32)))
+    if "temperature" in columns or "age" in columns:
+        out.append(("temp_k", "FLOAT", display_temperature(columns, settings)))
+    for name, values in columns.items():
+        if name not in ("x", "y", "z", "vx", "vy", "vz", "id", "temperature"):
+            out.append((name, "FLOAT", values))
+    return out
 
 
 def set_point_attribute(mesh, name, kind, values):
-    attr = mesh.attributes.get(name) or mesh.attributes.new(name, kind, "POINT")
-    attr.data.foreach_set("vector" if kind == "FLOAT_VECTOR" else "value", np.ascontiguousarray(values).ravel())
+    attr = mesh.attributes.get(name)
+    if attr is not None and attr.data_type != kind:
+        mesh.attributes.remove(attr)
+        attr = None
+    attr = attr or mesh.attributes.new(name, kind, "POINT")
+    dtype = np.int32 if kind == "INT" else np.float32
+    attr.data.foreach_set("vector" if kind == "FLOAT_VECTOR" else "value",
+                          np.ascontiguousarray(values, dtype).ravel())  # foreach_set needs C-contiguous
 
 
-def load_frame(mesh, path, settings):
-    """Replaces the mesh's vertices with the frame's particles. Returns the particle count."""
-    frame = molten.read_frame(path) if os.path.isfile(path) else {}
-    n = len(frame.get("x", ()))
+def _clear(mesh):
     mesh.clear_geometry()
-    if n == 0:
-        mesh.update()
-        return 0
-    mesh.vertices.add(n)
-    xyz = np.stack([frame["x"], frame["y"], frame["z"]], axis=1).astype(np.float32)
-    mesh.vertices.foreach_set("co", np.ascontiguousarray(xyz).ravel())  # foreach_set needs C-contiguous
-    ages = frame["age"].astype(np.float32)
-    set_point_attribute(mesh, "age", "FLOAT", ages)
-    set_point_attribute(mesh, "temp_k", "FLOAT", display_temperature(frame, ages, settings))
-    set_point_attribute(mesh, "velocity", "FLOAT_VECTOR", np.stack([frame["vx"], frame["vy"], frame["vz"]], axis=1))
-    for name in ("viscosity", "state"):
-        if name in frame:
-            set_point_attribute(mesh, name, "FLOAT", frame[name])
+    for attr in [a for a in mesh.attributes if not a.is_internal and a.name not in ("position",)]:
+        if not attr.is_required:
+            mesh.attributes.remove(attr)
+
+
+def load_points(mesh, path, settings):
+    """Replaces the mesh's vertices with the particles of a cache frame (None: nothing).
+    Returns the particle count."""
+    columns = molten.read_cache_frame(path) if path else {}
+    n = len(columns.get("x", ()))
+    _clear(mesh)
+    if n:
+        mesh.vertices.add(n)
+        xyz = np.stack([columns["x"], columns["y"], columns["z"]], axis=1)
+        mesh.vertices.foreach_set("co", np.ascontiguousarray(xyz, np.float32).ravel())
+        for name, kind, values in blender_attributes(columns, settings):
+            set_point_attribute(mesh, name, kind, values)
     mesh.update()
     return n
 
 
+def load_surface(mesh, path, settings):
+    """Replaces the mesh with a `molten mesh` surface (None: nothing). Returns the triangle count."""
+    if path:
+        xyz, triangles, columns = cache.read_surface_mesh(path)
+    else:
+        xyz, triangles, columns = np.empty((0, 3), np.float32), np.empty((0, 3), np.uint32), {}
+    _clear(mesh)
+    nv, nf = len(xyz), len(triangles)
+    if nv:
+        mesh.vertices.add(nv)
+        mesh.vertices.foreach_set("co", np.ascontiguousarray(xyz).ravel())
+        mesh.loops.add(3 * nf)
+        mesh.loops.foreach_set("vertex_index", np.ascontiguousarray(triangles, np.int32).ravel())
+        mesh.polygons.add(nf)
+        mesh.polygons.foreach_set("loop_start", np.arange(0, 3 * nf, 3, dtype=np.int32))
+        mesh.polygons.foreach_set("loop_total", np.full(nf, 3, np.int32))
+        mesh.polygons.foreach_set("use_smooth", np.ones(nf, bool))
+        for name, kind, values in blender_attributes(columns, settings):
+            set_point_attribute(mesh, name, kind, values)
+    mesh.update(calc_edges=True)
+    return nf
+
+
 def update(scene):
+    """Shows the cache frame at the scene's current frame. Returns {object name: count shown}, or
+    None (playback off). Problems (no manifest, a bad file) empty the objects and set last_error."""
+    global last_error
     settings = scene.molten
-    obj = bpy.data.objects.get(POINTS_NAME)
-    if not settings.playback or obj is None or obj.type != "MESH":
-        return
-    load_frame(obj.data, frame_path(bpy.path.abspath(settings.cache_dir), scene.frame_current), settings)
+    if not settings.playback or suspended:
+        return None
+    frame = scene.frame_current
+    try:
+        manifest = cache.read_manifest(bpy.path.abspath(settings.cache_dir))
+        sources = {POINTS_NAME: (load_points, manifest.particle_file(frame)),
+                   SURFACE_NAME: (load_surface, manifest.surface_file(frame))}
+        last_error = ""
+    except cache.CacheError as e:
+        sources, last_error = {POINTS_NAME: (load_points, None), SURFACE_NAME: (load_surface, None)}, str(e)
+    shown = {}
+    for name, (load, path) in sources.items():
+        obj = bpy.data.objects.get(name)
+        if obj is None or obj.type != "MESH" or obj.hide_viewport:
+            continue
+        try:
+            shown[name] = load(obj.data, path, settings)
+        except (ValueError, OSError) as e:  # molten.Error and cache.CacheError are ValueErrors
+            last_error = str(e)
+            shown[name] = load(obj.data, None, settings)
+    return shown
 
 
 @persistent
@@ -105,15 +201,31 @@ def on_frame_change(scene, depsgraph=None):
     update(scene)
 
 
+def start(context):
+    """Turns playback on for the scene's cache. Returns an error message (the cache is missing or has
+    no manifest) or ""."""
+    settings = context.scene.molten
+    try:
+        cache.read_manifest(bpy.path.abspath(settings.cache_dir))
+    except cache.CacheError as e:
+        return str(e)
+    settings.playback = True
+    ensure_objects(context.scene)
+    update(context.scene)
+    return last_error
+
+
 class MOLTEN_OT_load_cache(bpy.types.Operator):
     bl_idname = "molten.load_cache"
     bl_label = "Load Cache"
-    bl_description = "Play back the cache directory as a point cloud with the lava shader"
+    bl_description = "Play back the cache directory (particles and/or surface meshes) with the lava shader"
 
     def execute(self, context):
-        context.scene.molten.playback = True
-        ensure_points_object(context.scene)
-        update(context.scene)
+        error = start(context)
+        if error:
+            context.scene.molten.status = error
+            self.report({"ERROR"}, error)
+            return {"CANCELLED"}
         return {"FINISHED"}
 
 

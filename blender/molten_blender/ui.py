@@ -20,7 +20,12 @@ class MOLTEN_PT_object(bpy.types.Panel):
                 layout.prop(s, name)
         elif s.role == "COLLIDER":
             layout.prop(s, "collider_shape")
+            if s.collider_shape == "TERRAIN":
+                layout.prop(s, "terrain_cell_size")
             layout.prop(s, "friction")
+            row = layout.row()
+            row.prop(s, "collider_cools")
+            row.prop(s, "collider_temperature")
         if context.object.particle_systems:
             layout.prop(s, "field_enabled")
 
@@ -32,10 +37,26 @@ class MOLTEN_PT_scene(bpy.types.Panel):
     def draw(self, context):
         s = context.scene.molten
         layout = self.layout
-        layout.prop(s, "preset")
+        layout.prop(s, "model_type")
+        if s.model_type == "CLAVET":
+            layout.prop(s, "clavet_preset")
+        elif s.model_type == "SPH" and not s.thermal:
+            layout.prop(s, "sph_viscosity")
+        box = layout.box()
+        box.prop(s, "thermal")
+        if s.thermal:
+            box.prop(s, "thermal_preset")
+            box.prop(s, "thermal_time_scale")
+            box.prop(s, "ambient_temperature")
         layout.prop(s, "frames")
         layout.prop(s, "cache_dir")
+        layout.prop(s, "cache_format")
         layout.prop(s, "threads")
+        row = layout.row()
+        row.prop(s, "mesh_after_bake")
+        if s.mesh_after_bake:
+            row.prop(s, "mesh_radius")
+            row.prop(s, "mesh_voxel")
         row = layout.row()
         if s.baking:
             row.prop(s, "progress", text="Baking", slider=True)
@@ -46,11 +67,15 @@ class MOLTEN_PT_scene(bpy.types.Panel):
             layout.label(text=s.status)
         box = layout.box()
         box.prop(s, "playback")
+        box.prop(s, "display")
         box.operator("molten.load_cache", icon="POINTCLOUD_DATA")
+        from . import playback
+        if s.playback and playback.last_error:
+            box.label(text=playback.last_error, icon="ERROR")
         box.prop(s, "point_radius")
         box.prop(s, "vent_temperature")
+        box.prop(s, "crust_temperature")
         box.prop(s, "cooling_time")
-        box.prop(s, "crust_age")
         box.operator("molten.lava_material", icon="MATERIAL")
 
 

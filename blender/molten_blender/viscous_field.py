@@ -62,6 +62,9 @@ def apply_field(obj, psys, frame):
 
 @persistent
 def on_frame_change(scene, depsgraph=None):
+    from . import playback
+    if playback.suspended:  # the exporter is stepping frames to sample collider motion
+        return
     if depsgraph is None:
         depsgraph = bpy.context.evaluated_depsgraph_get()
     for obj in scene.objects:

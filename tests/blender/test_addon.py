@@ -57,7 +57,7 @@ def build_scene(workdir, frames):
     vent.molten.role = "VENT"
     vent.molten.vent_radius, vent.molten.vent_speed, vent.molten.vent_rate = 0.1, 1.0, 400.0
     s = scene.molten
-    s.preset, s.frames, s.cache_dir, s.threads = "SEED_LAVA", frames, os.path.join(workdir, "cache"), 2
+    s.model_type, s.frames, s.cache_dir, s.threads = "SEED_FIELD", frames, os.path.join(workdir, "cache"), 2
     s.point_radius = 0.03
     cam = bpy.data.objects.new("camera", bpy.data.cameras.new("camera"))
     cam.location = (1.3, -1.5, 1.1)
@@ -72,16 +72,28 @@ def build_scene(workdir, frames):
 
 
 def check_presets_validate(scene, workdir):
-    """Every material preset exports to a scene the engine accepts (strict parser, all keys known)."""
+    """Every model type (and Clavet preset), with Thermal off and on (every thermal preset), exports
+    to a scene the engine accepts (strict parser, all keys known) with the chosen model."""
     from molten_blender import scene_export
     from molten_blender.engine import molten
-    chosen = scene.molten.preset
-    for key in scene_export.PRESETS:
-        scene.molten.preset = key
-        parsed = molten.parse_scene(scene_export.scene_json(scene, workdir), f"preset {key}")
-        assert parsed.model == scene_export.PRESETS[key]["model"]["type"], (key, parsed.model)
-    scene.molten.preset = chosen
-    print(f"molten test: presets {sorted(scene_export.PRESETS)} validate")
+    s = scene.molten
+    chosen = (s.model_type, s.clavet_preset, s.thermal, s.thermal_preset, s.vent_temperature, s.crust_temperature)
+    thermal_presets = sorted(scene_export.thermal_presets())
+    assert len(thermal_presets) >= 7, thermal_presets  # materials/ ships 7 presets
+    checked = 0
+    for model, wanted in (("SEED_FIELD", "seed_field"), ("CLAVET", "clavet"), ("SPH", "sph")):
+        for clavet in ([k for k, _, _ in scene_export.CLAVET_PRESETS] if model == "CLAVET" else ["CLAVET_LAVA"]):
+            for thermal in [None] + thermal_presets:
+                s.model_type, s.clavet_preset, s.thermal = model, clavet, thermal is not None
+                if thermal:
+                    s.thermal_preset = thermal
+                text = scene_export.scene_json(scene, workdir)
+                parsed = molten.parse_scene(text, f"{model}/{clavet}/{thermal}")
+                assert parsed.model == wanted, (model, parsed.model)
+                assert ('"thermal"' in text) == (thermal is not None), (model, thermal)
+                checked += 1
+    s.model_type, s.clavet_preset, s.thermal, s.thermal_preset, s.vent_temperature, s.crust_temperature = chosen
+    print(f"molten test: {checked} model/preset/thermal combinations validate")
 
 
 def check_frames(scene, frames):
