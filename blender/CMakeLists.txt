@@ -18,6 +18,18 @@ if(MOLTEN_BUILD_TESTS AND MOLTEN_BLENDER_TESTS)
              COMMAND ${BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 1
                      --python ${PROJECT_SOURCE_DIR}/tests/blender/test_addon.py -- ${MOLTEN_ADDON_ZIP}
                      ${CMAKE_CURRENT_BINARY_DIR}/addon_test)
+    add_test(NAME blender.shot_playback
+             COMMAND ${BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 1
+                     --python ${PROJECT_SOURCE_DIR}/tests/blender/test_playback.py -- ${MOLTEN_ADDON_ZIP}
+                     ${CMAKE_CURRENT_BINARY_DIR}/playback_test)
+    set_tests_properties(blender.shot_playback PROPERTIES LABELS blender TIMEOUT 300
+      ENVIRONMENT "BLENDER_USER_SCRIPTS=${CMAKE_CURRENT_BINARY_DIR}/playback_test_scripts/scripts")
+    add_test(NAME blender.properties_documented
+             COMMAND ${BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 1
+                     --python ${PROJECT_SOURCE_DIR}/tests/blender/test_docs.py -- ${MOLTEN_ADDON_ZIP}
+                     ${PROJECT_SOURCE_DIR}/docs/blender.md)
+    set_tests_properties(blender.properties_documented PROPERTIES LABELS blender TIMEOUT 120
+      ENVIRONMENT "BLENDER_USER_SCRIPTS=${CMAKE_CURRENT_BINARY_DIR}/docs_test/scripts")
     find_program(XVFB_RUN xvfb-run)
     if(XVFB_RUN)
       # The interactive path: the modal Bake operator in a real window, its progress and Cancel.
@@ -34,9 +46,11 @@ if(MOLTEN_BUILD_TESTS AND MOLTEN_BLENDER_TESTS)
     endif()
   else()
     # CI installs Blender (scripts/setup.sh); a build without it fails here rather than skipping.
-    add_test(NAME blender.addon_bake_render COMMAND ${CMAKE_COMMAND} -E echo
-             "blender not found: run scripts/setup.sh or configure with -DMOLTEN_BLENDER_TESTS=OFF")
-    set_tests_properties(blender.addon_bake_render PROPERTIES WILL_FAIL ON)
+    foreach(name addon_bake_render shot_playback properties_documented)
+      add_test(NAME blender.${name} COMMAND ${CMAKE_COMMAND} -E echo
+               "blender not found: run scripts/setup.sh or configure with -DMOLTEN_BLENDER_TESTS=OFF")
+      set_tests_properties(blender.${name} PROPERTIES WILL_FAIL ON LABELS blender)
+    endforeach()
   endif()
   # The add-on installs into a scripts folder inside the build tree, not the user's Blender config.
   set_tests_properties(blender.addon_bake_render PROPERTIES LABELS blender TIMEOUT 300

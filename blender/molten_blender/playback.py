@@ -123,10 +123,7 @@ def set_point_attribute(mesh, name, kind, values):
 
 
 def _clear(mesh):
-    mesh.clear_geometry()
-    for attr in [a for a in mesh.attributes if not a.is_internal and a.name not in ("position",)]:
-        if not attr.is_required:
-            mesh.attributes.remove(attr)
+    mesh.clear_geometry()  # drops the custom attributes too: each frame sets its own
 
 
 def load_points(mesh, path, settings):
@@ -139,8 +136,8 @@ def load_points(mesh, path, settings):
         mesh.vertices.add(n)
         xyz = np.stack([columns["x"], columns["y"], columns["z"]], axis=1)
         mesh.vertices.foreach_set("co", np.ascontiguousarray(xyz, np.float32).ravel())
-        for name, kind, values in blender_attributes(columns, settings):
-            set_point_attribute(mesh, name, kind, values)
+    for name, kind, values in blender_attributes(columns, settings) if columns else ():
+        set_point_attribute(mesh, name, kind, values)  # also on an empty frame: shaders find them
     mesh.update()
     return n
 
@@ -162,8 +159,8 @@ def load_surface(mesh, path, settings):
         mesh.polygons.foreach_set("loop_start", np.arange(0, 3 * nf, 3, dtype=np.int32))
         mesh.polygons.foreach_set("loop_total", np.full(nf, 3, np.int32))
         mesh.polygons.foreach_set("use_smooth", np.ones(nf, bool))
-        for name, kind, values in blender_attributes(columns, settings):
-            set_point_attribute(mesh, name, kind, values)
+    for name, kind, values in blender_attributes(columns, settings) if columns else ():
+        set_point_attribute(mesh, name, kind, values)  # a surface of too few particles has no vertices
     mesh.update(calc_edges=True)
     return nf
 

@@ -129,7 +129,8 @@ def terrain_heights(obj, cell):
         raise ValueError(f"molten: terrain '{obj.name}' has no faces")
     lo = [min(v[k] for v in verts) for k in range(3)]
     hi = [max(v[k] for v in verts) for k in range(3)]
-    cols, rows = int(math.floor((hi[0] - lo[0]) / cell + 1e-9)) + 1, int(math.floor((hi[1] - lo[1]) / cell + 1e-9)) + 1
+    # nodes up to the far edge, which float32 vertices may miss by a rounding (then clamped inside)
+    cols, rows = (int(math.floor((hi[k] - lo[k]) / cell + 1e-3)) + 1 for k in range(2))
     if cols < 2 or rows < 2:
         raise ValueError(f"molten: terrain '{obj.name}': cell size {cell} m leaves fewer than 2x2 nodes over its "
                          f"{hi[0] - lo[0]:.3g} x {hi[1] - lo[1]:.3g} m")
