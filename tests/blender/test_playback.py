@@ -83,9 +83,9 @@ def build_scene(workdir):
     s.frames, s.cache_dir, s.threads = FRAMES, os.path.join(workdir, "cache"), 2
     s.mesh_after_bake, s.display = True, "SURFACE"
     cam = bpy.data.objects.new("camera", bpy.data.cameras.new("camera"))
-    cam.location = (0.6, -2.2, 1.9)
+    cam.location = (0.3, -2.4, 2.2)
     scene.collection.objects.link(cam)
-    look_at(cam, (0.1, 0.0, 0.3))
+    look_at(cam, (-0.3, 0.0, 0.6))
     scene.camera = cam
     sun = bpy.data.objects.new("sun", bpy.data.lights.new("sun", "SUN"))
     sun.data.energy = 0.5
