@@ -62,13 +62,13 @@ def build_scene(workdir):
         bpy.data.objects.remove(obj)
     scene.render.fps, scene.render.fps_base = FPS, 1.0
     build_terrain(scene)
-    bpy.ops.mesh.primitive_cube_add(size=0.25, location=(0.5, -0.6, 0.4))
+    bpy.ops.mesh.primitive_cube_add(size=0.25, location=(-0.45, -0.6, 0.95))
     paddle = bpy.context.active_object
     paddle.name = "paddle"
     paddle.molten.role, paddle.molten.collider_shape = "COLLIDER", "BOX"
     paddle.keyframe_insert("location", frame=0)
     paddle.keyframe_insert("rotation_euler", frame=0)
-    paddle.location, paddle.rotation_euler = (0.5, 0.6, 0.3), (0.0, 0.0, math.radians(40.0))
+    paddle.location, paddle.rotation_euler = (-0.45, 0.6, 0.98), (0.0, 0.0, math.radians(40.0))
     paddle.keyframe_insert("location", frame=FRAMES)
     paddle.keyframe_insert("rotation_euler", frame=FRAMES)
     scene.frame_set(7)  # the export samples every frame whatever the current one is
@@ -113,13 +113,13 @@ def check_export(scene, workdir):
     assert error < 1e-5, error
     keys = paddle["keys"]
     assert len(keys) == FRAMES + 1, len(keys)
-    np.testing.assert_allclose(paddle["pivot"], [0.5, -0.6, 0.4], atol=1e-6)
+    np.testing.assert_allclose(paddle["pivot"], [-0.45, -0.6, 0.95], atol=1e-6)
     assert abs(keys[-1]["time"] - FRAMES / FPS) < 1e-9
-    np.testing.assert_allclose(keys[-1]["translate"], [0.0, 1.2, -0.1], atol=1e-6)
+    np.testing.assert_allclose(keys[-1]["translate"], [0.0, 1.2, 0.03], atol=1e-6)
     np.testing.assert_allclose(keys[-1]["rotate"], [0.0, 0.0, 40.0], atol=1e-4)
     np.testing.assert_allclose(keys[0]["translate"] + keys[0]["rotate"], [0.0] * 6, atol=1e-9)
     # the box is the rest pose's (frame 0) world box, not the current frame's
-    np.testing.assert_allclose(paddle["center"], [0.5, -0.6, 0.4], atol=1e-6)
+    np.testing.assert_allclose(paddle["center"], [-0.45, -0.6, 0.95], atol=1e-6)
     mid = keys[FRAMES // 2]
     print(f"molten test: paddle keys {len(keys)}, t={mid['time']:.3f}: translate {mid['translate']}, rotate {mid['rotate']}")
     return data
@@ -140,6 +140,33 @@ def check_particles_on_terrain(cache):
           f"temperature {t.min():.0f} .. {t.max():.0f} K")
     assert len(t) > 150 and depth.max() < 0.02, (len(t), depth.max())  # collision margin: half a spacing
     return manifest
+
+
+def check_paddle_follows_blender(scene, manifest, cache):
+    """The engine moved the box as Blender moves the object: at every frame, in the object's local
+    frame at that Blender frame, no molten particle is more than one spacing (4 cm) inside the box
+    (half-size 0.125 m), and molten particles touch it (within 2 spacings of its faces), so the check
+    is not vacuous. A wrong pose (rotation sign, pivot, Euler order) would put faces 5-50 cm off;
+    the box sweeps 3-5 cm over the ground, and lava squeezed through that gap ends up to about half
+    a spacing inside its bottom face (colliders.md: a gap narrower than the margins cannot satisfy
+    both bodies). Solid particles (state 1) are left out: the thermal stage holds them in place
+    (docs/thermal.md, step 1), so a moving body passes through frozen lava."""
+    from molten_blender.engine import molten
+    paddle = bpy.data.objects["paddle"]
+    depth, touching, solid_inside = 0.0, 0, 0
+    for entry in manifest["frames"]:
+        scene.frame_set(entry["frame"])
+        p = molten.read_frame(os.path.join(cache, entry["file"]))
+        world = np.stack([p["x"], p["y"], p["z"], np.ones_like(p["x"])], axis=1)
+        extent = np.abs((world @ np.array(paddle.matrix_world.inverted()).T)[:, :3]).max(axis=1)
+        molten_ = p["state"] == 0
+        if molten_.any():
+            depth = max(depth, float((0.125 - extent[molten_]).max()))
+        touching += int((extent[molten_] < 0.125 + 0.08).sum())
+        solid_inside += int((extent[~molten_] < 0.125).sum())
+    print(f"molten test: paddle: molten particles at most {depth * 1000:.1f} mm inside the keyed box, "
+          f"{touching} particle-frames within 8 cm of it; {solid_inside} solid particle-frames inside")
+    assert depth < 0.04 and touching > 20, (depth, touching)
 
 
 def surface_counts(path):
@@ -342,6 +369,7 @@ def main():
     print("molten test: bake:", scene.molten.status)
     cache = bpy.path.abspath(scene.molten.cache_dir)
     manifest = check_particles_on_terrain(cache)
+    check_paddle_follows_blender(scene, manifest, cache)
     check_surface_playback(scene, manifest, cache)
     check_render_follows_temperature(scene, workdir, cache)
     check_stale_frames(scene, workdir, cache)
