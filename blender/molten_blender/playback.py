@@ -63,6 +63,11 @@ def _object(scene, name):
     return obj
 
 
+def displayed(settings):
+    """Names of the playback objects the Display setting shows."""
+    return {"POINTS": (POINTS_NAME,), "SURFACE": (SURFACE_NAME,), "BOTH": (POINTS_NAME, SURFACE_NAME)}[settings.display]
+
+
 def ensure_objects(scene):
     """Creates (or refreshes) the playback objects the scene's Display setting asks for; hides the
     other one. Returns {name: object} of those shown."""
@@ -70,10 +75,9 @@ def ensure_objects(scene):
     settings = scene.molten
     material = shading.lava_material_for(settings)
     shown = {}
-    for name, wanted in ((POINTS_NAME, settings.display in ("POINTS", "BOTH")),
-                         (SURFACE_NAME, settings.display in ("SURFACE", "BOTH"))):
+    for name in (POINTS_NAME, SURFACE_NAME):
         obj = bpy.data.objects.get(name)
-        if not wanted:
+        if name not in displayed(settings):
             if obj is not None:
                 obj.hide_render = obj.hide_viewport = True
             continue
@@ -180,10 +184,10 @@ def update(scene):
         last_error = ""
     except cache.CacheError as e:
         sources, last_error = {POINTS_NAME: (load_points, None), SURFACE_NAME: (load_surface, None)}, str(e)
-    shown = {}
+    shown, wanted = {}, displayed(settings)
     for name, (load, path) in sources.items():
         obj = bpy.data.objects.get(name)
-        if obj is None or obj.type != "MESH" or obj.hide_viewport:
+        if name not in wanted or obj is None or obj.type != "MESH":
             continue
         try:
             shown[name] = load(obj.data, path, settings)
@@ -196,6 +200,14 @@ def update(scene):
 @persistent
 def on_frame_change(scene, depsgraph=None):
     update(scene)
+
+
+def refresh(settings, context):
+    """Property update: Display or Point Radius changed while playing back."""
+    scene = settings.id_data  # the scene that owns these settings
+    if settings.playback and isinstance(scene, bpy.types.Scene):
+        ensure_objects(scene)
+        update(scene)
 
 
 def start(context):

@@ -47,6 +47,11 @@ def _apply_thermal_preset(settings, context):
         settings.vent_temperature = preset["eruption_temperature"]
 
 
+def _refresh_playback(settings, context):
+    from . import playback
+    playback.refresh(settings, context)
+
+
 class MoltenObjectSettings(bpy.types.PropertyGroup):
     role: EnumProperty(name="Role", items=ROLES, default="NONE")
     vent_radius: FloatProperty(name="Radius", default=0.15, min=0.001, unit="LENGTH", description="Nozzle radius")
@@ -86,8 +91,8 @@ class MoltenSceneSettings(bpy.types.PropertyGroup):
                                description="m, sphere per particle; 0: 1.5 x the particle spacing")
     mesh_voxel: FloatProperty(name="Mesh Voxel", default=0.0, min=0.0, unit="LENGTH",
                               description="m, level-set voxel; 0: 2/3 x the particle spacing")
-    display: EnumProperty(name="Display", items=DISPLAYS, default="POINTS")
-    point_radius: FloatProperty(name="Point Radius", default=0.03, min=0.001, unit="LENGTH")
+    display: EnumProperty(name="Display", items=DISPLAYS, default="POINTS", update=_refresh_playback)
+    point_radius: FloatProperty(name="Point Radius", default=0.03, min=0.001, unit="LENGTH", update=_refresh_playback)
     vent_temperature: FloatProperty(name="Vent Temperature", default=1400.0, min=300.0,
                                     description="K: full glow; the display temperature of new lava when the cache "
                                                 "has none")
