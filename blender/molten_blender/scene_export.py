@@ -132,7 +132,7 @@ def terrain_heights(obj, cell):
     # nodes up to the far edge, which float32 vertices may miss by a rounding (then clamped inside)
     cols, rows = (int(math.floor((hi[k] - lo[k]) / cell + 1e-3)) + 1 for k in range(2))
     if cols < 2 or rows < 2:
-        raise ValueError(f"molten: terrain '{obj.name}': cell size {cell} m leaves fewer than 2x2 nodes over its "
+        raise ValueError(f"molten: terrain '{obj.name}': cell size {cell:g} m leaves fewer than 2x2 nodes over its "
                          f"{hi[0] - lo[0]:.3g} x {hi[1] - lo[1]:.3g} m")
     tree = BVHTree.FromPolygons(verts, polys)
     inset, top, missing = 1e-6 * cell, hi[2] + 1.0, 0
@@ -148,7 +148,7 @@ def terrain_heights(obj, cell):
         heights.append(row)
     if missing:
         raise ValueError(f"molten: terrain '{obj.name}': no surface under {missing} of {rows * cols} grid nodes "
-                         f"(cell size {cell} m); a terrain must cover its bounding rectangle without holes")
+                         f"(cell size {cell:g} m); a terrain must cover its bounding rectangle without holes")
     return lo[0], lo[1], heights
 
 
@@ -156,7 +156,7 @@ def write_asc(path, x0, y0, cell, heights):
     """ESRI ASCII grid, node registration (xllcenter/yllcenter), the northern row first."""
     with open(path, "w") as f:
         f.write(f"ncols {len(heights[0])}\nnrows {len(heights)}\nxllcenter {x0:.9g}\nyllcenter {y0:.9g}\n"
-                f"cellsize {cell:.9g}\n")
+                f"cellsize {cell:.7g}\n")  # the property is a float32
         for row in reversed(heights):
             f.write(" ".join(f"{h:.7g}" for h in row) + "\n")
 

@@ -345,6 +345,42 @@ def check_render_follows_temperature(scene, workdir, cache):
     assert hot > 4.0 * cold, (hot, cold)
 
 
+def check_export_errors(scene, workdir):
+    """A terrain with a hole and a collider with animated scale stop the bake with an operator error
+    naming the object; nothing is baked."""
+    s = scene.molten
+    s.cache_dir, s.frames = os.path.join(workdir, "refused"), 4
+    terrain = bpy.data.objects["terrain"]
+    bm_faces = terrain.data.polygons
+    hole = terrain.data.copy()
+    import bmesh
+    b = bmesh.new()
+    b.from_mesh(hole)
+    b.faces.ensure_lookup_table()
+    bmesh.ops.delete(b, geom=[b.faces[len(b.faces) // 2]], context="FACES_ONLY")
+    b.to_mesh(hole)
+    b.free()
+    whole, terrain.data = terrain.data, hole
+    messages = []
+    for what in ("hole", "scale"):
+        try:
+            bpy.ops.molten.bake()
+            messages.append(None)
+        except RuntimeError as e:
+            messages.append(str(e).strip())
+        terrain.data = whole
+        if what == "hole":
+            paddle = bpy.data.objects["paddle"]
+            paddle.keyframe_insert("scale", frame=0)
+            paddle.scale = (1.0, 2.0, 1.0)
+            paddle.keyframe_insert("scale", frame=4)
+    print(f"molten test: refused exports: {messages}")
+    assert messages[0] and "terrain 'terrain'" in messages[0] and "no surface under" in messages[0], messages
+    assert messages[1] and "collider 'paddle'" in messages[1] and "scale" in messages[1], messages
+    assert not os.path.exists(os.path.join(s.cache_dir, "manifest.json"))
+    assert len(bm_faces) == 600
+
+
 def check_missing_cache(scene, workdir):
     missing = os.path.join(workdir, "no_such_cache")
     scene.molten.cache_dir = missing
@@ -375,6 +411,7 @@ def main():
     check_stale_frames(scene, workdir, cache)
     check_vdb_playback(scene, workdir, cache)
     check_missing_cache(scene, workdir)
+    check_export_errors(scene, workdir)
     check_shader_by_temperature(workdir)
     print("molten test: OK")
 
