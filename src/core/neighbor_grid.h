@@ -33,7 +33,6 @@ class NeighborGrid {
   std::span<const std::uint32_t> neighbors(std::uint32_t i) const {
     return {chunkLists_[listChunk_[i]].data() + listStart_[i], listCount_[i]};
   }
-  std::size_t particleCount() const { return listCount_.size(); }
   std::size_t totalNeighbors() const { return totalNeighbors_; }
   /// Particle indices in cell order (the spatial-sort permutation, stable within a cell).
   std::span<const std::uint32_t> sortedOrder() const { return sorted_; }

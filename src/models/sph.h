@@ -60,8 +60,8 @@ struct SphSettings {
 /// particles deep (docs/sph.md: sweeps per sub-step against omega).
 inline constexpr double kGaussSeidelRelaxation = 1.9;
 
-/// Jacobi omega for `radius / spacing` (measured in the 3D lava dam break: 1.5 converges 4x faster
-/// than 1.0 at 2 spacings; at 3 spacings 1.5 diverges and 1.0 holds; at 4, 1.0 diverges and 0.5 holds).
+/// Jacobi omega for `radius / spacing`: wider kernels couple more neighbours, and the Jacobi
+/// iteration needs a smaller omega to stay convergent (docs/sph.md, "Jacobi relaxation").
 inline double automaticRelaxation(double radius, double spacing) {
   return std::min(1.5, 1.5 * std::pow(2.0 * spacing / radius, 1.6));
 }
