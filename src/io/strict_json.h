@@ -94,6 +94,9 @@ struct FieldSpec {
   const char* unit;
   Range range;
   const char* doc;
+  /// The default when the key is omitted and it derives from other keys, in words ("2 x
+  /// particle_spacing"); the reference prints it instead of the struct's placeholder.
+  const char* resolvedDefault = nullptr;
 };
 
 template <class S>
@@ -128,6 +131,7 @@ std::string describeFields(std::span<const FieldSpec<S>> table) {
       out += "| `" + std::string(f.key) + "` | | " + names + " | " + def + " | " + f.doc + " |\n";
       continue;
     }
+    if (f.resolvedDefault) def = f.resolvedDefault;
     out += "| `" + std::string(f.key) + "` | " + f.unit + " | " + f.range.describe() + " | " + def +
            " | " + f.doc + " |\n";
   }

@@ -1,13 +1,15 @@
 #include "scene/model_keys.h"
 
+#include <fmt/format.h>
+
 namespace molten {
 
 const std::vector<FieldSpec<ClavetSettings>>& clavetKeys() {
   using S = ClavetSettings;
   static const std::vector<FieldSpec<S>> table = {
       {"radius", &S::radius, "m", kPositive, "interaction radius h (2-4 particle spacings)"},
-      {"rest_density", &S::restDensity, "1", kPositive,
-       "rho0, dimensionless sum of (1-q)^2; omitted: measured on the lattice of particle_spacing"},
+      {"rest_density", &S::restDensity, "1", kPositive, "rho0, dimensionless sum of (1-q)^2",
+       "the sum on the lattice of particle_spacing"},
       {"stiffness", &S::stiffness, "m/s^2", kNonNegative, "k, pressure stiffness (Alg. 2)"},
       {"near_stiffness", &S::nearStiffness, "m/s^2", kNonNegative, "k_near, near-pressure stiffness (Alg. 2)"},
       {"linear_viscosity", &S::linearViscosity, "1/s", kNonNegative, "sigma: the knob for thick fluids (Alg. 5)"},
@@ -21,8 +23,8 @@ const std::vector<FieldSpec<ClavetSettings>>& clavetKeys() {
                       [](S& s, int v) { s.springRestLength = SpringRestLength(v); },
                       [](const S& s) { return int(s.springRestLength); }},
        "", kAny, "rest length of a new spring: h (the paper) or the current distance"},
-      {"collision_margin", &S::collisionMargin, "m", kNonNegative,
-       "distance kept from collider surfaces; omitted: half the particle spacing"},
+      {"collision_margin", &S::collisionMargin, "m", kNonNegative, "distance kept from collider surfaces",
+       "0.5 x particle_spacing"},
       {"neighbor_skin", &S::neighborSkin, "1", kUnit,
        "Verlet margin of the neighbour lists as a fraction of h (performance only, results exact)"},
       {"execution",
@@ -32,6 +34,15 @@ const std::vector<FieldSpec<ClavetSettings>>& clavetKeys() {
        "", kAny, "parallel: coloured in-place sweeps (deterministic); serial: the paper's order"},
   };
   return table;
+}
+
+void readClavetModel(const ObjectReader& r, int dimension, double particleSpacing, ClavetSettings& s) {
+  readFields<ClavetSettings>(r, s, clavetKeys());
+  if (s.radius < particleSpacing)
+    r.fail("radius", fmt::format("must be at least particle_spacing ({}) or particles have no neighbours",
+                                 particleSpacing));
+  if (!r.has("rest_density")) s.restDensity = latticeRestDensity(dimension, particleSpacing, s.radius);
+  if (!r.has("collision_margin")) s.collisionMargin = 0.5 * particleSpacing;
 }
 
 }  // namespace molten

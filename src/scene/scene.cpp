@@ -143,26 +143,18 @@ void parseModel(const ObjectReader& r, Scene& scene) {
   const std::string type = r.choice("type", {kModelNames, kModelNames + std::variant_size_v<ModelSettings>});
   if (type == "clavet") {
     ClavetSettings s;
-    readFields<ClavetSettings>(r, s, clavetKeys());
-    checkRadiusReach(r, s.radius, scene.particleSpacing);
-    if (!r.has("rest_density"))
-      s.restDensity = latticeRestDensity(scene.dimension, scene.particleSpacing, s.radius);
-    if (!r.has("collision_margin")) s.collisionMargin = 0.5 * scene.particleSpacing;
-    if (s.radius < scene.particleSpacing)
-      r.fail("radius", fmt::format("must be at least particle_spacing ({}) or particles have no neighbours",
-                                   scene.particleSpacing));
+    readClavetModel(r, scene.dimension, scene.particleSpacing, s);
     scene.model = s;
   } else if (type == "seed_field") {
     SeedFieldSettings s;
     readSeedFieldModel(r, scene.time, scene.particleSpacing, s);
-    checkRadiusReach(r, 2.0 * s.radius, scene.particleSpacing);
     scene.model = s;
   } else {
     SphSettings s;
     readSphModel(r, scene.dimension, scene.particleSpacing, scene.density, scene.thermal.has_value(), s);
-    checkRadiusReach(r, s.radius, scene.particleSpacing);
     scene.model = s;
   }
+  checkRadiusReach(r, interactionRadius(scene.model), scene.particleSpacing);
   r.finish();
 }
 

@@ -22,7 +22,7 @@ const std::vector<FieldSpec<SeedFieldSettings>>& seedFieldKeys() {
       {"beta", &S::beta, "1/m", kNonNegative, "seed beta: quadratic impulse coefficient (Clavet Alg. 5)"},
       {"impulse_scale", &S::impulseScale, "1", kPositive, "seed S: impulse gain (cancels for viscosity in literal)"},
       {"max_frames", &S::maxFrames, "frames", kFrameRange,
-       "seed MAXFRAMES: age of full cooling; omitted: time.frames; 0: the current frame + 1"},
+       "seed MAXFRAMES: age of full cooling; 0: the current frame + 1", "time.frames"},
       {"age_threshold", &S::ageThreshold, "frames", kNonNegative, "seed 50.0f: cohesion acts on older particles"},
       {"cohesion_radius_ratio", &S::cohesionRadiusRatio, "1", kPositive, "seed R = 2.5 r: cohesion radius over r"},
       {"cohesion", &S::cohesion, "1/s^2", kNonNegative,
@@ -31,8 +31,8 @@ const std::vector<FieldSpec<SeedFieldSettings>>& seedFieldKeys() {
       {"thickening", &S::thickening, "1", kNonNegative,
        "corrected: viscosity and beta grow by 1 + thickening * age/max_frames"},
       {"gravity_scale", &S::gravityScale, "1", kAny, "seed gravity*0.1: the only gravity the particles get"},
-      {"collision_margin", &S::collisionMargin, "m", kNonNegative,
-       "distance kept from collider surfaces; omitted: half the particle spacing"},
+      {"collision_margin", &S::collisionMargin, "m", kNonNegative, "distance kept from collider surfaces",
+       "0.5 x particle_spacing"},
   };
   return table;
 }

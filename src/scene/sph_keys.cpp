@@ -7,7 +7,7 @@ namespace molten {
 const std::vector<FieldSpec<SphSettings>>& sphKeys() {
   using S = SphSettings;
   static const std::vector<FieldSpec<S>> table = {
-      {"radius", &S::radius, "m", kPositive, "kernel support h; omitted: 2 particle spacings"},
+      {"radius", &S::radius, "m", kPositive, "kernel support h", "2 x particle_spacing"},
       {"viscosity", &S::viscosity, "Pa s", Range{0.0, 1e9}, "dynamic viscosity mu; with a thermal section mu(T) per particle instead (an error here)"},
       {"cfl", &S::cflNumber, "1", Range{0.0, 1.0, true, false}, "dt <= cfl particle_spacing / v_max"},
       {"max_time_step", &S::maxTimeStep, "s", kPositive, "upper bound of a CFL sub-step"},

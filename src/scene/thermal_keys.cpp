@@ -56,7 +56,7 @@ const std::vector<FieldSpec<ThermalSettings>>& thermalKeys() {
       {"remelt", &S::remelt, "", kAny, "solid particles melt again above the solidus"},
       {"solidify_age", &S::solidifyAge, "s", kPositive, "freeze at this age (the seed's age-driven mode)"},
       {"contact_conductance", &S::contactConductance, "W/m^2/K", kNonNegative,
-       "to colliders with a temperature; omitted: 2 k / particle_spacing"},
+       "to colliders with a temperature", "2 conductivity / particle_spacing"},
   };
   return table;
 }
