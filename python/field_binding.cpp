@@ -1,8 +1,10 @@
 // molten.SeedField: the seed's field node (models/seed_field.h) evaluated on arrays a host passes in,
 // as Maya called its MPxFieldNode; and molten.read_frame for cache frames.
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <pybind11/stl.h>
 
 #include "bindings.h"
@@ -20,27 +22,30 @@ struct PyField {
   Vec3 gravity;
 };
 
+/// The keywords are the scene files' seed_field keys (seedFieldKeys()), plus the host's fps and gravity.
 SeedFieldSettings settingsFrom(const py::kwargs& kw) {
   SeedFieldSettings s;
-  const std::pair<const char*, double*> reals[] = {
-      {"radius", &s.radius}, {"viscosity", &s.viscosity}, {"beta", &s.beta}, {"impulse_scale", &s.impulseScale},
-      {"age_threshold", &s.ageThreshold}, {"cohesion_radius_ratio", &s.cohesionRadiusRatio},
-      {"cohesion", &s.cohesion}, {"cooling", &s.cooling}, {"thickening", &s.thickening},
-      {"gravity_scale", &s.gravityScale}, {"fps", &s.fps}};
   for (auto [key, item] : kw) {
     const std::string name = py::str(key);
-    bool used = false;
-    for (auto [k, dst] : reals)
-      if (name == k) *dst = item.cast<double>(), used = true;
-    if (name == "max_frames") s.maxFrames = item.cast<int>(), used = true;
-    if (name == "mode") {
-      const std::string mode = item.cast<std::string>();
-      if (mode != "corrected" && mode != "literal")
-        throw MoltenError("SeedField: mode must be \"corrected\" or \"literal\", got \"" + mode + "\"");
-      s.mode = mode == "literal" ? SeedFieldMode::Literal : SeedFieldMode::Corrected;
-      used = true;
+    if (name == "gravity") continue;
+    if (name == "fps") {
+      s.fps = item.cast<double>();
+      continue;
     }
-    if (!used && name != "gravity") throw MoltenError("SeedField: unknown parameter '" + name + "'");
+    const auto& table = seedFieldKeys();
+    const auto f = std::find_if(table.begin(), table.end(), [&](const auto& k) { return name == k.key; });
+    if (f == table.end()) throw MoltenError("SeedField: unknown parameter '" + name + "'");
+    if (auto* d = std::get_if<double SeedFieldSettings::*>(&f->target)) s.*(*d) = item.cast<double>();
+    else if (auto* i = std::get_if<int SeedFieldSettings::*>(&f->target)) s.*(*i) = item.cast<int>();
+    else if (auto* b = std::get_if<bool SeedFieldSettings::*>(&f->target)) s.*(*b) = item.cast<bool>();
+    else if (auto* c = std::get_if<ChoiceField<SeedFieldSettings>>(&f->target)) {
+      const std::string value = item.cast<std::string>();
+      const auto at = std::find(c->names.begin(), c->names.end(), value);
+      if (at == c->names.end())
+        throw MoltenError(fmt::format("SeedField: {} must be one of \"{}\", got \"{}\"", name,
+                                      fmt::join(c->names, "\", \""), value));
+      c->set(s, int(at - c->names.begin()));
+    }
   }
   check(validateSeedField(s));
   return s;

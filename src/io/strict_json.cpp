@@ -9,10 +9,10 @@
 
 namespace molten {
 
-std::string Range::describe() const {
+std::string describe(const Range& r) {
   std::string s;
-  if (std::isfinite(lo)) s += (loOpen ? "> " : ">= ") + nlohmann::json(lo).dump();
-  if (std::isfinite(hi)) s += (s.empty() ? "" : ", ") + std::string(hiOpen ? "< " : "<= ") + nlohmann::json(hi).dump();
+  if (std::isfinite(r.lo)) s += (r.loOpen ? "> " : ">= ") + nlohmann::json(r.lo).dump();
+  if (std::isfinite(r.hi)) s += (s.empty() ? "" : ", ") + std::string(r.hiOpen ? "< " : "<= ") + nlohmann::json(r.hi).dump();
   return s.empty() ? "any" : s;
 }
 
@@ -45,7 +45,7 @@ double ObjectReader::number(const std::string& key, Range range) const {
   if (!j.is_number()) fail(key, "expected a number, got " + typeName(j) + " " + j.dump());
   const double v = j.get<double>();
   if (!std::isfinite(v)) fail(key, "must be finite");
-  if (!range.contains(v)) fail(key, fmt::format("must be {} (got {})", range.describe(), j.dump()));
+  if (!range.contains(v)) fail(key, fmt::format("must be {} (got {})", describe(range), j.dump()));
   return v;
 }
 
@@ -57,7 +57,7 @@ int ObjectReader::integer(const std::string& key, Range range) const {
   const nlohmann::json& j = at(key);
   if (!j.is_number_integer()) fail(key, "expected an integer, got " + typeName(j) + " " + j.dump());
   const double v = j.get<double>();
-  if (!range.contains(v) || std::abs(v) > 2e9) fail(key, fmt::format("must be {} (got {})", range.describe(), j.dump()));
+  if (!range.contains(v) || std::abs(v) > 2e9) fail(key, fmt::format("must be {} (got {})", describe(range), j.dump()));
   return j.get<int>();
 }
 

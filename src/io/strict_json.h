@@ -15,7 +15,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/field_spec.h"
+
 namespace molten {
+
+/// ">= 0.0, <= 1.0" (numbers as JSON writes them), "any" for an unbounded range.
+std::string describe(const Range& range);
 
 /// Thrown inside parsers only; converted to Result/Error at the library boundary.
 struct SettingsError : std::runtime_error {
@@ -25,20 +30,6 @@ struct SettingsError : std::runtime_error {
 struct JsonSyntaxError : SettingsError {
   using SettingsError::SettingsError;
 };
-
-struct Range {
-  double lo = -std::numeric_limits<double>::infinity();
-  double hi = std::numeric_limits<double>::infinity();
-  bool loOpen = false, hiOpen = false;
-  bool contains(double v) const {
-    return (loOpen ? v > lo : v >= lo) && (hiOpen ? v < hi : v <= hi);
-  }
-  std::string describe() const;
-};
-inline constexpr Range kPositive{0.0, std::numeric_limits<double>::infinity(), true, false};
-inline constexpr Range kNonNegative{0.0, std::numeric_limits<double>::infinity(), false, false};
-inline constexpr Range kUnit{0.0, 1.0, false, false};
-inline constexpr Range kAny{};
 
 class ObjectReader {
  public:
@@ -78,27 +69,6 @@ class ObjectReader {
   mutable std::set<std::string> used_;
 };
 
-/// A choice-valued field (an enum) of settings struct S.
-template <class S>
-struct ChoiceField {
-  std::vector<std::string> names;
-  std::function<void(S&, int)> set;
-  std::function<int(const S&)> get;
-};
-
-/// One key of a settings struct: the table drives parsing, validation and docs.
-template <class S>
-struct FieldSpec {
-  const char* key;
-  std::variant<double S::*, int S::*, bool S::*, ChoiceField<S>> target;
-  const char* unit;
-  Range range;
-  const char* doc;
-  /// The default when the key is omitted and it derives from other keys, in words ("2 x
-  /// particle_spacing"); the reference prints it instead of the struct's placeholder.
-  const char* resolvedDefault = nullptr;
-};
-
 template <class S>
 void readFields(const ObjectReader& reader, S& settings, std::span<const FieldSpec<S>> table) {
   for (const FieldSpec<S>& f : table) {
@@ -132,7 +102,7 @@ std::string describeFields(std::span<const FieldSpec<S>> table) {
       continue;
     }
     if (f.resolvedDefault) def = f.resolvedDefault;
-    out += "| `" + std::string(f.key) + "` | " + f.unit + " | " + f.range.describe() + " | " + def +
+    out += "| `" + std::string(f.key) + "` | " + f.unit + " | " + describe(f.range) + " | " + def +
            " | " + f.doc + " |\n";
   }
   return out;

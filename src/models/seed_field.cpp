@@ -20,30 +20,9 @@ inline double reducedMass(double mi, double mj) { return mi * mj / (mi + mj); }
 }  // namespace
 
 Status validateSeedField(const SeedFieldSettings& s) {
-  const auto atLeast = [](double v, double lo) { return std::isfinite(v) && v >= lo; };
-  const auto positive = [](double v) { return std::isfinite(v) && v > 0.0; };
-  struct Check {
-    bool ok;
-    const char* key;
-    const char* range;
-  };
-  const Check checks[] = {
-      {positive(s.radius), "radius", "finite and > 0"},
-      {atLeast(s.viscosity, 0.0), "viscosity", "finite and >= 0"},
-      {atLeast(s.beta, 0.0), "beta", "finite and >= 0"},
-      {positive(s.impulseScale), "impulse_scale", "finite and > 0"},
-      {s.maxFrames >= 0, "max_frames", ">= 0"},
-      {atLeast(s.ageThreshold, 0.0), "age_threshold", "finite and >= 0"},
-      {positive(s.cohesionRadiusRatio), "cohesion_radius_ratio", "finite and > 0"},
-      {atLeast(s.cohesion, 0.0), "cohesion", "finite and >= 0"},
-      {atLeast(s.cooling, 0.0), "cooling", "finite and >= 0"},
-      {atLeast(s.thickening, 0.0), "thickening", "finite and >= 0"},
-      {std::isfinite(s.gravityScale), "gravity_scale", "finite"},
-      {positive(s.fps), "fps", "finite and > 0"},
-      {atLeast(s.collisionMargin, 0.0), "collision_margin", "finite and >= 0"},
-  };
-  for (const Check& c : checks)
-    if (!c.ok) return Error{std::string("seed field: ") + c.key + " must be " + c.range};
+  const auto [key, range] = firstKeyOutOfRange(s, seedFieldKeys());
+  if (!key.empty()) return Error{"seed field: " + key + " must be " + range};
+  if (!(std::isfinite(s.fps) && s.fps > 0.0)) return Error{"seed field: fps must be finite and > 0"};
   return okStatus();
 }
 

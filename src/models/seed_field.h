@@ -10,6 +10,7 @@
 #include <span>
 #include <vector>
 
+#include "core/field_spec.h"
 #include "core/neighbor_grid.h"
 #include "core/result.h"
 #include "core/vec.h"
@@ -41,6 +42,8 @@ struct SeedFieldSettings {
 
 /// Checks ranges; the message names the offending setting (C API and scene use the same checks).
 Status validateSeedField(const SeedFieldSettings& s);
+/// The seed field's keys (name, unit, range, default, meaning), as scene files spell them.
+const std::vector<FieldSpec<SeedFieldSettings>>& seedFieldKeys();
 
 /// The particle state a field reads. ids is optional (empty: index order); it only fixes the
 /// Literal mode's "for each particle j > i" order, so that sorting the arrays does not change it.

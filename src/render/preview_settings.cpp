@@ -79,7 +79,7 @@ Result<PreviewSettings> applyOverrides(PreviewSettings s, const PreviewOverrides
     s.attribute = *a;
   }
   const auto checkPixels = [](const char* what, int v) -> Status {
-    if (!kPixels.contains(v)) return Error{fmt::format("--{} must be {} (got {})", what, kPixels.describe(), v)};
+    if (!kPixels.contains(v)) return Error{fmt::format("--{} must be {} (got {})", what, describe(kPixels), v)};
     return okStatus();
   };
   if (o.width) {

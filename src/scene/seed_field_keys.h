@@ -1,6 +1,6 @@
 #pragma once
-// Key table of the seed field model ("model": {"type": "seed_field", ...}): one table drives the
-// parser, range validation and the generated key reference, as clavetKeys() does for Clavet.
+// Scene-file reading of the seed field model ("model": {"type": "seed_field", ...}) through its
+// key table (seedFieldKeys(), models/seed_field.h).
 #include <vector>
 
 #include "io/strict_json.h"
@@ -8,8 +8,6 @@
 #include "scene/scene.h"
 
 namespace molten {
-
-const std::vector<FieldSpec<SeedFieldSettings>>& seedFieldKeys();
 
 /// Reads the keys of a seed_field model section into s, with the scene-derived defaults: fps from
 /// time.fps, max_frames (MAXFRAMES) from time.frames, collision_margin half the particle spacing.

@@ -67,7 +67,7 @@ def test_field_accepts_float32_and_host_gravity():
 @pytest.mark.parametrize("kwargs,message", [
     (dict(radius=0.0), "seed field: radius must be finite and > 0"),
     (dict(viscosity=-1.0), "seed field: viscosity must be finite and >= 0"),
-    (dict(mode="maya"), 'mode must be "corrected" or "literal"'),
+    (dict(mode="maya"), 'mode must be one of "literal", "corrected", got "maya"'),
     (dict(radiuss=0.1), "unknown parameter 'radiuss'"),
 ])
 def test_bad_parameters_raise(kwargs, message):
