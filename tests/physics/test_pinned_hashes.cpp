@@ -1,0 +1,58 @@
+// Every shipped model's result pinned to a constant (#16 item 6): a change that alters what a
+// scene computes fails here and must say so (in its commit, with the new pins). The 1-vs-2-thread
+// tests check determinism; these check that nothing moved. SPH runs its baseline (SSE2) pressure
+// sweep so the pins hold on any x86-64 CPU; the AVX2 sweep is checked against it elsewhere.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "core/parallel.h"
+#include "core/simd.h"
+#include "scene/simulation.h"
+
+namespace molten {
+namespace {
+
+struct Pin {
+  const char* scene;
+  std::vector<std::string> sets;
+  int frames;
+  std::uint64_t hash;
+};
+
+template <int D>
+std::uint64_t hashOf(const Scene& scene, int frames) {
+  Simulation<D> sim(scene);
+  for (int f = 0; f < frames; ++f) EXPECT_TRUE(sim.advanceFrame().finite) << scene.file;
+  return stateHash(sim.particles());
+}
+
+TEST(PinnedResults, EveryShippedModelReproducesItsStateHash) {
+  ThreadLimit threads(2);
+  simd::allowAvx2(false);
+  const std::vector<Pin> pins = {
+      {"goo_dam_break.json", {}, 10, 0xd50675ce178b1ef1ull},  // Clavet
+      {"lava_blob_incline.json", {}, 10, 0xebe5bc5b3e394170ull},  // Clavet with springs
+      {"seed_lava.json", {}, 10, 0x346bca3a7c317766ull},  // the seed field
+      {"lava_cooling.json", {}, 10, 0x3f6530cd23a36f5aull},  // Clavet + thermal, 2D
+      {"lava_flow.json", {}, 20, 0xaec99538d8ceb1a5ull},  // the main job
+      {"lava_dam_break_sph.json", {"particle_spacing=0.06"}, 4, 0x31252a6783227907ull},  // SPH, 3D
+      {"lava_release_2d.json", {}, 4, 0x57f26808b5b63db6ull},  // SPH, 2D
+      {"bingham_slump_2d.json", {}, 6, 0xb84d475e5bb4374dull},  // SPH with a yield stress
+      {"volcano_lava_sph.json", {"particle_spacing=0.03"}, 30, 0x98fe47cbc3f16ca4ull},  // SPH + thermal + vent + DEM
+  };
+  for (const Pin& pin : pins) {
+    auto scene = loadScene(std::string(MOLTEN_SOURCE_DIR) + "/scenes/" + pin.scene, pin.sets);
+    ASSERT_TRUE(scene) << scene.error().message;
+    const std::uint64_t h = scene->dimension == 2 ? hashOf<2>(scene.value(), pin.frames) : hashOf<3>(scene.value(), pin.frames);
+    std::printf("  %-26s %3d frames: %016llx\n", pin.scene, pin.frames, (unsigned long long)h);
+    EXPECT_EQ(h, pin.hash) << pin.scene << ": the result changed; if that is intended, say why in the commit and "
+                                           "update this pin";
+  }
+  simd::allowAvx2(true);
+}
+
+}  // namespace
+}  // namespace molten
