@@ -29,7 +29,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(PNG REQUIRED)
-find_package(ZLIB REQUIRED)  # CRC-32 of checkpoints
+find_package(ZLIB REQUIRED)  # CRC-32 of checkpoints (sim/checkpoint.cpp)
 if(MOLTEN_WITH_TBB)
   find_package(TBB CONFIG REQUIRED)
 endif()
@@ -66,10 +66,14 @@ molten_layer(molten_io SOURCES ${IO_SOURCES} DEPS molten_core nlohmann_json::nlo
 
 file(GLOB SCENE_SOURCES CONFIGURE_DEPENDS src/scene/*.cpp)
 molten_layer(molten_scene SOURCES ${SCENE_SOURCES} DEPS molten_models molten_io nlohmann_json::nlohmann_json
-             PRIVATE_DEPS fmt::fmt PNG::PNG ZLIB::ZLIB)  # PNG: 16-bit height maps; zlib: checkpoint CRC-32
+             PRIVATE_DEPS fmt::fmt PNG::PNG)  # PNG: 16-bit height maps
 # --- thermal: where the material presets live (overridable at run time by $MOLTEN_MATERIALS_DIR) ---
 target_compile_definitions(molten_scene PRIVATE MOLTEN_MATERIALS_DIR="${PROJECT_SOURCE_DIR}/materials")
 # --- end thermal ---
+
+# The runtime of a scene: Simulation, emitters, checkpoints (scene/ parses and validates).
+file(GLOB SIM_SOURCES CONFIGURE_DEPENDS src/sim/*.cpp)
+molten_layer(molten_sim SOURCES ${SIM_SOURCES} DEPS molten_scene PRIVATE_DEPS fmt::fmt ZLIB::ZLIB)
 
 file(GLOB RENDER_SOURCES CONFIGURE_DEPENDS src/render/*.cpp)
 molten_layer(molten_render SOURCES ${RENDER_SOURCES} DEPS molten_io PRIVATE_DEPS PNG::PNG fmt::fmt)
@@ -88,7 +92,7 @@ endif()
 
 file(GLOB PIPELINE_SOURCES CONFIGURE_DEPENDS src/pipeline/*.cpp)
 molten_layer(molten_pipeline SOURCES ${PIPELINE_SOURCES}
-             DEPS molten_scene molten_io molten_render molten_vdb PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)
+             DEPS molten_sim molten_scene molten_io molten_render molten_vdb PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_definitions(molten_pipeline PRIVATE MOLTEN_VERSION="${PROJECT_VERSION}")
 
 add_executable(molten apps/molten/main.cpp)

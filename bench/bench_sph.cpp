@@ -23,7 +23,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/parallel.h"
-#include "scene/simulation.h"
+#include "sim/simulation.h"
 
 namespace {
 

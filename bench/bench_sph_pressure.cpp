@@ -18,7 +18,7 @@
 #include "core/parallel.h"
 #include "core/simd.h"
 #include "models/sph.h"
-#include "scene/simulation.h"
+#include "sim/simulation.h"
 
 namespace {
 

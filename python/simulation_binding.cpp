@@ -9,7 +9,7 @@
 
 #include "bindings.h"
 #include "io/ply.h"
-#include "scene/simulation.h"
+#include "sim/simulation.h"
 
 namespace molten::python {
 namespace {

@@ -19,7 +19,7 @@
 #include "pipeline/cache_frames.h"
 #include "pipeline/preview_hook.h"
 #include "scene/budget.h"
-#include "scene/simulation.h"
+#include "sim/simulation.h"
 #include "vdb/vdb.h"
 
 #ifndef MOLTEN_VERSION

@@ -4,12 +4,62 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <vector>
 
 #include <fmt/format.h>
 
-#include "scene/emitters.h"
+#include "scene/emitter_regions.h"
+#include "scene/vent_keys.h"
 
 namespace molten {
+
+EmissionEstimate estimateEmission(const EmitterDesc& e, int dim, double duration) {
+  constexpr double pi = 3.14159265358979323846;
+  const double s = e.spacing, cell = std::pow(s, dim);
+  EmissionEstimate out;
+  if (e.kind == EmitterKind::Nozzle || e.kind == EmitterKind::Vent) {
+    const double semiB = e.kind == EmitterKind::Vent && dim == 3 ? e.radiusB : e.radius;
+    out.layer = dim == 3 ? pi * (e.radius / s + 0.5) * (semiB / s + 0.5) : 2.0 * e.radius / s + 1.0;
+    const double end = std::min(duration, e.stop), begin = std::max(0.0, e.start);
+    if (end <= begin) return out;
+    if (e.kind == EmitterKind::Nozzle) {
+      out.particles = (e.particleRate > 0.0 ? e.particleRate : e.flowRate / cell) * (end - begin);
+      return out;
+    }
+    // The vent's rate is linear between its keys: the trapezoid rule over the breakpoints is exact.
+    std::vector<double> t{begin, end};
+    for (const auto& key : e.rateKeys)
+      if (key[0] > begin && key[0] < end) t.push_back(key[0]);
+    std::sort(t.begin(), t.end());
+    double volume = 0.0;
+    for (std::size_t k = 1; k < t.size(); ++k) {
+      const double a = t[k - 1], b = t[k], eps = 1e-12 * std::max(1.0, b - a);
+      volume += 0.5 * (ventRate(e, a) + ventRate(e, std::max(a, b - eps))) * (b - a);
+    }
+    out.particles = volume / cell;
+    return out;
+  }
+  double count = 1.0, boxVolume = 1.0;
+  if (dim == 2) {
+    Vec<2> lo, hi;
+    fillBounds<2>(e, lo, hi);
+    for (int k = 0; k < 2; ++k) { count *= std::floor((hi[k] - lo[k]) / s + 1e-9); boxVolume *= hi[k] - lo[k]; }
+  } else {
+    Vec<3> lo, hi;
+    fillBounds<3>(e, lo, hi);
+    for (int k = 0; k < 3; ++k) { count *= std::floor((hi[k] - lo[k]) / s + 1e-9); boxVolume *= hi[k] - lo[k]; }
+  }
+  out.empty = !(count >= 1.0);
+  if (e.kind == EmitterKind::Box) out.particles = count;
+  else {  // the region's share of its bounding box, at the lattice's count
+    const double volume = e.kind == EmitterKind::Sphere ? (dim == 3 ? 4.0 / 3.0 * pi * std::pow(e.radius, 3) : pi * e.radius * e.radius)
+                                                        : (dim == 3 ? pi * e.radius * e.radius : 2.0 * e.radius) * e.height;
+    out.particles = count * std::min(1.0, volume / boxVolume);
+  }
+  if (!std::isfinite(out.particles)) out.particles = std::numeric_limits<double>::infinity();
+  return out;
+}
 
 double bytesPerParticle(const Scene& scene) {
   // Measured peak resident memory per particle, rounded up (docs/reliability.md): SPH keeps its

@@ -7,6 +7,15 @@
 
 namespace molten {
 
+/// What an emitter will place over [0, duration] s, from its description alone (nothing is
+/// allocated): particles in all, and its largest single batch (a nozzle's or vent's disc layer).
+struct EmissionEstimate {
+  double particles = 0.0;
+  double layer = 0.0;
+  bool empty = false;  ///< a fill whose region holds no lattice point at its spacing
+};
+EmissionEstimate estimateEmission(const EmitterDesc& e, int dimension, double duration);
+
 /// The count limit when the scene gives no max_particles.
 inline constexpr double kDefaultMaxParticles = 5e7;
 /// Share of the physical memory a run may plan for when the scene gives no max_particles.

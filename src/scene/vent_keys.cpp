@@ -81,24 +81,5 @@ void checkVentSurfaces(const Scene& scene) {
   }
 }
 
-template <int D>
-void placeVentOnSurface(EmitterDesc& e, const std::vector<Collider<D>>& colliders) {
-  if (e.kind != EmitterKind::Vent || e.surface.empty()) return;
-  for (const Collider<D>& c : colliders) {
-    if (c.name != e.surface) continue;
-    Vec<D> x = fromComponents<D>(Vec3{{e.center[0], e.center[1], e.center[2]}});
-    for (int pass = 0; pass < 16; ++pass)  // Newton steps on distance = spacing (exact for planes)
-      x -= c.outwardNormal(x) * (c.distance(x) - e.spacing);
-    for (int k = 0; k < D; ++k) e.center[k] = x[k];
-    if (e.directionFromSurface) {
-      const Vec<D> n = c.outwardNormal(x);
-      for (int k = 0; k < D; ++k) e.direction[k] = n[k];
-    }
-    return;
-  }
-}
-
-template void placeVentOnSurface<2>(EmitterDesc&, const std::vector<Collider<2>>&);
-template void placeVentOnSurface<3>(EmitterDesc&, const std::vector<Collider<3>>&);
 
 }  // namespace molten

@@ -21,10 +21,6 @@ double ventArea(const EmitterDesc& e, int dim);
 double ventSpeed(const EmitterDesc& e, int dim, double t);
 /// Errors (SettingsError naming file and key) for a vent "surface" that names no collider.
 void checkVentSurfaces(const Scene& scene);
-/// Moves a vent with a "surface" onto that collider: the centre is projected to one particle
-/// spacing above the surface along its normal, and the direction becomes the normal if not given.
-template <int D>
-void placeVentOnSurface(EmitterDesc& e, const std::vector<Collider<D>>& colliders);
 /// True when the in-plane offset (s along the first semi-axis, w along the second) is inside.
 bool insideVentOutline(const EmitterDesc& e, double s, double w);
 

@@ -8,7 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "core/parallel.h"
-#include "scene/simulation.h"
+#include "sim/simulation.h"
 
 namespace molten {
 namespace {

@@ -10,7 +10,7 @@
 
 #include "core/parallel.h"
 #include "core/simd.h"
-#include "scene/simulation.h"
+#include "sim/simulation.h"
 
 namespace molten {
 namespace {

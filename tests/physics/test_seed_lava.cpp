@@ -8,7 +8,7 @@
 
 #include "core/parallel.h"
 #include "scene/scene.h"
-#include "scene/simulation.h"
+#include "sim/simulation.h"
 
 namespace molten {
 namespace {

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "scene/simulation.h"
+#include "sim/simulation.h"
 #include "sph_fixtures.h"
 
 namespace molten {

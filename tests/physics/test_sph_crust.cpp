@@ -18,7 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/attributes.h"
-#include "scene/simulation.h"
+#include "sim/simulation.h"
 #include "sph_fixtures.h"
 #include "thermal_fixtures.h"
 

@@ -13,7 +13,7 @@
 #include "pipeline/run.h"
 #include "core/parallel.h"
 #include "core/simd.h"
-#include "scene/simulation.h"
+#include "sim/simulation.h"
 
 namespace molten {
 namespace {

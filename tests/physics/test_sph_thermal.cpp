@@ -14,7 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "scene/simulation.h"
+#include "sim/simulation.h"
 
 namespace molten {
 namespace {

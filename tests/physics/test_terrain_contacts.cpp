@@ -9,7 +9,7 @@
 
 #include "core/collider.h"
 #include "models/clavet.h"
-#include "scene/simulation.h"
+#include "sim/simulation.h"
 
 namespace molten {
 namespace {

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "scene/emitters.h"
+#include "sim/emitters.h"
 #include "scene/scene.h"
 
 namespace molten {

@@ -10,8 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/attributes.h"
-#include "scene/emitters.h"
-#include "scene/simulation.h"
+#include "sim/emitters.h"
+#include "sim/simulation.h"
 #include "scene/scene.h"
 #include "scene/vent_keys.h"
 

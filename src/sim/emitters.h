@@ -10,15 +10,10 @@
 
 namespace molten {
 
-/// What an emitter will place over [0, duration] s, from its description alone (nothing is
-/// allocated): particles in all, and its largest single batch (a nozzle's or vent's disc layer).
-struct EmissionEstimate {
-  double particles = 0.0;
-  double layer = 0.0;
-  bool empty = false;  ///< a fill whose region holds no lattice point at its spacing
-};
-EmissionEstimate estimateEmission(const EmitterDesc& e, int dimension, double duration);
-
+/// Moves a vent with a "surface" onto that collider: the centre is projected to one particle
+/// spacing above the surface along its normal, and the direction becomes the normal if not given.
+template <int D>
+void placeVentOnSurface(EmitterDesc& e, const std::vector<Collider<D>>& colliders);
 template <int D>
 class Emitter {
  public:

@@ -1,4 +1,4 @@
-#include "scene/emitters.h"
+#include "sim/emitters.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,6 +8,7 @@
 #include <unordered_map>
 
 #include "core/attributes.h"
+#include "scene/emitter_regions.h"
 #include "scene/vent_keys.h"
 
 namespace molten {
@@ -106,84 +107,7 @@ double Emitter<D>::particleRate(double time) const {
 
 namespace {
 
-/// Axis-aligned bounds of a fill region (box, sphere or cylinder).
-template <int D>
-void fillBounds(const EmitterDesc& e, Vec<D>& lo, Vec<D>& hi) {
-  for (int k = 0; k < D; ++k) {
-    if (e.kind == EmitterKind::Box) {
-      lo[k] = e.min[k];
-      hi[k] = e.max[k];
-    } else if (e.kind == EmitterKind::Sphere) {
-      lo[k] = e.center[k] - e.radius;
-      hi[k] = e.center[k] + e.radius;
-    } else {  // cylinder: both end discs, each reaching r sqrt(1 - a_k^2) across axis k
-      const double top = e.center[k] + e.height * e.axis[k];
-      const double across = e.radius * std::sqrt(std::max(0.0, 1.0 - e.axis[k] * e.axis[k]));
-      lo[k] = std::min(e.center[k], top) - across;
-      hi[k] = std::max(e.center[k], top) + across;
-    }
-  }
-}
-
-/// Whether a lattice point lies in the fill region (bounds already hold for a box).
-template <int D>
-bool insideFill(const EmitterDesc& e, const Vec<D>& y) {
-  const Vec<D> rel = y - fromComponents<D>(e.center);
-  if (e.kind == EmitterKind::Sphere) return squaredNorm(rel) <= e.radius * e.radius;
-  if (e.kind != EmitterKind::Cylinder) return true;
-  const Vec<D> axis = fromComponents<D>(e.axis);
-  const double along = dot(rel, axis);
-  return along >= 0.0 && along <= e.height && squaredNorm(rel - axis * along) <= e.radius * e.radius;
-}
-
 }  // namespace
-
-EmissionEstimate estimateEmission(const EmitterDesc& e, int dim, double duration) {
-  constexpr double pi = 3.14159265358979323846;
-  const double s = e.spacing, cell = std::pow(s, dim);
-  EmissionEstimate out;
-  if (e.kind == EmitterKind::Nozzle || e.kind == EmitterKind::Vent) {
-    const double semiB = e.kind == EmitterKind::Vent && dim == 3 ? e.radiusB : e.radius;
-    out.layer = dim == 3 ? pi * (e.radius / s + 0.5) * (semiB / s + 0.5) : 2.0 * e.radius / s + 1.0;
-    const double end = std::min(duration, e.stop), begin = std::max(0.0, e.start);
-    if (end <= begin) return out;
-    if (e.kind == EmitterKind::Nozzle) {
-      out.particles = (e.particleRate > 0.0 ? e.particleRate : e.flowRate / cell) * (end - begin);
-      return out;
-    }
-    // The vent's rate is linear between its keys: the trapezoid rule over the breakpoints is exact.
-    std::vector<double> t{begin, end};
-    for (const auto& key : e.rateKeys)
-      if (key[0] > begin && key[0] < end) t.push_back(key[0]);
-    std::sort(t.begin(), t.end());
-    double volume = 0.0;
-    for (std::size_t k = 1; k < t.size(); ++k) {
-      const double a = t[k - 1], b = t[k], eps = 1e-12 * std::max(1.0, b - a);
-      volume += 0.5 * (ventRate(e, a) + ventRate(e, std::max(a, b - eps))) * (b - a);
-    }
-    out.particles = volume / cell;
-    return out;
-  }
-  double count = 1.0, boxVolume = 1.0;
-  if (dim == 2) {
-    Vec<2> lo, hi;
-    fillBounds<2>(e, lo, hi);
-    for (int k = 0; k < 2; ++k) { count *= std::floor((hi[k] - lo[k]) / s + 1e-9); boxVolume *= hi[k] - lo[k]; }
-  } else {
-    Vec<3> lo, hi;
-    fillBounds<3>(e, lo, hi);
-    for (int k = 0; k < 3; ++k) { count *= std::floor((hi[k] - lo[k]) / s + 1e-9); boxVolume *= hi[k] - lo[k]; }
-  }
-  out.empty = !(count >= 1.0);
-  if (e.kind == EmitterKind::Box) out.particles = count;
-  else {  // the region's share of its bounding box, at the lattice's count
-    const double volume = e.kind == EmitterKind::Sphere ? (dim == 3 ? 4.0 / 3.0 * pi * std::pow(e.radius, 3) : pi * e.radius * e.radius)
-                                                        : (dim == 3 ? pi * e.radius * e.radius : 2.0 * e.radius) * e.height;
-    out.particles = count * std::min(1.0, volume / boxVolume);
-  }
-  if (!std::isfinite(out.particles)) out.particles = std::numeric_limits<double>::infinity();
-  return out;
-}
 
 template <int D>
 std::vector<Vec<D>> Emitter<D>::candidateFill() const {
@@ -338,6 +262,26 @@ std::size_t Emitter<D>::emit(ParticleSet<D>& particles, double time, double dt, 
   emitted_ += total;
   return total;
 }
+
+template <int D>
+void placeVentOnSurface(EmitterDesc& e, const std::vector<Collider<D>>& colliders) {
+  if (e.kind != EmitterKind::Vent || e.surface.empty()) return;
+  for (const Collider<D>& c : colliders) {
+    if (c.name != e.surface) continue;
+    Vec<D> x = fromComponents<D>(Vec3{{e.center[0], e.center[1], e.center[2]}});
+    for (int pass = 0; pass < 16; ++pass)  // Newton steps on distance = spacing (exact for planes)
+      x -= c.outwardNormal(x) * (c.distance(x) - e.spacing);
+    for (int k = 0; k < D; ++k) e.center[k] = x[k];
+    if (e.directionFromSurface) {
+      const Vec<D> n = c.outwardNormal(x);
+      for (int k = 0; k < D; ++k) e.direction[k] = n[k];
+    }
+    return;
+  }
+}
+
+template void placeVentOnSurface<2>(EmitterDesc&, const std::vector<Collider<2>>&);
+template void placeVentOnSurface<3>(EmitterDesc&, const std::vector<Collider<3>>&);
 
 template class Emitter<2>;
 template class Emitter<3>;

@@ -8,7 +8,7 @@
 #include <fmt/format.h>
 
 #include "core/byte_stream.h"
-#include "scene/simulation.h"
+#include "sim/simulation.h"
 
 namespace molten {
 namespace {

@@ -15,7 +15,7 @@
 #include "models/clavet.h"
 #include "models/seed_field_host.h"
 #include "models/sph.h"
-#include "scene/emitters.h"
+#include "sim/emitters.h"
 #include "scene/scene.h"
 
 namespace molten {

@@ -1,4 +1,4 @@
-#include "scene/simulation.h"
+#include "sim/simulation.h"
 
 #include <algorithm>
 #include <limits>
