@@ -43,7 +43,7 @@ molten::PreviewSettings hd() {
 
 void BM_RenderFrame(benchmark::State& state) {
   const molten::ThreadLimit threads(int(state.range(0)));
-  const molten::PreviewContext context{3, 0.02, std::nullopt, std::nullopt};
+  const molten::PreviewContext context{3, 0.02, std::nullopt, nullptr};
   for (auto _ : state) {
     auto image = molten::renderPreview(block(), hd(), context);
     benchmark::DoNotOptimize(image.value().rgb.data());
@@ -55,7 +55,7 @@ BENCHMARK(BM_RenderFrame)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::k
 
 void BM_RenderAndEncodeFrame(benchmark::State& state) {
   const molten::ThreadLimit threads(int(state.range(0)));
-  const molten::PreviewContext context{3, 0.02, std::nullopt, std::nullopt};
+  const molten::PreviewContext context{3, 0.02, std::nullopt, nullptr};
   for (auto _ : state) {
     auto image = molten::renderPreview(block(), hd(), context);
     auto png = molten::encodePng(image.value());

@@ -188,6 +188,7 @@ int main(int argc, char** argv) {
     if (!done) return fail(done.error().message);
     fmt::print("rendered frames {}..{} -> {}\n", done->firstFrame, done->lastFrame, done->directory);
     if (!done->film.empty()) fmt::print("film: {}\n", done->film);
+    if (!done->warning.empty()) fmt::print(stderr, "molten: warning: {}\n", done->warning);
     return 0;
   }  // end render handler
   if (mesh->parsed()) {  // mesh handler

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "pipeline/preview_hook.h"
+#include "pipeline/preview_world.h"
 #include "render/film.h"
 #include "render/preview.h"
 
@@ -30,22 +31,13 @@ std::optional<Bounds> containerBounds(const Scene& scene) {
   return box;
 }
 
-/// The lowest floor-like plane collider (normal along +z) is where the ground belongs.
-std::optional<double> floorHeight(const Scene& scene) {
-  std::optional<double> height;
-  for (const ColliderDesc& c : scene.colliders) {
-    const double n = std::hypot(c.normal[0], c.normal[1], c.normal[2]);
-    if (c.shape != ColliderShape::Plane || scene.dimension != 3 || !(c.normal[2] > 0.9999 * n)) continue;
-    height = height ? std::min(*height, c.point[2]) : c.point[2];
-  }
-  return height;
-}
-
 class FramePreviewSession final : public PreviewSession {
  public:
   FramePreviewSession(const Scene& scene, PreviewSettings settings, std::string directory)
       : settings_(std::move(settings)),
-        context_{scene.dimension, scene.particleSpacing, std::nullopt, floorHeight(scene)},
+        context_{scene.dimension, scene.particleSpacing, std::nullopt, nullptr},
+        world_(sceneWorld(scene)),
+        fps_(scene.time.fps),
         directory_(std::move(directory)),
         frameDirectory_((fs::path(directory_) / "preview").string()),
         sceneFile_(scene.file),
@@ -59,7 +51,10 @@ class FramePreviewSession final : public PreviewSession {
       if (!framing_) framing_.emplace(initialFraming(bounds.value()));
       context_.framing = framing_->update(bounds.value());
     }
+    const WorldFrame world = world_.at(frameTime(particles, frame, fps_));
+    context_.world = &world;
     auto image = renderPreview(particles, settings_, context_);
+    context_.world = nullptr;
     if (!image) return fail(frame, image.error());
     if (Status s = writePng((fs::path(frameDirectory_) / previewFrameName(frame)).string(), image.value()); !s)
       return s.error();
@@ -100,6 +95,8 @@ class FramePreviewSession final : public PreviewSession {
 
   PreviewSettings settings_;
   PreviewContext context_;
+  World world_;
+  double fps_;
   std::string directory_, frameDirectory_, sceneFile_;
   std::optional<Bounds> container_;
   std::optional<FramingTracker> framing_;

@@ -11,6 +11,7 @@
 #include "io/ply.h"
 #include "io/strict_json.h"
 #include "pipeline/cache_frames.h"
+#include "pipeline/preview_world.h"
 #include "pipeline/run.h"
 #include "render/film.h"
 #include "render/preview.h"
@@ -58,13 +59,29 @@ Result<PreviewSettings> settingsFor(const CacheInfo& info, const RenderOptions& 
   return s;
 }
 
-Status renderFrames(const CacheInfo& info, const PreviewSettings& settings, FrameSpan span, const std::string& out) {
+/// The scene that wrote the cache, as the manifest keeps it ("scene", after --set overrides), its
+/// files found relative to "scene_file" as the run saw it.
+Result<Scene> cachedScene(const CacheInfo& info) {
+  nlohmann::json m;
+  try {
+    m = readJsonFile(info.manifest);
+  } catch (const std::exception& e) {
+    return Error{e.what()};
+  }
+  if (!m.contains("scene") || !m.contains("scene_file")) return Error{fmt::format("{} names no scene", info.manifest)};
+  return parseScene(m["scene"], m.value("scene_file", std::string()));
+}
+
+Status renderFrames(const CacheInfo& info, const PreviewSettings& settings, FrameSpan span, const std::string& out,
+                    const World& world) {
   auto framing = sequenceBounds(info, span);
   if (!framing) return framing.error();
-  const PreviewContext context{info.dimension, info.particleSpacing, framing.value(), std::nullopt};
+  PreviewContext context{info.dimension, info.particleSpacing, framing.value(), nullptr};
   for (int f = span.first; f <= span.last; ++f) {
     auto frame = readCacheFrame(framePath(info, f));
     if (!frame) return frame.error();
+    const WorldFrame posed = world.at(info.frameTimes[std::size_t(f - 1)]);
+    context.world = &posed;
     auto image = renderPreview(frame.value(), settings, context);
     if (!image) return Error{fmt::format("{}: {}", framePath(info, f), image.error().message)};
     if (Status s = writePng((fs::path(out) / previewFrameName(f)).string(), image.value()); !s) return s;
@@ -103,8 +120,13 @@ Result<RenderSummary> renderCache(const RenderOptions& options) {
   fs::create_directories(out, ec);
   if (ec) return Error{fmt::format("{}: cannot create the output directory ({})", out, ec.message())};
   ThreadLimit limit(options.threads);
-  if (Status s = renderFrames(info.value(), settings.value(), span, out); !s) return s.error();
-  RenderSummary summary{out, span.first, span.last, {}};
+  RenderSummary summary{out, span.first, span.last, {}, {}};
+  // The colliders come from the cached scene; a cache moved away from its scene's files renders
+  // without them rather than not at all.
+  World world;
+  if (auto scene = cachedScene(info.value())) world = sceneWorld(scene.value());
+  else summary.warning = fmt::format("colliders not drawn: {}", scene.error().message);
+  if (Status s = renderFrames(info.value(), settings.value(), span, out, world); !s) return s.error();
   if (options.film) {
     auto film = encodeFilm({out, span.first, span.last - span.first + 1, info->fps, settings->width,
                             settings->height, *options.film, (fs::path(out) / "ffmpeg.log").string()});

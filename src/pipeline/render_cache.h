@@ -21,6 +21,7 @@ struct RenderSummary {
   std::string directory;          ///< where the PNGs went
   int firstFrame = 0, lastFrame = 0;
   std::string film;               ///< path of the film, if one was asked for
+  std::string warning;            ///< non-empty: what could not be drawn, and why
 };
 
 struct FrameSpan {

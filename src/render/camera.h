@@ -59,6 +59,8 @@ class Camera {
   int width() const { return width_; }
   int height() const { return height_; }
   bool orthographicView() const { return orthographic_; }
+  /// Metres one pixel spans across the view at depth `depth` (camera z).
+  double pixelSize(double depth) const { return orthographic_ ? metresPerPixel_ : depth / focal_; }
   const Vec3& eye() const { return eye_; }
 
  private:

@@ -17,6 +17,7 @@ constexpr float kAmbient = 0.22f;        ///< fraction of the albedo lit without
 constexpr Rgb kSkyTop{0.010f, 0.012f, 0.020f};     ///< linear background at the top edge
 constexpr Rgb kSkyBottom{0.060f, 0.066f, 0.082f};  ///< ... and at the bottom edge
 constexpr float kGroundLight = 0.085f, kGroundDark = 0.068f;  ///< checker albedos (subtle)
+constexpr float kRockChecker = 0.9f;     ///< the colliders' darker checker cells, relative
 
 /// The key light sits above and left of the camera (camera space: x right, y up, z forward), so
 /// any view, framed or given, shows lit tops and a readable terminator.
@@ -71,6 +72,63 @@ void drawBackgroundRow(Target& t, const RenderView& view, int y) {
     t.colour[k] = mix(sky, lit, float(std::exp(-depth * norm(d) / view.fogDistance)));
     t.depth[k] = float(depth);
   }
+}
+
+/// The colliders behind and under the particles: the nearest hit along each pixel's ray, shaded
+/// like the ground (Lambert, key light, fog) in the rock colour.
+void drawSolidsRow(Target& t, const RenderView& view, int y) {
+  const Camera& cam = view.camera;
+  const Vec3 light = keyLight();
+  const double farT = 3.0 * view.fogDistance;  // fogged to under 5 % of the rock's colour beyond
+  const Footprint footprint = cam.orthographicView() ? Footprint{0.5 * cam.pixelSize(1.0), 0.0}
+                                                     : Footprint{0.0, 0.5 * cam.pixelSize(1.0)};
+  const Rgb sky = background(t, y);
+  for (int x = 0; x < t.width; ++x) {
+    const Ray ray = cam.pixelRay(x + 0.5, y + 0.5);
+    const Vec3 o = cam.pointToWorld(ray.origin), d = cam.directionToWorld(ray.direction);
+    const std::size_t k = t.at(x, y);
+    std::optional<WorldHit> nearest;
+    for (const WorldSolid& s : view.world->solids) {
+      const double limit = std::min(farT, nearest ? nearest->t : double(t.depth[k]));
+      if (auto hit = castRay(s, o, d, 1e-6, limit, footprint)) nearest = hit;
+    }
+    if (!nearest) continue;
+    Vec3 n = cam.directionToCamera(nearest->normal);
+    if (n[2] > 0.0) n = -n;  // the side the eye sees
+    // A faint solid checker (world-aligned cubes of the ground's cell) gives flat faces a scale.
+    const Vec3 p = o + nearest->t * d;
+    const long cells = long(std::floor(p[0] / view.groundCell)) + long(std::floor(p[1] / view.groundCell)) +
+                       long(std::floor(p[2] / view.groundCell));
+    const Rgb lit = scale(kRockAlbedo, (cells & 1 ? kRockChecker : 1.0f) * lambert(n, light));
+    t.colour[k] = mix(sky, lit, float(std::exp(-nearest->t * norm(d) / view.fogDistance)));
+    t.depth[k] = float(nearest->t);
+  }
+}
+
+/// 2D: solids dimly filled, their boundaries drawn as lines a pixel and a half wide. The plane
+/// lies behind every particle (depth stays at infinity).
+void drawOutlinesRow(Target& t, const RenderView& view, int y) {
+  constexpr float kFill = 0.45f;  ///< solid interior, relative to the line's brightness
+  const Camera& cam = view.camera;
+  const double halfLine = 0.75 * cam.pixelSize(1.0);
+  for (int x = 0; x < t.width; ++x) {
+    const Vec3 p = cam.pointToWorld(cam.pixelRay(x + 0.5, y + 0.5).origin);
+    const Vec2 q{{p[0], p[1]}};
+    bool solid = false, line = false;
+    for (const Collider<2>& c : view.world->outlines) {
+      const double g = c.distance(q);
+      solid = solid || g < 0.0;
+      line = line || std::abs(g) < halfLine;
+    }
+    if (line) t.colour[t.at(x, y)] = kRockAlbedo;
+    else if (solid) t.colour[t.at(x, y)] = scale(kRockAlbedo, kFill);
+  }
+}
+
+void drawWorldRow(Target& t, const RenderView& view, int y) {
+  if (!view.world) return;
+  if (!view.world->solids.empty()) drawSolidsRow(t, view, y);
+  if (!view.world->outlines.empty()) drawOutlinesRow(t, view, y);
 }
 
 /// Exact ray-sphere hits for the sprite's pixels in rows [y0, y1]; nearer hits win.
@@ -149,7 +207,10 @@ Image renderSprites(const SpriteBatch& batch, const RenderView& view) {
   binSprites(sprites, bands, start, items);
   parallelFor(0, std::size_t(bands), [&](std::size_t b) {
     const int y0 = int(b) * kBandRows, y1 = std::min(y0 + kBandRows, t.height) - 1;
-    for (int y = y0; y <= y1; ++y) drawBackgroundRow(t, view, y);
+    for (int y = y0; y <= y1; ++y) {
+      drawBackgroundRow(t, view, y);
+      drawWorldRow(t, view, y);
+    }
     for (std::uint32_t k = start[b]; k < start[b + 1]; ++k) drawSprite(t, cam, sprites[items[k]], batch.radius, y0, y1);
   }, 1);
   return toSrgb8(t);
@@ -198,19 +259,20 @@ ValueRange colourRange(const PreviewSettings& settings, std::span<const float> v
 }
 
 RenderView makeView(const PreviewSettings& settings, const Bounds& framing, int dimension, double radius,
-                    std::optional<double> groundHeight) {
+                    const WorldFrame* world) {
   // Spheres reach `radius` past their centres; a lone particle still gets a few diameters of view.
   const Vec3 r{{radius, radius, radius}};
   const Bounds box = padded(Bounds{framing.min - r, framing.max + r}, 0.0, 4.0 * radius);
-  if (dimension == 2) return {frameBoxTopView(box, settings.width, settings.height)};
+  if (dimension == 2) return {frameBoxTopView(box, settings.width, settings.height), false, 0.0, 0.1, 1e30, world};
   const CameraSettings cs = settings.camera.value_or(frameBox(box, settings.width, settings.height));
   const Vec3 e = box.extent();
   const double size = std::max({e[0], e[1], e[2]});
   const double reach = norm(cs.position - box.center()) + size;
-  // The ground never cuts through the material: scenes whose floor lies below z = 0 get it lower.
-  const double height = groundHeight.value_or(std::min(0.0, box.min[2]));
-  return {Camera::perspective(cs, settings.width, settings.height), settings.ground, height, niceStep(size / 8.0),
-          3.0 * reach};
+  // A collider that is the floor (plane, terrain, tank) is drawn itself; elsewhere the checker
+  // ground stands at z = 0, lowered so that it never cuts through the material.
+  const bool ground = settings.ground && !(world && world->floor);
+  return {Camera::perspective(cs, settings.width, settings.height), ground, std::min(0.0, box.min[2]),
+          niceStep(size / 8.0), 3.0 * reach, world};
 }
 
 Result<Image> renderPreview(const ParticleFrame& frame, const PreviewSettings& settings, const PreviewContext& context) {
@@ -229,7 +291,7 @@ Result<Image> renderPreview(const ParticleFrame& frame, const PreviewSettings& s
   const std::vector<float> zeros(z ? 0 : frame.count, 0.0f);
   const SpriteBatch batch{x->values, y->values, z ? std::span<const float>(z->values) : std::span<const float>(zeros),
                           colours, radius};
-  return renderSprites(batch, makeView(settings, framing, context.dimension, radius, context.groundHeight));
+  return renderSprites(batch, makeView(settings, framing, context.dimension, radius, context.world));
 }
 
 }  // namespace molten

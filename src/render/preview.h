@@ -1,6 +1,7 @@
 #pragma once
 // The built-in preview renderer: particles as Lambert-shaded spheres (exact ray-sphere hits in a
-// depth buffer), an optional checkered ground plane at z = 0 and a background gradient.
+// depth buffer), the scene's colliders (render/world.h) in the same depth buffer, a checkered
+// ground plane at z = 0 where no collider is the floor, and a background gradient.
 // Rows are split into bands rasterised independently through parallelFor; each band draws its
 // particles in index order, so the image is the same at any thread count.
 #include <optional>
@@ -12,6 +13,7 @@
 #include "render/colormap.h"
 #include "render/image.h"
 #include "render/preview_settings.h"
+#include "render/world.h"
 
 namespace molten {
 
@@ -22,6 +24,7 @@ struct RenderView {
   double groundHeight = 0.0;     ///< m, z of the ground plane
   double groundCell = 0.1;       ///< m, checker square size
   double fogDistance = 1e30;     ///< m; the ground fades into the background over this distance
+  const WorldFrame* world = nullptr;  ///< colliders at the frame's time (not owned; null: none)
 };
 
 /// Particles ready to draw: world positions (m) and linear colours.
@@ -34,12 +37,12 @@ struct SpriteBatch {
 Image renderSprites(const SpriteBatch& batch, const RenderView& view);
 
 /// What a frame alone does not say: the scene's dimension and spacing, and (for films) a fixed
-/// framing box.
+/// framing box and the colliders at the frame's time.
 struct PreviewContext {
   int dimension = 3;
   double particleSpacing = 0.05;  ///< m
   std::optional<Bounds> framing;  ///< omitted: the frame's own bounding box
-  std::optional<double> groundHeight;  ///< m; omitted: z = 0, lowered to pass under the framing box
+  const WorldFrame* world = nullptr;  ///< not owned; null: particles only
 };
 
 /// Bounding box of the frame's x, y, z columns (a unit box at the origin when empty).
@@ -48,8 +51,9 @@ Result<Bounds> frameBounds(const ParticleFrame& frame);
 Result<std::vector<float>> attributeValues(const ParticleFrame& frame, ColorAttribute attribute);
 /// The range a frame's colours use: the settings' range, else the data's (see ValueRange).
 ValueRange colourRange(const PreviewSettings& settings, std::span<const float> values);
+/// The camera and what surrounds the particles; the checker ground only where no collider is the floor.
 RenderView makeView(const PreviewSettings& settings, const Bounds& framing, int dimension, double radius,
-                    std::optional<double> groundHeight = std::nullopt);
+                    const WorldFrame* world = nullptr);
 
 /// One frame, start to finish: attribute, colours, camera, pixels.
 Result<Image> renderPreview(const ParticleFrame& frame, const PreviewSettings& settings,

@@ -48,7 +48,7 @@ const std::vector<FieldSpec<PreviewSettings>>& previewKeys() {
                       [](const S& s) { return int(s.attribute); }},
        "", kAny, "what the colour shows (colour maps in docs/preview.md)"},
       {"radius", &S::radius, "m", kNonNegative, "particle draw radius; 0: half the scene's particle_spacing"},
-      {"ground", &S::ground, "", kAny, "draw a checkered ground plane (3D): z = 0, lowered to a floor below"},
+      {"ground", &S::ground, "", kAny, "checkered ground plane at z = 0 (3D) where no collider is the floor"},
       {"film", &S::film, "", kAny, "encode preview.mp4 (H.264) at the end of a run; needs ffmpeg"},
   };
   return table;

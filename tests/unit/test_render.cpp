@@ -69,7 +69,7 @@ PreviewSettings frontView(int width, int height) {
 }
 
 Image render(const std::vector<Particle>& ps, const PreviewSettings& s, int dimension = 3) {
-  auto image = renderPreview(makeFrame(ps), s, PreviewContext{dimension, 0.04, std::nullopt, std::nullopt});
+  auto image = renderPreview(makeFrame(ps), s, PreviewContext{dimension, 0.04, std::nullopt, nullptr});
   EXPECT_TRUE(image.ok()) << (image.ok() ? "" : image.error().message);
   return image.ok() ? image.value() : Image{};
 }
