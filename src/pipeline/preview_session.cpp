@@ -35,7 +35,8 @@ class FramePreviewSession final : public PreviewSession {
  public:
   FramePreviewSession(const Scene& scene, PreviewSettings settings, std::string directory)
       : settings_(std::move(settings)),
-        context_{scene.dimension, scene.particleSpacing, std::nullopt, nullptr},
+        context_{scene.dimension, scene.particleSpacing, std::nullopt, nullptr,
+                 physicalRange(scene, settings_.attribute), sceneSolidus(scene)},
         world_(sceneWorld(scene)),
         fps_(scene.time.fps),
         directory_(std::move(directory)),
@@ -118,7 +119,8 @@ Status checkForScene(const Scene& scene, const PreviewSettings& s) {
 }  // namespace
 
 Result<std::unique_ptr<PreviewSession>> makePreviewSession(const Scene& scene, const std::string& directory) {
-  auto settings = parsePreviewSettings(scene.output.previewJson, scene.file);
+  auto settings = parsePreviewSettings(scene.output.previewJson, scene.file, "output.preview",
+                                      scene.thermal ? ColorAttribute::Temperature : ColorAttribute::Age);
   if (!settings) return settings.error();
   if (Status s = checkForScene(scene, settings.value()); !s) return s.error();
   const fs::path frames = fs::path(directory) / "preview";

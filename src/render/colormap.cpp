@@ -4,8 +4,14 @@
 #include <array>
 #include <cmath>
 
+#include "render/blackbody.h"
+
 namespace molten {
 namespace {
+
+constexpr double kGlowStep = 5.0;        ///< K, at most, between entries of the glow table
+constexpr double kMinGlowSpan = 50.0;    ///< K: the exposure's top stays this far above the Draper point
+constexpr double kGlowOverrange = 1000.0;  ///< K the table reaches past the range's top
 
 struct Stop {
   double at;
@@ -33,19 +39,6 @@ constexpr std::array<Stop, 4> kAgeStops{{{0.00, {1.00f, 0.60f, 0.08f}},
                                          {0.25, {0.90f, 0.25f, 0.020f}},
                                          {0.55, {0.35f, 0.035f, 0.006f}},
                                          {1.00, {0.035f, 0.010f, 0.007f}}}};
-
-// Incandescence by Kelvin, linear RGB. Hue follows Planck's law qualitatively (visible glow starts
-// near the Draper point, ~800 K, deep red, then orange and yellow-white towards 1500 K); the
-// brightness is compressed for display, as an exposure would, so 1000 K lava is not black.
-// Below the glow, a dark crust colour keeps cold material visible under the lights.
-constexpr std::array<Stop, 8> kIncandescenceStops{{{500.0, {0.018f, 0.016f, 0.015f}},
-                                                   {700.0, {0.025f, 0.012f, 0.008f}},
-                                                   {800.0, {0.08f, 0.006f, 0.0f}},
-                                                   {950.0, {0.35f, 0.025f, 0.0f}},
-                                                   {1100.0, {0.80f, 0.12f, 0.005f}},
-                                                   {1250.0, {1.00f, 0.35f, 0.04f}},
-                                                   {1400.0, {1.00f, 0.65f, 0.22f}},
-                                                   {1500.0, {1.00f, 0.85f, 0.55f}}}};
 
 // A cividis-like map (Nunez, Anderton and Renslow 2018): blue to yellow, monotone lightness and
 // readable with colour-vision deficiency. sRGB stops, interpolated in sRGB, then linearised.
@@ -86,19 +79,52 @@ Rgb speedRamp(double t) {
   return {float(linearFromSrgb(s.r)), float(linearFromSrgb(s.g)), float(linearFromSrgb(s.b))};
 }
 
-Rgb incandescence(double kelvin) { return ramp(kIncandescenceStops, kelvin); }
+Rgb blackbodyHue(double kelvin) {
+  const auto c = linearSrgbFromXyz(blackbodyXyz(kelvin));
+  const double r = std::max(c[0], 0.0), g = std::max(c[1], 0.0), b = std::max(c[2], 0.0);
+  const double top = std::max({r, g, b});
+  return {float(r / top), float(g / top), float(b / top)};
+}
+
+ColorMap::ColorMap(ColorAttribute attribute, ValueRange range, double solidus)
+    : attribute_(attribute), range_(range), solidus_(solidus) {
+  if (attribute_ != ColorAttribute::Temperature) return;
+  // Full brightness at the range's top, which stays a little above the Draper point so that the
+  // log scale has a span; the table reaches past it for material hotter than the range.
+  const double top = std::max(range_.max, kDraperPoint + kMinGlowSpan);
+  const double dark = blackbodyXyz(kDraperPoint)[1], bright = blackbodyXyz(top)[1];
+  const double decades = std::log(bright / dark);
+  // Entries fall on the Draper point and on the top itself, so the top is exactly full brightness.
+  step_ = (top - kDraperPoint) / std::ceil((top - kDraperPoint) / kGlowStep);
+  const int entries = int(std::ceil((top + kGlowOverrange - kDraperPoint) / step_)) + 1;
+  for (int k = 0; k < entries; ++k) {
+    const double t = kDraperPoint + k * step_;
+    const double level = std::clamp(std::log(blackbodyXyz(t)[1] / dark) / decades, 0.0, 1.0);
+    const double fade = solidus_ > kDraperPoint ? std::clamp((t - kDraperPoint) / (solidus_ - kDraperPoint), 0.0, 1.0) : 1.0;
+    // Squared: the log scale alone leaves a solidus-hot crust nearly as bright as the eruption.
+    const float s = float(fade * level * level);
+    const Rgb hue = blackbodyHue(t);
+    glow_.push_back({hue.r * s, hue.g * s, hue.b * s});
+  }
+}
+
+Rgb ColorMap::glow(double kelvin) const {
+  const double at = (kelvin - kDraperPoint) / step_;
+  if (!(at > 0.0)) return {};  // also NaN
+  const std::size_t k = std::size_t(at);
+  if (k + 1 >= glow_.size()) return glow_.back();
+  return lerp(glow_[k], glow_[k + 1], at - double(k));
+}
 
 Rgb ColorMap::operator()(double value) const {
-  const double width = range_.max - range_.min;
-  // A degenerate range (all particles alike) shows the low end rather than dividing by zero.
-  const double t = width > 0.0 ? std::clamp((value - range_.min) / width, 0.0, 1.0) : 0.0;
-  switch (attribute_) {
-    case ColorAttribute::Age: return ageRamp(t);
-    case ColorAttribute::Speed: return speedRamp(t);
-    case ColorAttribute::Temperature:
-      return incandescence(kIncandescenceSpan.min + t * (kIncandescenceSpan.max - kIncandescenceSpan.min));
+  if (attribute_ == ColorAttribute::Temperature) {
+    const Rgb g = glow(value);
+    return {kCrust.r + g.r, kCrust.g + g.g, kCrust.b + g.b};
   }
-  return {};
+  const double width = range_.max - range_.min;
+  // A degenerate range (all particles alike) shows the ramp's middle rather than dividing by zero.
+  const double t = width > 0.0 ? std::clamp((value - range_.min) / width, 0.0, 1.0) : 0.5;
+  return attribute_ == ColorAttribute::Age ? ageRamp(t) : speedRamp(t);
 }
 
 double linearFromSrgb(double encoded) {

@@ -252,8 +252,10 @@ Result<std::vector<float>> attributeValues(const ParticleFrame& frame, ColorAttr
   return speed;
 }
 
-ValueRange colourRange(const PreviewSettings& settings, std::span<const float> values) {
+ValueRange colourRange(const PreviewSettings& settings, const std::optional<ValueRange>& film,
+                       std::span<const float> values) {
   if (settings.range) return *settings.range;
+  if (film) return *film;
   if (settings.attribute == ColorAttribute::Temperature) return kIncandescenceSpan;
   return valueRange(values);
 }
@@ -283,7 +285,7 @@ Result<Image> renderPreview(const ParticleFrame& frame, const PreviewSettings& s
   else if (auto b = frameBounds(frame)) framing = b.value();
   else return b.error();
   const double radius = settings.radius > 0.0 ? settings.radius : 0.5 * context.particleSpacing;
-  const ColorMap map(settings.attribute, colourRange(settings, values.value()));
+  const ColorMap map(settings.attribute, colourRange(settings, context.range, values.value()), context.solidus);
   std::vector<Rgb> colours(frame.count);
   parallelFor(0, frame.count, [&](std::size_t i) { colours[i] = map(values.value()[i]); }, 4096);
   const PlyColumn *x = frame.column("x"), *y = frame.column("y"), *z = frame.column("z");

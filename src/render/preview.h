@@ -36,21 +36,25 @@ struct SpriteBatch {
 
 Image renderSprites(const SpriteBatch& batch, const RenderView& view);
 
-/// What a frame alone does not say: the scene's dimension and spacing, and (for films) a fixed
-/// framing box and the colliders at the frame's time.
+/// What a frame alone does not say: the scene's dimension and spacing, and for films a fixed
+/// framing box, the colliders at the frame's time and one colour range for every frame.
 struct PreviewContext {
   int dimension = 3;
-  double particleSpacing = 0.05;  ///< m
-  std::optional<Bounds> framing;  ///< omitted: the frame's own bounding box
+  double particleSpacing = 0.05;      ///< m
+  std::optional<Bounds> framing;      ///< omitted: the frame's own bounding box
   const WorldFrame* world = nullptr;  ///< not owned; null: particles only
+  std::optional<ValueRange> range;    ///< the film's colour range (settings.range wins); omitted: see colourRange
+  double solidus = 0.0;               ///< K, the material's: the temperature map's glow fades below it
 };
 
 /// Bounding box of the frame's x, y, z columns (a unit box at the origin when empty).
 Result<Bounds> frameBounds(const ParticleFrame& frame);
 /// The attribute per particle ("speed" from vx, vy, vz); an error names the missing column.
 Result<std::vector<float>> attributeValues(const ParticleFrame& frame, ColorAttribute attribute);
-/// The range a frame's colours use: the settings' range, else the data's (see ValueRange).
-ValueRange colourRange(const PreviewSettings& settings, std::span<const float> values);
+/// The range a frame's colours use: the settings' range, else the film's, else (a frame alone)
+/// kIncandescenceSpan for temperature and the frame's own min..max otherwise.
+ValueRange colourRange(const PreviewSettings& settings, const std::optional<ValueRange>& film,
+                       std::span<const float> values);
 /// The camera and what surrounds the particles; the checker ground only where no collider is the floor.
 RenderView makeView(const PreviewSettings& settings, const Bounds& framing, int dimension, double radius,
                     const WorldFrame* world = nullptr);

@@ -46,7 +46,7 @@ const std::vector<FieldSpec<PreviewSettings>>& previewKeys() {
       {"attribute",
        ChoiceField<S>{colorAttributeNames(), [](S& s, int v) { s.attribute = ColorAttribute(v); },
                       [](const S& s) { return int(s.attribute); }},
-       "", kAny, "what the colour shows (colour maps in docs/preview.md)"},
+       "", kAny, "what the colour shows; thermal scenes: temperature (maps in docs/preview.md)"},
       {"radius", &S::radius, "m", kNonNegative, "particle draw radius; 0: half the scene's particle_spacing"},
       {"ground", &S::ground, "", kAny, "checkered ground plane at z = 0 (3D) where no collider is the floor"},
       {"film", &S::film, "", kAny, "encode preview.mp4 (H.264) at the end of a run; needs ffmpeg"},
@@ -55,11 +55,12 @@ const std::vector<FieldSpec<PreviewSettings>>& previewKeys() {
 }
 
 Result<PreviewSettings> parsePreviewSettings(const nlohmann::json& preview, const std::string& file,
-                                             const std::string& path) {
+                                             const std::string& path, ColorAttribute attribute) {
   const nlohmann::json empty = nlohmann::json::object();
   try {
     const ObjectReader r(preview.is_null() ? empty : preview, file, path);
     PreviewSettings s;
+    s.attribute = attribute;
     readFields(r, s, std::span<const FieldSpec<PreviewSettings>>(previewKeys()));
     if (r.has("range")) s.range = readRange(r);
     if (r.has("camera")) s.camera = readCamera(r.object("camera"));
@@ -95,8 +96,8 @@ Result<PreviewSettings> applyOverrides(PreviewSettings s, const PreviewOverrides
 
 std::string previewKeyReference() {
   std::string out = describeFields(std::span<const FieldSpec<PreviewSettings>>(previewKeys()));
-  out += "| `range` | attribute units | [min, max], max > min | the frame's min..max | colour-map range; "
-         "temperature: 500..1500 K |\n";
+  out += "| `range` | attribute units | [min, max], max > min | physical (run), the cache's (render) | "
+         "colour-map range for the whole film |\n";
   out += "| `camera.position` | m | 3 numbers | framed on the particles | eye position (3D only) |\n";
   out += "| `camera.look_at` | m | 3 numbers | | point at the image centre |\n";
   out += "| `camera.up` | | 3 numbers, not along the view | [0, 0, 1] | world direction shown upwards |\n";

@@ -19,8 +19,7 @@ struct PreviewSettings {
   int width = 640;                             ///< pixels, [16, 8192]; even when film is on
   int height = 360;                            ///< pixels, [16, 8192]; even when film is on
   ColorAttribute attribute = ColorAttribute::Age;
-  std::optional<ValueRange> range;             ///< attribute units; omitted: the frame's min..max
-                                               ///< (temperature: kIncandescenceSpan)
+  std::optional<ValueRange> range;             ///< attribute units; omitted: the film's (docs/preview.md)
   double radius = 0.0;                         ///< m, >= 0; 0: half the scene's particle_spacing
   std::optional<CameraSettings> camera;        ///< 3D only; omitted: framed on the particles
   bool ground = true;                          ///< the z = 0 plane with a checker (3D only)
@@ -31,8 +30,10 @@ struct PreviewSettings {
 const std::vector<FieldSpec<PreviewSettings>>& previewKeys();
 
 /// Parses `preview` (an object; null means all defaults). `path` is its key path in `file`.
+/// Without an "attribute" key the map is `attribute` (temperature for thermal scenes).
 Result<PreviewSettings> parsePreviewSettings(const nlohmann::json& preview, const std::string& file,
-                                             const std::string& path = "output.preview");
+                                             const std::string& path = "output.preview",
+                                             ColorAttribute attribute = ColorAttribute::Age);
 
 /// `molten render` options: each one given replaces the setting.
 struct PreviewOverrides {

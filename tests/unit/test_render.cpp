@@ -157,11 +157,15 @@ TEST(Render, TemperatureGlowsWithKelvin) {
   ps.insert(ps.end(), cold.begin(), cold.end());
   const Image img = render(ps, s), empty = render({}, s);
   const auto hot = meanLinear(img, empty, 0, w / 2), warm = meanLinear(img, empty, w / 2, w);
-  expectHue(hot, incandescence(1500.0), "1500 K");
-  expectHue(warm, incandescence(1000.0), "1000 K");
+  // No film range and no solidus: the frame's own range, 1000..1500 K, sets the exposure.
+  const ColorMap map(ColorAttribute::Temperature, {1000.0, 1500.0});
+  expectHue(hot, map(1500.0), "1500 K");
+  expectHue(warm, map(1000.0), "1000 K");
   EXPECT_GT(luminance(hot), 3.0 * luminance(warm));
-  EXPECT_GT(warm[0], 4.0 * warm[1]) << "1000 K is red";
-  EXPECT_LT(luminance({incandescence(700.0).r, incandescence(700.0).g, incandescence(700.0).b}), 0.02);
+  EXPECT_GT(warm[0], 2.0 * warm[1]) << "1000 K is red";
+  EXPECT_GT(warm[1], warm[2]);
+  const Rgb crust = map(700.0);
+  EXPECT_LT(luminance({crust.r, crust.g, crust.b}), 0.02) << "below the Draper point: crust";
 }
 
 TEST(Render, TwoDimensionalViewShowsThePlaneWithYUp) {
