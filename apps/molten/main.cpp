@@ -31,6 +31,24 @@ int fail(const std::string& message) {
   return 1;
 }
 
+/// Per-frame progress of `molten render` and `molten mesh`, like run's: a line rewritten in place
+/// on a terminal, one line per twentieth of the job otherwise.
+molten::FrameJobSink frameProgress(const char* verb) {
+  const bool tty = ::isatty(STDERR_FILENO);
+  return [tty, verb](const molten::FrameJobProgress& p) {
+    const int every = std::max(1, p.total / 20);
+    if (!tty && p.done % every != 0 && p.done != p.total) return;
+    fmt::print(stderr, "{}{} frame {:>4}  {:>4}/{} done{}  elapsed {}  ETA {}{}", tty ? "\r" : "", verb, p.frame,
+               p.done, p.total, p.skipped > 0 ? fmt::format(" ({} already)", p.skipped) : std::string(),
+               duration(p.elapsedSeconds), duration(p.etaSeconds), tty ? "   " : "\n");
+    if (tty && p.done == p.total) fmt::print(stderr, "\n");
+  };
+}
+
+std::string skippedNote(int skipped) {
+  return skipped > 0 ? fmt::format("; {} already done, kept (--force redoes them)", skipped) : std::string();
+}
+
 int runCommand(const std::string& file, const std::vector<std::string>& sets,
                molten::RunOptions options) {
   auto scene = molten::loadScene(file, sets);
@@ -116,6 +134,8 @@ int main(int argc, char** argv) {
   render->add_option("--film", film, "also encode this MP4 (H.264, the cache's fps; needs ffmpeg)");
   render->add_option("--frames", frameSpan, "frames A:B, A:, :B or A (default: all written)");
   render->add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  bool force = false;
+  render->add_flag("--force", force, "render every frame again, even those this job already rendered");
   // end render
 
   // mesh: surface meshes (and optionally VDB level sets) from a cache
@@ -130,6 +150,7 @@ int main(int argc, char** argv) {
   mesh->add_option("--frames", meshFrames, "frames A:B, A:, :B or A (default: all written)");
   mesh->add_flag("--vdb", levelSets, "also write each frame's level set as surface_NNNN.vdb");
   mesh->add_option("--threads", threads, "worker threads (default: all cores)")->check(CLI::NonNegativeNumber);
+  mesh->add_flag("--force", force, "mesh every frame again, even those this job already meshed");
   // end mesh
 
   // probe: the front of a release per frame, from a cache
@@ -184,9 +205,12 @@ int main(int argc, char** argv) {
     if (height > 0) options.overrides.height = height;
     if (!film.empty()) options.film = film;
     if (!frameSpan.empty()) options.frames = frameSpan;
+    options.force = force;
+    options.progress = frameProgress("render");
     auto done = molten::renderCache(options);
     if (!done) return fail(done.error().message);
-    fmt::print("rendered frames {}..{} -> {}\n", done->firstFrame, done->lastFrame, done->directory);
+    fmt::print("rendered frames {}..{} -> {}{}\n", done->firstFrame, done->lastFrame, done->directory,
+               skippedNote(done->skipped));
     if (!done->film.empty()) fmt::print("film: {}\n", done->film);
     if (!done->warning.empty()) fmt::print(stderr, "molten: warning: {}\n", done->warning);
     return 0;
@@ -200,10 +224,13 @@ int main(int argc, char** argv) {
     if (meshRadius > 0) options.radius = meshRadius;
     if (meshVoxel > 0) options.voxel = meshVoxel;
     if (!meshFrames.empty()) options.frames = meshFrames;
+    options.force = force;
+    options.progress = frameProgress("mesh");
     auto done = molten::meshCache(options);
     if (!done) return fail(done.error().message);
-    fmt::print("meshed frames {}..{} -> {} ({:.2f} s/frame; last frame {} vertices, {} triangles)\n", done->firstFrame,
-               done->lastFrame, done->directory, done->secondsPerFrame, done->vertices, done->triangles);
+    fmt::print("meshed frames {}..{} -> {} ({:.2f} s/frame; last frame {} vertices, {} triangles){}\n",
+               done->firstFrame, done->lastFrame, done->directory, done->secondsPerFrame, done->vertices,
+               done->triangles, skippedNote(done->skipped));
     return 0;
   }  // end mesh handler
   if (probe->parsed()) {  // probe handler

@@ -1,6 +1,5 @@
 #include "pipeline/mesh_cache.h"
 
-#include <chrono>
 #include <filesystem>
 #include <system_error>
 
@@ -62,16 +61,19 @@ Result<SurfaceSettings> settingsFor(const CacheManifest& cache, const MeshOption
   return s;
 }
 
+struct MeshedSize {
+  std::size_t vertices = 0, triangles = 0;
+};
+
 Status meshOneFrame(const CacheManifest& cache, const SurfaceSettings& s, const MeshOptions& options,
-                    const std::string& out, int f, MeshSummary& summary) {
+                    const std::string& out, int f, MeshedSize& size) {
   auto frame = readCacheFrame(cacheFramePath(cache, f));
   if (!frame) return frame.error();
   const std::string levelSet = options.levelSets ? (fs::path(out) / levelSetFileName(f)).string() : std::string();
   auto mesh = meshFrame(frame.value(), s, levelSet);
   if (!mesh) return Error{fmt::format("{}: {}", cacheFramePath(cache, f), mesh.error().message)};
   if (Status w = writeMeshPly((fs::path(out) / meshFileName(f)).string(), mesh.value()); !w) return w;
-  summary.vertices = mesh->geometry.vertices.size();
-  summary.triangles = mesh->geometry.triangles.size();
+  size = {mesh->geometry.vertices.size(), mesh->geometry.triangles.size()};
   return okStatus();
 }
 
@@ -95,14 +97,34 @@ Result<MeshSummary> meshCache(const MeshOptions& options) {
   fs::create_directories(summary.directory, ec);
   if (ec) return Error{fmt::format("{}: cannot create output directory ({})", summary.directory, ec.message())};
   ThreadLimit limit(options.threads);
-  const auto start = std::chrono::steady_clock::now();
-  for (int f = span.first; f <= span.last; ++f)
-    if (Status s = meshOneFrame(cache.value(), settings.value(), options, summary.directory, f, summary); !s)
-      return s.error();
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const std::string out = summary.directory;
+  std::vector<MeshedSize> sizes(std::size_t(span.last - span.first + 1));
+  FrameJob job;
+  job.first = span.first;
+  job.last = span.last;
+  job.stampFile = (fs::path(out) / "mesh_job.json").string();
+  job.settings = {{"spacing", settings->spacing}, {"radius", settings->radius}, {"voxel", settings->voxel},
+                  {"smoothing", settings->smoothing}, {"level_sets", options.levelSets}};
+  job.force = options.force;
+  job.input = [&](int f) { return cacheFramePath(cache.value(), f); };
+  job.outputs = [&](int f) {
+    std::vector<std::string> files{(fs::path(out) / meshFileName(f)).string()};
+    if (options.levelSets) files.push_back((fs::path(out) / levelSetFileName(f)).string());
+    return files;
+  };
+  job.make = [&](int f) {
+    return meshOneFrame(cache.value(), settings.value(), options, out, f, sizes[std::size_t(f - span.first)]);
+  };
+  job.progress = options.progress;
+  auto done = runFrameJob(job);
+  if (!done) return done.error();
   summary.firstFrame = span.first;
   summary.lastFrame = span.last;
-  summary.secondsPerFrame = wall / (span.last - span.first + 1);
+  summary.vertices = sizes.back().vertices;
+  summary.triangles = sizes.back().triangles;
+  summary.meshed = done->made;
+  summary.skipped = done->skipped;
+  summary.secondsPerFrame = done->made > 0 ? done->wallSeconds / done->made : 0.0;
   return summary;
 }
 

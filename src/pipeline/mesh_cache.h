@@ -8,6 +8,7 @@
 #include "core/result.h"
 #include "io/mesh_ply.h"
 #include "io/ply.h"
+#include "pipeline/frame_jobs.h"
 #include "vdb/vdb.h"
 
 namespace molten {
@@ -37,13 +38,16 @@ struct MeshOptions {
   std::optional<std::string> frames;          ///< "A:B", "A:", ":B" or "A" (default: all written)
   bool levelSets = false;                     ///< also write surface_NNNN.vdb
   int threads = 0;                            ///< 0: all hardware threads
+  bool force = false;                         ///< redo frames this job already meshed
+  FrameJobSink progress;                      ///< after each frame (from one thread at a time)
 };
 
 struct MeshSummary {
   std::string directory;
   int firstFrame = 0, lastFrame = 0;
-  std::size_t vertices = 0, triangles = 0;  ///< of the last frame
-  double secondsPerFrame = 0.0;
+  std::size_t vertices = 0, triangles = 0;  ///< of the last frame meshed now (0 if it was skipped)
+  double secondsPerFrame = 0.0;             ///< wall time per frame meshed now
+  int meshed = 0, skipped = 0;              ///< frames meshed now, and frames this job had meshed already
 };
 
 Result<MeshSummary> meshCache(const MeshOptions& options);

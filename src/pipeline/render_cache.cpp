@@ -15,6 +15,7 @@
 #include "pipeline/run.h"
 #include "render/film.h"
 #include "render/preview.h"
+#include "material/material.h"
 #include "scene/scene.h"
 
 namespace molten {
@@ -33,22 +34,45 @@ std::optional<int> wholeNumber(const std::string& s) {
 
 std::string framePath(const CacheInfo& info, int frame) { return cacheFramePath(info, frame); }
 
-/// One box for the whole sequence, so the camera stands still through the film.
-Result<Bounds> sequenceBounds(const CacheInfo& info, FrameSpan span) {
-  std::optional<Bounds> all;
-  for (int f = span.first; f <= span.last; ++f) {
+/// What the whole film shares, from every frame the cache holds: one framing box (so the camera
+/// stands still, and frames rendered by separate calls match) and the attribute's range.
+struct FilmExtent {
+  Bounds framing;
+  std::optional<ValueRange> range;  ///< none when no frame has particles
+};
+
+Result<FilmExtent> filmExtent(const CacheInfo& info, ColorAttribute attribute) {
+  const std::size_t n = std::size_t(info.framesWritten);
+  std::vector<std::optional<Bounds>> bounds(n);
+  std::vector<std::optional<ValueRange>> ranges(n);
+  std::vector<Status> status(n, okStatus());
+  parallelFor(0, n, [&](std::size_t k) {
+    const int f = int(k) + 1;
     auto frame = readCacheFrame(framePath(info, f));
-    if (!frame) return frame.error();
-    if (frame->count == 0) continue;  // says nothing about where the material goes
+    if (!frame) { status[k] = frame.error(); return; }
+    if (frame->count == 0) return;  // says nothing about where the material goes
     auto b = frameBounds(frame.value());
-    if (!b) return Error{fmt::format("{}: {}", framePath(info, f), b.error().message)};
-    all = all ? unite(*all, b.value()) : b.value();
+    auto v = attributeValues(frame.value(), attribute);
+    if (!b || !v) { status[k] = Error{fmt::format("{}: {}", framePath(info, f), (b ? v.error() : b.error()).message)}; return; }
+    bounds[k] = b.value();
+    ranges[k] = valueRange(v.value());
+  }, 1);
+  FilmExtent film{frameBounds(ParticleFrame{}).value(), std::nullopt};
+  std::optional<Bounds> all;
+  for (std::size_t k = 0; k < n; ++k) {  // folded in frame order
+    if (!status[k]) return status[k].error();
+    if (!bounds[k]) continue;
+    all = all ? unite(*all, *bounds[k]) : *bounds[k];
+    film.range = film.range ? ValueRange{std::min(film.range->min, ranges[k]->min), std::max(film.range->max, ranges[k]->max)}
+                            : *ranges[k];
   }
-  return all ? *all : frameBounds(ParticleFrame{}).value();
+  if (all) film.framing = *all;
+  return film;
 }
 
-Result<PreviewSettings> settingsFor(const CacheInfo& info, const RenderOptions& options) {
-  auto base = parsePreviewSettings(info.preview, info.manifest, "scene.output.preview");
+Result<PreviewSettings> settingsFor(const CacheInfo& info, const RenderOptions& options, bool thermal) {
+  auto base = parsePreviewSettings(info.preview, info.manifest, "scene.output.preview",
+                                   thermal ? ColorAttribute::Temperature : ColorAttribute::Age);
   if (!base) return base.error();
   auto s = applyOverrides(base.value(), options.overrides);
   if (!s) return s.error();
@@ -59,34 +83,56 @@ Result<PreviewSettings> settingsFor(const CacheInfo& info, const RenderOptions& 
   return s;
 }
 
-/// The scene that wrote the cache, as the manifest keeps it ("scene", after --set overrides), its
-/// files found relative to "scene_file" as the run saw it.
-Result<Scene> cachedScene(const CacheInfo& info) {
-  nlohmann::json m;
+nlohmann::json manifestJson(const CacheInfo& info) {
   try {
-    m = readJsonFile(info.manifest);
-  } catch (const std::exception& e) {
-    return Error{e.what()};
+    return readJsonFile(info.manifest);
+  } catch (const std::exception&) {
+    return nlohmann::json::object();  // readCacheManifest has read it already: a race, not an input error
   }
-  if (!m.contains("scene") || !m.contains("scene_file")) return Error{fmt::format("{} names no scene", info.manifest)};
-  return parseScene(m["scene"], m.value("scene_file", std::string()));
 }
 
-Status renderFrames(const CacheInfo& info, const PreviewSettings& settings, FrameSpan span, const std::string& out,
-                    const World& world) {
-  auto framing = sequenceBounds(info, span);
-  if (!framing) return framing.error();
-  PreviewContext context{info.dimension, info.particleSpacing, framing.value(), nullptr};
-  for (int f = span.first; f <= span.last; ++f) {
-    auto frame = readCacheFrame(framePath(info, f));
-    if (!frame) return frame.error();
-    const WorldFrame posed = world.at(info.frameTimes[std::size_t(f - 1)]);
-    context.world = &posed;
-    auto image = renderPreview(frame.value(), settings, context);
-    if (!image) return Error{fmt::format("{}: {}", framePath(info, f), image.error().message)};
-    if (Status s = writePng((fs::path(out) / previewFrameName(f)).string(), image.value()); !s) return s;
-  }
-  return okStatus();
+/// The scene that wrote the cache, as the manifest keeps it ("scene", after --set overrides), its
+/// files found relative to "scene_file" as the run saw it.
+Result<Scene> cachedScene(const CacheInfo& info, const nlohmann::json& manifest) {
+  if (!manifest.contains("scene") || !manifest.contains("scene_file"))
+    return Error{fmt::format("{} names no scene", info.manifest)};
+  return parseScene(manifest["scene"], manifest.value("scene_file", std::string()));
+}
+
+nlohmann::json boundsJson(const Bounds& b) {
+  return {b.min[0], b.min[1], b.min[2], b.max[0], b.max[1], b.max[2]};
+}
+
+/// Everything that shapes the pixels, for the job stamp.
+nlohmann::json jobSettings(const PreviewSettings& s, const PreviewContext& context, bool world) {
+  nlohmann::json j = {{"attribute", colorAttributeName(s.attribute)}, {"width", s.width}, {"height", s.height},
+                      {"radius", s.radius}, {"ground", s.ground}, {"framing", boundsJson(*context.framing)},
+                      {"solidus", context.solidus}, {"world", world}};
+  if (const auto r = s.range ? s.range : context.range) j["range"] = {r->min, r->max};
+  if (s.camera)
+    j["camera"] = {s.camera->position[0], s.camera->position[1], s.camera->position[2], s.camera->lookAt[0],
+                   s.camera->lookAt[1], s.camera->lookAt[2], s.camera->up[0], s.camera->up[1], s.camera->up[2],
+                   s.camera->fovDegrees};
+  return j;
+}
+
+struct RenderJob {
+  const CacheInfo& info;
+  const PreviewSettings& settings;
+  const PreviewContext& context;
+  const World& world;
+  std::string out;
+};
+
+Status renderFrame(const RenderJob& job, int f) {
+  auto frame = readCacheFrame(framePath(job.info, f));
+  if (!frame) return frame.error();
+  const WorldFrame posed = job.world.at(job.info.frameTimes[std::size_t(f - 1)]);
+  PreviewContext context = job.context;
+  context.world = &posed;
+  auto image = renderPreview(frame.value(), job.settings, context);
+  if (!image) return Error{fmt::format("{}: {}", framePath(job.info, f), image.error().message)};
+  return writePng((fs::path(job.out) / previewFrameName(f)).string(), image.value());
 }
 
 }  // namespace
@@ -113,7 +159,9 @@ Result<RenderSummary> renderCache(const RenderOptions& options) {
     if (!parsed) return parsed.error();
     span = parsed.value();
   }
-  auto settings = settingsFor(info.value(), options);
+  const nlohmann::json manifest = manifestJson(info.value());
+  const bool thermal = manifest.contains("scene") && manifest["scene"].contains("thermal");
+  auto settings = settingsFor(info.value(), options, thermal);
   if (!settings) return settings.error();
   const std::string out = options.outputDirectory.value_or((fs::path(options.cache) / "preview").string());
   std::error_code ec;
@@ -121,17 +169,39 @@ Result<RenderSummary> renderCache(const RenderOptions& options) {
   if (ec) return Error{fmt::format("{}: cannot create the output directory ({})", out, ec.message())};
   ThreadLimit limit(options.threads);
   RenderSummary summary{out, span.first, span.last, {}, {}};
-  // The colliders come from the cached scene; a cache moved away from its scene's files renders
-  // without them rather than not at all.
+  // The colliders and the material come from the cached scene; a cache moved away from its
+  // scene's files renders without colliders rather than not at all.
   World world;
-  if (auto scene = cachedScene(info.value())) world = sceneWorld(scene.value());
-  else summary.warning = fmt::format("colliders not drawn: {}", scene.error().message);
-  if (Status s = renderFrames(info.value(), settings.value(), span, out, world); !s) return s.error();
+  double solidus = MaterialSettings{}.solidusTemperature;
+  if (auto scene = cachedScene(info.value(), manifest)) {
+    world = sceneWorld(scene.value());
+    if (scene->thermal) solidus = sceneSolidus(scene.value());
+  } else {
+    summary.warning = fmt::format("colliders not drawn: {}", scene.error().message);
+  }
+  auto film = filmExtent(info.value(), settings->attribute);
+  if (!film) return film.error();
+  const PreviewContext context{info->dimension, info->particleSpacing, film->framing, nullptr, film->range, solidus};
+  const RenderJob job{info.value(), settings.value(), context, world, out};
+  FrameJob frames;
+  frames.first = span.first;
+  frames.last = span.last;
+  frames.stampFile = (fs::path(out) / "render_job.json").string();
+  frames.settings = jobSettings(settings.value(), context, !world.empty());
+  frames.force = options.force;
+  frames.input = [&](int f) { return framePath(info.value(), f); };
+  frames.outputs = [&](int f) { return std::vector<std::string>{(fs::path(out) / previewFrameName(f)).string()}; };
+  frames.make = [&](int f) { return renderFrame(job, f); };
+  frames.progress = options.progress;
+  auto done = runFrameJob(frames);
+  if (!done) return done.error();
+  summary.rendered = done->made;
+  summary.skipped = done->skipped;
   if (options.film) {
-    auto film = encodeFilm({out, span.first, span.last - span.first + 1, info->fps, settings->width,
-                            settings->height, *options.film, (fs::path(out) / "ffmpeg.log").string()});
-    if (!film) return film.error();
-    summary.film = film.value();
+    auto encoded = encodeFilm({out, span.first, span.last - span.first + 1, info->fps, settings->width,
+                               settings->height, *options.film, (fs::path(out) / "ffmpeg.log").string()});
+    if (!encoded) return encoded.error();
+    summary.film = encoded.value();
   }
   return summary;
 }

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "core/result.h"
+#include "pipeline/frame_jobs.h"
 #include "render/preview_settings.h"
 
 namespace molten {
@@ -15,6 +16,8 @@ struct RenderOptions {
   std::optional<std::string> film;            ///< .mp4 to encode at the cache's fps
   std::optional<std::string> frames;          ///< "A:B", "A:", ":B" or "A" (default: all written)
   int threads = 0;                            ///< 0: all hardware threads
+  bool force = false;                         ///< redo frames this job already rendered
+  FrameJobSink progress;                      ///< after each frame (from one thread at a time)
 };
 
 struct RenderSummary {
@@ -22,6 +25,7 @@ struct RenderSummary {
   int firstFrame = 0, lastFrame = 0;
   std::string film;               ///< path of the film, if one was asked for
   std::string warning;            ///< non-empty: what could not be drawn, and why
+  int rendered = 0, skipped = 0;  ///< frames drawn now, and frames already drawn by this job
 };
 
 struct FrameSpan {
