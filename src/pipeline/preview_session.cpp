@@ -4,9 +4,14 @@
 #include <cmath>
 #include <filesystem>
 #include <optional>
+#include <stdexcept>
 #include <system_error>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "io/atomic_file.h"
+#include "io/strict_json.h"
 
 #include "pipeline/preview_hook.h"
 #include "pipeline/preview_world.h"
@@ -16,6 +21,20 @@
 namespace molten {
 namespace fs = std::filesystem;
 namespace {
+
+constexpr const char* kFramingFile = "framing.json";
+
+nlohmann::json boundsToJson(const Bounds& b) { return {b.min[0], b.min[1], b.min[2], b.max[0], b.max[1], b.max[2]}; }
+
+Bounds boundsFromJson(const nlohmann::json& j) {
+  if (!j.is_array() || j.size() != 6) throw std::runtime_error("expected 6 numbers per box");
+  Bounds b;
+  for (int k = 0; k < 3; ++k) {
+    b.min[k] = j.at(std::size_t(k)).get<double>();
+    b.max[k] = j.at(std::size_t(k + 3)).get<double>();
+  }
+  return b;
+}
 
 /// Box colliders with inside = true (tanks) bound where the material can spread: framing the film
 /// on them from the start keeps its camera still.
@@ -45,6 +64,10 @@ class FramePreviewSession final : public PreviewSession {
         container_(containerBounds(scene)) {}
 
   Status addFrame(int frame, const ParticleFrame& particles) override {
+    if (resumed_) {
+      resumed_ = false;
+      if (Status s = restoreFraming(); !s) return fail(frame, s.error());
+    }
     // An empty frame (a nozzle not yet flowing) says nothing about where the material will be.
     if (particles.count > 0) {
       auto bounds = frameBounds(particles);
@@ -59,6 +82,7 @@ class FramePreviewSession final : public PreviewSession {
     if (!image) return fail(frame, image.error());
     if (Status s = writePng((fs::path(frameDirectory_) / previewFrameName(frame)).string(), image.value()); !s)
       return s.error();
+    if (Status s = saveFraming(); !s) return s.error();
     if (count_ == 0) first_ = frame;
     count_ = frame - first_ + 1;
     return okStatus();
@@ -68,6 +92,7 @@ class FramePreviewSession final : public PreviewSession {
     if (frames <= 0) return;
     first_ = 1;
     count_ = frames;
+    resumed_ = true;
   }
 
   Result<std::string> finish(double fps) override {
@@ -90,6 +115,31 @@ class FramePreviewSession final : public PreviewSession {
     return unite(plan, first);
   }
 
+  /// The framing is the one state a film carries from frame to frame; it is saved with every
+  /// frame so that a resumed run frames as the uninterrupted one. Saved after the frame's PNG and
+  /// before the run's checkpoint, it may be one frame ahead of the checkpoint; updating with that
+  /// frame's bounds again changes nothing (a union, and a box that already contains them).
+  std::string framingFile() const { return (fs::path(frameDirectory_) / kFramingFile).string(); }
+
+  Status saveFraming() const {
+    if (!framing_ || !framing_->seen() || !framing_->box()) return okStatus();
+    const nlohmann::json state = {{"seen", boundsToJson(*framing_->seen())}, {"box", boundsToJson(*framing_->box())}};
+    return writeFileAtomic(framingFile(), state.dump() + "\n");
+  }
+
+  /// A run that had no preview before its interruption has no framing to continue: it starts afresh.
+  Status restoreFraming() {
+    if (!fs::exists(framingFile())) return okStatus();
+    try {
+      const nlohmann::json state = readJsonFile(framingFile());
+      framing_.emplace(boundsFromJson(state.at("seen")), boundsFromJson(state.at("box")));
+      context_.framing = *framing_->box();
+      return okStatus();
+    } catch (const std::exception& e) {
+      return Error{fmt::format("{}: cannot continue the film's framing ({})", framingFile(), e.what())};
+    }
+  }
+
   Error fail(int frame, const Error& e) const {
     return Error{fmt::format("{}: output.preview: frame {}: {}", sceneFile_, frame, e.message)};
   }
@@ -101,6 +151,7 @@ class FramePreviewSession final : public PreviewSession {
   std::string directory_, frameDirectory_, sceneFile_;
   std::optional<Bounds> container_;
   std::optional<FramingTracker> framing_;
+  bool resumed_ = false;  ///< continueAfter() was called: restore the framing at the first frame
   int first_ = 0, count_ = 0;
 };
 

@@ -89,7 +89,11 @@ Camera frameBoxTopView(const Bounds& box, int width, int height);
 class FramingTracker {
  public:
   explicit FramingTracker(std::optional<Bounds> initial = std::nullopt) : seen_(initial), box_(initial) {}
+  /// Continues a tracker from its state (a resumed run's film frames as the interrupted one did).
+  FramingTracker(std::optional<Bounds> seen, std::optional<Bounds> box) : seen_(seen), box_(box) {}
   const Bounds& update(const Bounds& frame);
+  const std::optional<Bounds>& seen() const { return seen_; }
+  const std::optional<Bounds>& box() const { return box_; }
 
  private:
   std::optional<Bounds> seen_, box_;
