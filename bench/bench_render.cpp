@@ -1,13 +1,17 @@
 // Preview renderer throughput: 100k particles (a jittered block) at 1280x720, auto-framed 3/4 view
 // with the ground plane, at 1 and 2 threads. Goal: <= 1 s per frame on 2 cores, PNG encoding included.
+// BM_RenderTerrainFrame: the same block standing on a heightfield hill (the terrain march).
 //   ./build/bench/bench_render
 #include <benchmark/benchmark.h>
 
+#include <cmath>
+#include <memory>
 #include <random>
 
 #include "core/parallel.h"
 #include "io/ply.h"
 #include "render/preview.h"
+#include "render/world.h"
 
 namespace {
 
@@ -64,6 +68,34 @@ void BM_RenderAndEncodeFrame(benchmark::State& state) {
   state.counters["particles"] = double(block().count);
 }
 BENCHMARK(BM_RenderAndEncodeFrame)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+/// A 10 m x 10 m DEM, 101 x 101 nodes: a Gaussian hill 2 m high under the block, flat around it.
+molten::World hill() {
+  const int n = 101;
+  std::vector<double> h(std::size_t(n * n));
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const double x = -4.5 + 0.1 * i, y = -4.5 + 0.1 * j;
+      h[std::size_t(j * n + i)] = 2.0 * std::exp(-(x * x + y * y) / 8.0) - 2.0;
+    }
+  molten::Collider<3> c;
+  c.shape = molten::ColliderShape::Heightfield;
+  c.terrain = std::make_shared<molten::HeightGrid>(n, n, -4.5, -4.5, 0.1, std::move(h));
+  return molten::World({c}, {});
+}
+
+void BM_RenderTerrainFrame(benchmark::State& state) {
+  const molten::ThreadLimit threads(int(state.range(0)));
+  const molten::World world = hill();
+  const molten::WorldFrame posed = world.at(0.0);
+  const molten::PreviewContext context{3, 0.02, std::nullopt, &posed};
+  for (auto _ : state) {
+    auto image = molten::renderPreview(block(), hd(), context);
+    benchmark::DoNotOptimize(image.value().rgb.data());
+  }
+  state.counters["particles"] = double(block().count);
+}
+BENCHMARK(BM_RenderTerrainFrame)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

@@ -72,13 +72,38 @@ std::optional<double> entryOfSpan(const Span& span, bool inside, double tMin, do
   return t;
 }
 
-/// A lower bound of the distance (m) from a local point to the surface, positive on the fluid's side.
-double fluidGap(const WorldSolid& s, const Vec3& local) {
-  const Collider<3>& c = s.body;
-  const double solid = c.shape == ColliderShape::Heightfield ? local[2] - c.terrain->height(local[0], local[1])
-                                                             : c.localSolidDistance(local);
-  return (c.inside ? -solid : solid) * s.stepScale;
-}
+/// A lower bound of the distance (m) from a local point to the surface, positive on the fluid's
+/// side. The terrain's bilinear height is evaluated here rather than through HeightGrid::height:
+/// the march calls it tens of times per pixel, and this form (same clamping at the grid's edges,
+/// a multiplication for the division) is the renderer's inner loop.
+class FluidGap {
+ public:
+  explicit FluidGap(const WorldSolid& s) : s_(s), sign_(s.body.inside ? -s.stepScale : s.stepScale) {
+    if (const HeightGrid* g = s.body.shape == ColliderShape::Heightfield ? s.body.terrain.get() : nullptr)
+      inverseCell_ = 1.0 / g->cell();
+  }
+
+  double operator()(const Vec3& local) const {
+    const Collider<3>& c = s_.body;
+    const double solid = c.shape == ColliderShape::Heightfield ? local[2] - height(*c.terrain, local[0], local[1])
+                                                               : c.localSolidDistance(local);
+    return sign_ * solid;
+  }
+
+ private:
+  double height(const HeightGrid& g, double x, double y) const {
+    const double u = std::clamp((x - g.x0()) * inverseCell_, 0.0, double(g.nx() - 1));
+    const double v = std::clamp((y - g.y0()) * inverseCell_, 0.0, double(g.ny() - 1));
+    const int i = std::min(int(u), g.nx() - 2), j = std::min(int(v), g.ny() - 2);
+    const double fx = u - i, fy = v - j;
+    return (g.node(i, j) * (1 - fx) + g.node(i + 1, j) * fx) * (1 - fy) +
+           (g.node(i, j + 1) * (1 - fx) + g.node(i + 1, j + 1) * fx) * fy;
+  }
+
+  const WorldSolid& s_;
+  double sign_;               ///< fluid side, times the step scale
+  double inverseCell_ = 0.0;  ///< 1/m, terrain
+};
 
 /// Box (local coordinates) that holds the surface of a shape that is marched.
 std::optional<Span> marchBounds(const Collider<3>& c, const Vec3& o, const Vec3& d) {
@@ -105,10 +130,10 @@ std::optional<Span> marchBounds(const Collider<3>& c, const Vec3& o, const Vec3&
 
 /// The crossing bracketed by a (fluid, gap ga > 0) and b (solid, gb <= 0): bisection down to a
 /// small share of the footprint, then the secant through the bracket's ends.
-double refineCrossing(const WorldSolid& s, const Vec3& o, const Vec3& d, double a, double ga, double b, double gb,
+double refineCrossing(const FluidGap& fluidGap, const Vec3& o, const Vec3& d, double a, double ga, double b, double gb,
                       double footprint) {
   for (int k = 0; k < kMaxBisections && b - a > kBracket * footprint; ++k) {
-    const double m = 0.5 * (a + b), gm = fluidGap(s, o + m * d);
+    const double m = 0.5 * (a + b), gm = fluidGap(o + m * d);
     if (gm > 0.0) a = m, ga = gm;
     else b = m, gb = gm;
   }
@@ -122,19 +147,20 @@ double refineCrossing(const WorldSolid& s, const Vec3& o, const Vec3& d, double 
 /// surface; a step that lands in the solid is refined by bisection.
 std::optional<double> march(const WorldSolid& s, const Vec3& o, const Vec3& d, double ta, double tb,
                             const Footprint& footprint) {
+  const FluidGap fluidGap(s);
   constexpr double kOverRelax = 1.6;
   const double speed = norm(d);
-  double t = ta, gap = fluidGap(s, o + t * d);
+  double t = ta, gap = fluidGap(o + t * d);
   bool fluid = gap > 0.0;
   for (int i = 0; i < kMaxMarchSteps && t < tb; ++i) {
     const double safe = std::abs(gap) / speed;
     double next = std::min(tb, t + std::max(kOverRelax * safe, footprint.at(t)));
-    double nextGap = fluidGap(s, o + next * d);
+    double nextGap = fluidGap(o + next * d);
     if ((std::abs(gap) + std::abs(nextGap)) / speed < next - t && next - t > footprint.at(t)) {
       next = std::min(tb, t + std::max(safe, footprint.at(t)));
-      nextGap = fluidGap(s, o + next * d);
+      nextGap = fluidGap(o + next * d);
     }
-    if (fluid && nextGap <= 0.0) return refineCrossing(s, o, d, t, gap, next, nextGap, footprint.at(t));
+    if (fluid && nextGap <= 0.0) return refineCrossing(fluidGap, o, d, t, gap, next, nextGap, footprint.at(t));
     fluid = fluid || nextGap > 0.0;
     t = next;
     gap = nextGap;
