@@ -1,6 +1,7 @@
 // Preview renderer throughput: 100k particles (a jittered block) at 1280x720, auto-framed 3/4 view
 // with the ground plane, at 1 and 2 threads. Goal: <= 1 s per frame on 2 cores, PNG encoding included.
-// BM_RenderTerrainFrame: the same block standing on a heightfield hill (the terrain march).
+// BM_RenderTerrainFrame: the same block standing on a heightfield hill (the terrain march, no
+// backdrop cache: every frame of a moving camera pays it).
 //   ./build/bench/bench_render
 #include <benchmark/benchmark.h>
 

@@ -61,7 +61,9 @@ class FramePreviewSession final : public PreviewSession {
         directory_(std::move(directory)),
         frameDirectory_((fs::path(directory_) / "preview").string()),
         sceneFile_(scene.file),
-        container_(containerBounds(scene)) {}
+        container_(containerBounds(scene)) {
+    context_.backdrop = &backdrop_;
+  }
 
   Status addFrame(int frame, const ParticleFrame& particles) override {
     if (resumed_) {
@@ -151,6 +153,7 @@ class FramePreviewSession final : public PreviewSession {
   std::string directory_, frameDirectory_, sceneFile_;
   std::optional<Bounds> container_;
   std::optional<FramingTracker> framing_;
+  BackdropCache backdrop_;  ///< the world behind the particles, redrawn only when the view moves
   bool resumed_ = false;  ///< continueAfter() was called: restore the framing at the first frame
   int first_ = 0, count_ = 0;
 };

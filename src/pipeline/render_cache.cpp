@@ -181,7 +181,9 @@ Result<RenderSummary> renderCache(const RenderOptions& options) {
   }
   auto film = filmExtent(info.value(), settings->attribute);
   if (!film) return film.error();
-  const PreviewContext context{info->dimension, info->particleSpacing, film->framing, nullptr, film->range, solidus};
+  BackdropCache backdrop;  // one camera for the film: still colliders are drawn once
+  const PreviewContext context{info->dimension, info->particleSpacing, film->framing, nullptr,
+                               film->range,     solidus,               &backdrop};
   const RenderJob job{info.value(), settings.value(), context, world, out};
   FrameJob frames;
   frames.first = span.first;

@@ -62,6 +62,7 @@ class Camera {
   /// Metres one pixel spans across the view at depth `depth` (camera z).
   double pixelSize(double depth) const { return orthographic_ ? metresPerPixel_ : depth / focal_; }
   const Vec3& eye() const { return eye_; }
+  friend bool operator==(const Camera&, const Camera&) = default;
 
  private:
   Camera(const Vec3& eye, const Vec3& forward, const Vec3& up, int width, int height);

@@ -193,10 +193,53 @@ double niceStep(double x) {
 
 }  // namespace
 
+std::shared_ptr<const Backdrop> BackdropCache::get(const RenderView& view, const std::function<Backdrop()>& draw) {
+  const auto same = [](const RenderView& a, const RenderView& b) {
+    return a.camera == b.camera && a.ground == b.ground && a.groundHeight == b.groundHeight &&
+           a.groundCell == b.groundCell && a.fogDistance == b.fogDistance;
+  };
+  const std::lock_guard<std::mutex> lock(mutex_);  // frames in parallel wait for the one drawing
+  if (!view_ || !same(*view_, view)) {
+    backdrop_ = std::make_shared<const Backdrop>(draw());
+    view_ = view;
+    view_->world = nullptr;
+    view_->backdrop = nullptr;
+  }
+  return backdrop_;
+}
+
+namespace {
+
+Target emptyTarget(const Camera& cam) {
+  const std::size_t n = std::size_t(cam.width()) * std::size_t(cam.height());
+  return {cam.width(), cam.height(), std::vector<Rgb>(n), std::vector<float>(n)};
+}
+
+void drawBackdropRows(Target& t, const RenderView& view, int y0, int y1) {
+  for (int y = y0; y <= y1; ++y) {
+    drawBackgroundRow(t, view, y);
+    drawWorldRow(t, view, y);
+  }
+}
+
+Backdrop drawBackdrop(const RenderView& view) {
+  Target t = emptyTarget(view.camera);
+  const int bands = (t.height + kBandRows - 1) / kBandRows;
+  parallelFor(0, std::size_t(bands), [&](std::size_t b) {
+    drawBackdropRows(t, view, int(b) * kBandRows, std::min(int(b + 1) * kBandRows, t.height) - 1);
+  }, 1);
+  return {std::move(t.colour), std::move(t.depth)};
+}
+
+}  // namespace
+
 Image renderSprites(const SpriteBatch& batch, const RenderView& view) {
   const Camera& cam = view.camera;
-  Target t{cam.width(), cam.height(), std::vector<Rgb>(std::size_t(cam.width()) * std::size_t(cam.height())),
-           std::vector<float>(std::size_t(cam.width()) * std::size_t(cam.height()))};
+  Target t = emptyTarget(cam);
+  // Colliders that move change the backdrop every frame; still ones only with the view.
+  std::shared_ptr<const Backdrop> backdrop;
+  if (view.backdrop && (!view.world || view.world->still))
+    backdrop = view.backdrop->get(view, [&view] { return drawBackdrop(view); });
   std::vector<Sprite> sprites(batch.x.size());
   parallelFor(0, sprites.size(), [&](std::size_t i) {
     const Vec3 c = cam.toCamera(Vec3{{batch.x[i], batch.y[i], batch.z[i]}});
@@ -207,9 +250,12 @@ Image renderSprites(const SpriteBatch& batch, const RenderView& view) {
   binSprites(sprites, bands, start, items);
   parallelFor(0, std::size_t(bands), [&](std::size_t b) {
     const int y0 = int(b) * kBandRows, y1 = std::min(y0 + kBandRows, t.height) - 1;
-    for (int y = y0; y <= y1; ++y) {
-      drawBackgroundRow(t, view, y);
-      drawWorldRow(t, view, y);
+    if (backdrop) {
+      const std::size_t a = t.at(0, y0), e = t.at(0, y1) + std::size_t(t.width);
+      std::copy(backdrop->colour.begin() + long(a), backdrop->colour.begin() + long(e), t.colour.begin() + long(a));
+      std::copy(backdrop->depth.begin() + long(a), backdrop->depth.begin() + long(e), t.depth.begin() + long(a));
+    } else {
+      drawBackdropRows(t, view, y0, y1);
     }
     for (std::uint32_t k = start[b]; k < start[b + 1]; ++k) drawSprite(t, cam, sprites[items[k]], batch.radius, y0, y1);
   }, 1);
@@ -293,7 +339,9 @@ Result<Image> renderPreview(const ParticleFrame& frame, const PreviewSettings& s
   const std::vector<float> zeros(z ? 0 : frame.count, 0.0f);
   const SpriteBatch batch{x->values, y->values, z ? std::span<const float>(z->values) : std::span<const float>(zeros),
                           colours, radius};
-  return renderSprites(batch, makeView(settings, framing, context.dimension, radius, context.world));
+  RenderView view = makeView(settings, framing, context.dimension, radius, context.world);
+  view.backdrop = context.backdrop;
+  return renderSprites(batch, view);
 }
 
 }  // namespace molten

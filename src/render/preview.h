@@ -4,8 +4,12 @@
 // ground plane at z = 0 where no collider is the floor, and a background gradient.
 // Rows are split into bands rasterised independently through parallelFor; each band draws its
 // particles in index order, so the image is the same at any thread count.
+#include <functional>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <span>
+#include <vector>
 
 #include "core/result.h"
 #include "io/ply.h"
@@ -17,6 +21,8 @@
 
 namespace molten {
 
+class BackdropCache;
+
 /// What the renderer draws with, beyond the particles themselves.
 struct RenderView {
   Camera camera;
@@ -25,6 +31,27 @@ struct RenderView {
   double groundCell = 0.1;       ///< m, checker square size
   double fogDistance = 1e30;     ///< m; the ground fades into the background over this distance
   const WorldFrame* world = nullptr;  ///< colliders at the frame's time (not owned; null: none)
+  BackdropCache* backdrop = nullptr;  ///< reuse of the picture behind the particles (not owned)
+};
+
+/// The picture behind the particles (sky, ground, colliders), linear, with its depths.
+struct Backdrop {
+  std::vector<Rgb> colour;
+  std::vector<float> depth;
+};
+
+/// Frames with the same view and colliders that do not move share one backdrop: the first draws
+/// it, the others copy it. A film's camera stands still for long stretches and terrain is the
+/// costliest thing in it. Frames rendered in parallel may share the cache; use one per World.
+class BackdropCache {
+ public:
+  /// The backdrop of `view`, drawn by `draw` unless the cache holds the same view's.
+  std::shared_ptr<const Backdrop> get(const RenderView& view, const std::function<Backdrop()>& draw);
+
+ private:
+  std::mutex mutex_;
+  std::optional<RenderView> view_;
+  std::shared_ptr<const Backdrop> backdrop_;
 };
 
 /// Particles ready to draw: world positions (m) and linear colours.
@@ -45,6 +72,7 @@ struct PreviewContext {
   const WorldFrame* world = nullptr;  ///< not owned; null: particles only
   std::optional<ValueRange> range;    ///< the film's colour range (settings.range wins); omitted: see colourRange
   double solidus = 0.0;               ///< K, the material's: the temperature map's glow fades below it
+  BackdropCache* backdrop = nullptr;  ///< not owned; null: every frame draws its own backdrop
 };
 
 /// Bounding box of the frame's x, y, z columns (a unit box at the origin when empty).

@@ -209,10 +209,18 @@ World::World(std::vector<Collider<3>> solids, std::vector<Collider<2>> outlines)
 }
 
 WorldFrame World::at(double time) const {
-  WorldFrame f{solids_, outlines_, hasFloor()};
+  WorldFrame f{solids_, outlines_, hasFloor(), still()};
   for (WorldSolid& s : f.solids) s.body.advance(time);  // from rest (clock 0) to `time`
   for (Collider<2>& c : f.outlines) c.advance(time);
   return f;
+}
+
+bool World::still() const {
+  for (const WorldSolid& s : solids_)
+    if (!s.body.motion.keys.empty() || squaredNorm(s.body.velocity) > 0.0) return false;
+  for (const Collider<2>& c : outlines_)
+    if (!c.motion.keys.empty() || squaredNorm(c.velocity) > 0.0) return false;
+  return true;
 }
 
 bool World::hasFloor() const {

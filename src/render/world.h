@@ -30,6 +30,7 @@ struct WorldFrame {
   std::vector<WorldSolid> solids;     ///< 3D scenes
   std::vector<Collider<2>> outlines;  ///< 2D scenes
   bool floor = false;                 ///< World::hasFloor()
+  bool still = true;                  ///< no collider moves: every frame's poses are these
 };
 
 /// The scene's colliders at t = 0, built once per film; at(t) poses them for a frame.
@@ -43,6 +44,8 @@ class World {
   /// True when a collider is the floor (an upward plane, a terrain or a tank), which then
   /// replaces the checker ground.
   bool hasFloor() const;
+  /// True when no collider has keyframes or a velocity.
+  bool still() const;
   bool empty() const { return solids_.empty() && outlines_.empty(); }
 
  private:

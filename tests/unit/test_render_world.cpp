@@ -240,6 +240,46 @@ TEST(RenderWorld, SameImageAtAnyThreadCount) {
   EXPECT_EQ(serial.rgb, render(flow, s, &posed).rgb);
 }
 
+TEST(RenderWorld, StillCollidersAreDrawnOnceAndMovingOnesEveryFrame) {
+  const World world({terrain()}, {});
+  const WorldFrame posed = world.at(0.0);
+  const PreviewSettings s = view(Vec3{{1.0, -3.0, 2.0}}, Vec3{});
+  BackdropCache cache;
+  PreviewContext cached{3, 0.06, Bounds{Vec3{{-1.0, -1.0, -0.2}}, Vec3{{1.0, 1.0, 0.6}}}, &posed};
+  cached.backdrop = &cache;
+  const std::vector<Vec3> a = {Vec3{{0.0, 0.0, 0.6}}}, b = {Vec3{{0.2, 0.1, 0.6}}};
+  // Byte for byte what each frame draws alone.
+  EXPECT_EQ(renderPreview(particles(a), s, cached).value().rgb, render(a, s, &posed).rgb);
+  EXPECT_EQ(renderPreview(particles(b), s, cached).value().rgb, render(b, s, &posed).rgb);
+  int draws = 0;
+  const auto draw = [&draws] { ++draws; return Backdrop{}; };
+  RenderView one = makeView(s, *cached.framing, 3, 0.03, &posed), other = one;
+  other.fogDistance *= 2.0;
+  BackdropCache counting;
+  counting.get(one, draw);
+  counting.get(one, draw);
+  EXPECT_EQ(draws, 1) << "the same view: drawn once";
+  counting.get(other, draw);
+  EXPECT_EQ(draws, 2) << "another view: drawn again";
+  // A keyframed ball is drawn at each frame's pose even with a cache.
+  Collider<3> ball;
+  ball.shape = ColliderShape::Sphere;
+  ball.radius = 0.3;
+  ball.motion.keys = {{0.0, Vec3{}, Vec3{}}, {1.0, Vec3{{1.0, 0.0, 0.0}}, Vec3{}}};
+  ball.advance(0.0);
+  const World moving({ball}, {});
+  const WorldFrame early = moving.at(0.0), late = moving.at(1.0);
+  EXPECT_FALSE(early.still);
+  BackdropCache movingCache;
+  PreviewContext first = cached, second = cached;
+  first.world = &early;
+  second.world = &late;
+  first.backdrop = second.backdrop = &movingCache;
+  EXPECT_EQ(renderPreview(particles(a), s, first).value().rgb, render(a, s, &early).rgb);
+  EXPECT_EQ(renderPreview(particles(a), s, second).value().rgb, render(a, s, &late).rgb);
+  EXPECT_NE(render(a, s, &early).rgb, render(a, s, &late).rgb);
+}
+
 TEST(RenderWorld, FrameTimeComesFromTheFrameElseTheFrameRate) {
   ParticleFrame f;
   f.comments = {"molten particle cache", "frame 12", "time 0.51875"};
