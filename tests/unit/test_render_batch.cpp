@@ -17,6 +17,7 @@
 #include "pipeline/mesh_cache.h"
 #include "pipeline/render_cache.h"
 #include "pipeline/run.h"
+#include "scene/scene.h"
 #include "render/film.h"
 
 namespace molten {
@@ -191,6 +192,35 @@ TEST(RenderBatch, RenderColoursEveryFrameWithTheCachesRange) {
   const std::string a = fileBytes(dir / "preview" / previewFrameName(1));
   EXPECT_NE(a, fileBytes(dir / "preview" / previewFrameName(3))) << "the particle is in the picture";
   EXPECT_EQ(a, fileBytes(dir / "preview" / previewFrameName(2)));
+  fs::remove_all(dir);
+}
+
+TEST(RenderBatch, RenderDrawsTheCachedScenesColliders) {
+  // lava_flow's slope is a plane collider: molten render re-reads the scene from the manifest and
+  // draws it; a manifest that names no scene gets the particles alone and a warning.
+  auto scene = loadScene(std::string(MOLTEN_SOURCE_DIR) + "/scenes/lava_flow.json");
+  ASSERT_TRUE(scene.ok()) << scene.error().message;
+  const fs::path dir = scratch("world");
+  RunOptions run;
+  run.outputDirectory = (dir / "cache").string();
+  run.frames = 6;
+  ASSERT_TRUE(runScene(scene.value(), run, nullptr).ok());
+  RenderOptions o;
+  o.cache = (dir / "cache").string();
+  o.overrides.width = 96;
+  o.overrides.height = 64;
+  o.outputDirectory = (dir / "with").string();
+  auto with = renderCache(o);
+  ASSERT_TRUE(with.ok()) << with.error().message;
+  EXPECT_EQ(with->warning, "");
+  nlohmann::json manifest = nlohmann::json::parse(fileBytes(dir / "cache" / "manifest.json"));
+  manifest.erase("scene_file");
+  ASSERT_TRUE(writeFileAtomic((dir / "cache" / "manifest.json").string(), manifest.dump()).ok());
+  o.outputDirectory = (dir / "without").string();
+  auto without = renderCache(o);
+  ASSERT_TRUE(without.ok()) << without.error().message;
+  EXPECT_NE(without->warning.find("colliders not drawn"), std::string::npos) << without->warning;
+  EXPECT_FALSE(fileBytes(dir / "with" / previewFrameName(6)) == fileBytes(dir / "without" / previewFrameName(6)));
   fs::remove_all(dir);
 }
 
