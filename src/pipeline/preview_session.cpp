@@ -4,17 +4,37 @@
 #include <cmath>
 #include <filesystem>
 #include <optional>
+#include <stdexcept>
 #include <system_error>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "io/atomic_file.h"
+#include "io/strict_json.h"
 
 #include "pipeline/preview_hook.h"
+#include "pipeline/preview_world.h"
 #include "render/film.h"
 #include "render/preview.h"
 
 namespace molten {
 namespace fs = std::filesystem;
 namespace {
+
+constexpr const char* kFramingFile = "framing.json";
+
+nlohmann::json boundsToJson(const Bounds& b) { return {b.min[0], b.min[1], b.min[2], b.max[0], b.max[1], b.max[2]}; }
+
+Bounds boundsFromJson(const nlohmann::json& j) {
+  if (!j.is_array() || j.size() != 6) throw std::runtime_error("expected 6 numbers per box");
+  Bounds b;
+  for (int k = 0; k < 3; ++k) {
+    b.min[k] = j.at(std::size_t(k)).get<double>();
+    b.max[k] = j.at(std::size_t(k + 3)).get<double>();
+  }
+  return b;
+}
 
 /// Box colliders with inside = true (tanks) bound where the material can spread: framing the film
 /// on them from the start keeps its camera still.
@@ -30,28 +50,26 @@ std::optional<Bounds> containerBounds(const Scene& scene) {
   return box;
 }
 
-/// The lowest floor-like plane collider (normal along +z) is where the ground belongs.
-std::optional<double> floorHeight(const Scene& scene) {
-  std::optional<double> height;
-  for (const ColliderDesc& c : scene.colliders) {
-    const double n = std::hypot(c.normal[0], c.normal[1], c.normal[2]);
-    if (c.shape != ColliderShape::Plane || scene.dimension != 3 || !(c.normal[2] > 0.9999 * n)) continue;
-    height = height ? std::min(*height, c.point[2]) : c.point[2];
-  }
-  return height;
-}
-
 class FramePreviewSession final : public PreviewSession {
  public:
   FramePreviewSession(const Scene& scene, PreviewSettings settings, std::string directory)
       : settings_(std::move(settings)),
-        context_{scene.dimension, scene.particleSpacing, std::nullopt, floorHeight(scene)},
+        context_{scene.dimension, scene.particleSpacing, std::nullopt, nullptr,
+                 physicalRange(scene, settings_.attribute), sceneSolidus(scene)},
+        world_(sceneWorld(scene)),
+        fps_(scene.time.fps),
         directory_(std::move(directory)),
         frameDirectory_((fs::path(directory_) / "preview").string()),
         sceneFile_(scene.file),
-        container_(containerBounds(scene)) {}
+        container_(containerBounds(scene)) {
+    context_.backdrop = &backdrop_;
+  }
 
   Status addFrame(int frame, const ParticleFrame& particles) override {
+    if (resumed_) {
+      resumed_ = false;
+      if (Status s = restoreFraming(); !s) return fail(frame, s.error());
+    }
     // An empty frame (a nozzle not yet flowing) says nothing about where the material will be.
     if (particles.count > 0) {
       auto bounds = frameBounds(particles);
@@ -59,10 +77,14 @@ class FramePreviewSession final : public PreviewSession {
       if (!framing_) framing_.emplace(initialFraming(bounds.value()));
       context_.framing = framing_->update(bounds.value());
     }
+    const WorldFrame world = world_.at(frameTime(particles, frame, fps_));
+    context_.world = &world;
     auto image = renderPreview(particles, settings_, context_);
+    context_.world = nullptr;
     if (!image) return fail(frame, image.error());
     if (Status s = writePng((fs::path(frameDirectory_) / previewFrameName(frame)).string(), image.value()); !s)
       return s.error();
+    if (Status s = saveFraming(); !s) return s.error();
     if (count_ == 0) first_ = frame;
     count_ = frame - first_ + 1;
     return okStatus();
@@ -72,6 +94,7 @@ class FramePreviewSession final : public PreviewSession {
     if (frames <= 0) return;
     first_ = 1;
     count_ = frames;
+    resumed_ = true;
   }
 
   Result<std::string> finish(double fps) override {
@@ -94,15 +117,44 @@ class FramePreviewSession final : public PreviewSession {
     return unite(plan, first);
   }
 
+  /// The framing is the one state a film carries from frame to frame; it is saved with every
+  /// frame so that a resumed run frames as the uninterrupted one. Saved after the frame's PNG and
+  /// before the run's checkpoint, it may be one frame ahead of the checkpoint; updating with that
+  /// frame's bounds again changes nothing (a union, and a box that already contains them).
+  std::string framingFile() const { return (fs::path(frameDirectory_) / kFramingFile).string(); }
+
+  Status saveFraming() const {
+    if (!framing_ || !framing_->seen() || !framing_->box()) return okStatus();
+    const nlohmann::json state = {{"seen", boundsToJson(*framing_->seen())}, {"box", boundsToJson(*framing_->box())}};
+    return writeFileAtomic(framingFile(), state.dump() + "\n");
+  }
+
+  /// A run that had no preview before its interruption has no framing to continue: it starts afresh.
+  Status restoreFraming() {
+    if (!fs::exists(framingFile())) return okStatus();
+    try {
+      const nlohmann::json state = readJsonFile(framingFile());
+      framing_.emplace(boundsFromJson(state.at("seen")), boundsFromJson(state.at("box")));
+      context_.framing = *framing_->box();
+      return okStatus();
+    } catch (const std::exception& e) {
+      return Error{fmt::format("{}: cannot continue the film's framing ({})", framingFile(), e.what())};
+    }
+  }
+
   Error fail(int frame, const Error& e) const {
     return Error{fmt::format("{}: output.preview: frame {}: {}", sceneFile_, frame, e.message)};
   }
 
   PreviewSettings settings_;
   PreviewContext context_;
+  World world_;
+  double fps_;
   std::string directory_, frameDirectory_, sceneFile_;
   std::optional<Bounds> container_;
   std::optional<FramingTracker> framing_;
+  BackdropCache backdrop_;  ///< the world behind the particles, redrawn only when the view moves
+  bool resumed_ = false;  ///< continueAfter() was called: restore the framing at the first frame
   int first_ = 0, count_ = 0;
 };
 
@@ -127,7 +179,8 @@ Status checkPreviewSettings(const Scene& scene) {
 }
 
 Result<std::unique_ptr<PreviewSession>> makePreviewSession(const Scene& scene, const std::string& directory) {
-  auto settings = parsePreviewSettings(scene.output.previewJson, scene.file);
+  auto settings = parsePreviewSettings(scene.output.previewJson, scene.file, "output.preview",
+                                      scene.thermal ? ColorAttribute::Temperature : ColorAttribute::Age);
   if (!settings) return settings.error();
   if (Status s = checkForScene(scene, settings.value()); !s) return s.error();
   const fs::path frames = fs::path(directory) / "preview";

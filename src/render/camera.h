@@ -59,7 +59,10 @@ class Camera {
   int width() const { return width_; }
   int height() const { return height_; }
   bool orthographicView() const { return orthographic_; }
+  /// Metres one pixel spans across the view at depth `depth` (camera z).
+  double pixelSize(double depth) const { return orthographic_ ? metresPerPixel_ : depth / focal_; }
   const Vec3& eye() const { return eye_; }
+  friend bool operator==(const Camera&, const Camera&) = default;
 
  private:
   Camera(const Vec3& eye, const Vec3& forward, const Vec3& up, int width, int height);
@@ -87,7 +90,11 @@ Camera frameBoxTopView(const Bounds& box, int width, int height);
 class FramingTracker {
  public:
   explicit FramingTracker(std::optional<Bounds> initial = std::nullopt) : seen_(initial), box_(initial) {}
+  /// Continues a tracker from its state (a resumed run's film frames as the interrupted one did).
+  FramingTracker(std::optional<Bounds> seen, std::optional<Bounds> box) : seen_(seen), box_(box) {}
   const Bounds& update(const Bounds& frame);
+  const std::optional<Bounds>& seen() const { return seen_; }
+  const std::optional<Bounds>& box() const { return box_; }
 
  private:
   std::optional<Bounds> seen_, box_;

@@ -1,10 +1,15 @@
 #pragma once
 // The built-in preview renderer: particles as Lambert-shaded spheres (exact ray-sphere hits in a
-// depth buffer), an optional checkered ground plane at z = 0 and a background gradient.
+// depth buffer), the scene's colliders (render/world.h) in the same depth buffer, a checkered
+// ground plane at z = 0 where no collider is the floor, and a background gradient.
 // Rows are split into bands rasterised independently through parallelFor; each band draws its
 // particles in index order, so the image is the same at any thread count.
+#include <functional>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <span>
+#include <vector>
 
 #include "core/result.h"
 #include "io/ply.h"
@@ -12,8 +17,11 @@
 #include "render/colormap.h"
 #include "render/image.h"
 #include "render/preview_settings.h"
+#include "render/world.h"
 
 namespace molten {
+
+class BackdropCache;
 
 /// What the renderer draws with, beyond the particles themselves.
 struct RenderView {
@@ -22,6 +30,28 @@ struct RenderView {
   double groundHeight = 0.0;     ///< m, z of the ground plane
   double groundCell = 0.1;       ///< m, checker square size
   double fogDistance = 1e30;     ///< m; the ground fades into the background over this distance
+  const WorldFrame* world = nullptr;  ///< colliders at the frame's time (not owned; null: none)
+  BackdropCache* backdrop = nullptr;  ///< reuse of the picture behind the particles (not owned)
+};
+
+/// The picture behind the particles (sky, ground, colliders), linear, with its depths.
+struct Backdrop {
+  std::vector<Rgb> colour;
+  std::vector<float> depth;
+};
+
+/// Frames with the same view and colliders that do not move share one backdrop: the first draws
+/// it, the others copy it. A film's camera stands still for long stretches and terrain is the
+/// costliest thing in it. Frames rendered in parallel may share the cache; use one per World.
+class BackdropCache {
+ public:
+  /// The backdrop of `view`, drawn by `draw` unless the cache holds the same view's.
+  std::shared_ptr<const Backdrop> get(const RenderView& view, const std::function<Backdrop()>& draw);
+
+ private:
+  std::mutex mutex_;
+  std::optional<RenderView> view_;
+  std::shared_ptr<const Backdrop> backdrop_;
 };
 
 /// Particles ready to draw: world positions (m) and linear colours.
@@ -33,23 +63,29 @@ struct SpriteBatch {
 
 Image renderSprites(const SpriteBatch& batch, const RenderView& view);
 
-/// What a frame alone does not say: the scene's dimension and spacing, and (for films) a fixed
-/// framing box.
+/// What a frame alone does not say: the scene's dimension and spacing, and for films a fixed
+/// framing box, the colliders at the frame's time and one colour range for every frame.
 struct PreviewContext {
   int dimension = 3;
-  double particleSpacing = 0.05;  ///< m
-  std::optional<Bounds> framing;  ///< omitted: the frame's own bounding box
-  std::optional<double> groundHeight;  ///< m; omitted: z = 0, lowered to pass under the framing box
+  double particleSpacing = 0.05;      ///< m
+  std::optional<Bounds> framing;      ///< omitted: the frame's own bounding box
+  const WorldFrame* world = nullptr;  ///< not owned; null: particles only
+  std::optional<ValueRange> range;    ///< the film's colour range (settings.range wins); omitted: see colourRange
+  double solidus = 0.0;               ///< K, the material's: the temperature map's glow fades below it
+  BackdropCache* backdrop = nullptr;  ///< not owned; null: every frame draws its own backdrop
 };
 
 /// Bounding box of the frame's x, y, z columns (a unit box at the origin when empty).
 Result<Bounds> frameBounds(const ParticleFrame& frame);
 /// The attribute per particle ("speed" from vx, vy, vz); an error names the missing column.
 Result<std::vector<float>> attributeValues(const ParticleFrame& frame, ColorAttribute attribute);
-/// The range a frame's colours use: the settings' range, else the data's (see ValueRange).
-ValueRange colourRange(const PreviewSettings& settings, std::span<const float> values);
+/// The range a frame's colours use: the settings' range, else the film's, else (a frame alone)
+/// kIncandescenceSpan for temperature and the frame's own min..max otherwise.
+ValueRange colourRange(const PreviewSettings& settings, const std::optional<ValueRange>& film,
+                       std::span<const float> values);
+/// The camera and what surrounds the particles; the checker ground only where no collider is the floor.
 RenderView makeView(const PreviewSettings& settings, const Bounds& framing, int dimension, double radius,
-                    std::optional<double> groundHeight = std::nullopt);
+                    const WorldFrame* world = nullptr);
 
 /// One frame, start to finish: attribute, colours, camera, pixels.
 Result<Image> renderPreview(const ParticleFrame& frame, const PreviewSettings& settings,
