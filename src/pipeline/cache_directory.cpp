@@ -28,8 +28,8 @@ std::vector<std::string> cacheFiles(const std::string& directory) {
   const fs::path dir(directory);
   std::vector<std::string> out;
   matching(dir, std::regex(R"(manifest\.json|checkpoint\.bin|frame_\d+\.(ply|vdb)|preview\.mp4)"), out);
-  matching(dir / "preview", std::regex(R"(frame_\d+\.png)"), out);
-  matching(dir / "mesh", std::regex(R"(surface_\d+\.(ply|vdb))"), out);
+  matching(dir / "preview", std::regex(R"(frame_\d+\.png|framing\.json|render_job\.json)"), out);
+  matching(dir / "mesh", std::regex(R"(surface_\d+\.(ply|vdb)|mesh_job\.json)"), out);
   std::sort(out.begin(), out.end());
   return out;
 }

@@ -8,7 +8,8 @@
 namespace molten {
 
 /// The files of a cache in `directory`: manifest.json, checkpoint.bin, frame_NNNN.ply|vdb,
-/// preview/frame_NNNN.png, preview.mp4, mesh/surface_NNNN.ply|vdb. Empty when there is none.
+/// preview.mp4, preview/frame_NNNN.png, framing.json and render_job.json, mesh/surface_NNNN.ply|vdb
+/// and mesh_job.json. Empty when there is none.
 std::vector<std::string> cacheFiles(const std::string& directory);
 /// Removes the files of an earlier cache except those the new run has written (`keep`, by name).
 void removeCacheFiles(const std::vector<std::string>& files, const std::vector<std::string>& keep);
