@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iterator>
 #include <random>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -105,7 +106,10 @@ TEST(RenderBatch, RenderKeepsItsFramesUnlessForcedOrTheirCacheFrameChanged) {
   EXPECT_EQ(times(out, pngs), made) << "nothing rewritten";
 
   // A re-simulated frame 2 is newer than its picture: only it is drawn again.
-  fs::last_write_time(dir / frameFileName(2), fs::file_time_type::clock::now());
+  // (Newer than its picture by a millisecond, and the redraw 50 ms later: file times come from the
+  // kernel's coarse clock, which can lag clock::now() by a few milliseconds.)
+  fs::last_write_time(dir / frameFileName(2), made[1] + std::chrono::milliseconds(1));
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
   auto changed = renderCache(o);
   ASSERT_TRUE(changed.ok());
   EXPECT_EQ(changed->rendered, 1);
