@@ -91,7 +91,7 @@ molten_layer(molten_pipeline SOURCES ${PIPELINE_SOURCES}
              DEPS molten_scene molten_io molten_render molten_vdb PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_definitions(molten_pipeline PRIVATE MOLTEN_VERSION="${PROJECT_VERSION}")
 
-add_executable(molten apps/molten/main.cpp)
+add_executable(molten apps/molten/main.cpp apps/molten/wedge_command.cpp)
 target_link_libraries(molten PRIVATE molten_pipeline CLI11::CLI11 fmt::fmt)
 
 if(MOLTEN_BUILD_TESTS)

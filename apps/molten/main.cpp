@@ -17,6 +17,7 @@
 #include "pipeline/render_cache.h"
 #include "pipeline/run.h"
 #include "scene/scene.h"
+#include "wedge_command.h"
 
 namespace {
 
@@ -176,9 +177,11 @@ int main(int argc, char** argv) {
   // end probe
 
   app.add_subcommand("keys", "print the reference of model keys (units, ranges, defaults)");
+  molten_cli::WedgeCommand* wedge = molten_cli::addWedgeCommand(app);  // wedges (docs/wedges.md)
 
   CLI11_PARSE(app, argc, argv);
 
+  if (molten_cli::wedgeParsed(wedge)) return molten_cli::runWedgeCommand(wedge);
   if (maxParticles > 0.0) sets.push_back(fmt::format("max_particles={}", maxParticles));
   if (run->parsed()) {
     molten::RunOptions options;
@@ -190,6 +193,7 @@ int main(int argc, char** argv) {
     options.preview = preview;
     options.resume = resume || resumeChanged;
     options.resumeChanged = resumeChanged;
+    options.overrides = sets;
     return runCommand(file, sets, options);
   }
   if (validate->parsed()) {

@@ -227,6 +227,7 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
     first = done.value() + 1;
     manifest.json["frames_planned"] = frames;
   }
+  if (!options.overrides.empty()) manifest.json["overrides"] = options.overrides;  // wedges: what made this variant
   std::unique_ptr<PreviewSession> preview;
   if (scene.output.preview || options.preview) {
     auto made = makePreviewSession(scene, dir);

@@ -21,6 +21,7 @@ struct RunOptions {
   bool resumeChanged = false;                  ///< allow resuming with a changed scene (e.g. substeps)
   bool overwrite = false;                      ///< replace a cache already in the directory
   bool strict = false;                         ///< warnings (checkRun) are errors
+  std::vector<std::string> overrides;          ///< the --set assignments, recorded in the manifest
   const std::atomic<bool>* stop = nullptr;     ///< set asynchronously to stop after a frame
 };
 
