@@ -11,6 +11,7 @@ PACKAGES=(
   ffmpeg
   pybind11-dev python3-dev python3-numpy python3-pytest blender xvfb xauth
   libopenvdb-dev libboost-iostreams-dev zlib1g-dev
+  slurm-wlm slurm-client munge
 )
 
 SUDO=""

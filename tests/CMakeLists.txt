@@ -47,6 +47,16 @@ set_tests_properties(regression.scenes_write_readable_caches regression.bad_inpu
                      regression.limits_and_cache_safety regression.main_job_lava_flow_meets_the_boulder_and_cools
                      PROPERTIES LABELS regression)
 
+# --- wedges (issue 20, docs/wedges.md): local runs and bad input; then a real single-node Slurm ---
+add_test(NAME regression.wedge_local_runs_resumes_and_collects
+         COMMAND ${SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/regression/check_wedge.py $<TARGET_FILE:molten> ${PROJECT_SOURCE_DIR})
+add_test(NAME regression.wedge_slurm_array_on_a_local_cluster
+         COMMAND ${SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/regression/check_wedge_slurm.py $<TARGET_FILE:molten> ${PROJECT_SOURCE_DIR})
+set_tests_properties(regression.wedge_local_runs_resumes_and_collects regression.wedge_slurm_array_on_a_local_cluster
+                     PROPERTIES LABELS regression TIMEOUT 120)
+set_tests_properties(regression.wedge_slurm_array_on_a_local_cluster PROPERTIES SKIP_RETURN_CODE 77)
+# --- end wedges ---
+
 # --- terrain: the volcano demo follows the DEM's steepest descent (issue 7) ---
 add_test(NAME regression.volcano_flow_follows_steepest_descent
          COMMAND ${SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/regression/check_volcano_flow.py $<TARGET_FILE:molten> ${PROJECT_SOURCE_DIR})

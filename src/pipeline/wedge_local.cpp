@@ -62,6 +62,7 @@ void refresh(Running& r) {
 }
 
 std::string progressLine(const Running& r) {
+  if (r.state.framesPlanned == 0) return fmt::format("  {}  starting  elapsed {}", r.variant->name, duration(since(r.started)));
   return fmt::format("  {}  frame {}/{}  elapsed {}  ETA {}", r.variant->name, r.state.framesWritten,
                      r.state.framesPlanned, duration(since(r.started)), r.eta < 0 ? "?" : duration(r.eta));
 }
@@ -79,9 +80,11 @@ class Display {
       clear();
       for (const std::string& l : lines) std::fprintf(stderr, "%s\033[K\n", l.c_str());
       drawn_ = int(lines.size());
-    } else if (force || since(last_) > 10.0) {  // logs: a snapshot every 10 s
+    } else if (since(last_) > 10.0) {  // logs: a snapshot every 10 s
       for (const std::string& l : lines) std::fprintf(stderr, "%s\n", l.c_str());
       last_ = Clock::now();
+    } else if (force) {
+      std::fprintf(stderr, "%s\n", lines.back().c_str());
     }
     std::fflush(stderr);
   }
@@ -96,99 +99,139 @@ class Display {
   Clock::time_point last_ = Clock::now();
 };
 
+/// The scheduler of one `wedge run`: a queue of variants, the running children, the display.
+class LocalRun {
+ public:
+  LocalRun(const Wedge& w, const LocalRunOptions& o, const fs::path& logs)
+      : w_(w), o_(o), logs_(logs), display_(::isatty(STDERR_FILENO)),
+        threads_(o.threads.value_or(w.threads)), jobs_(std::max(1, o.jobs)) {}
+
+  LocalRunResult result;
+
+  void enqueue(const Variant& v) {
+    const VariantState s = variantState(v);
+    if (s.status == "complete" || s.status == "diverged") {  // finished: a rerun would end the same way
+      ++(s.status == "complete" ? result.skipped : result.failed);
+      display_.event(fmt::format("{}: {} ({} frames), skipped", v.name, s.status, s.framesWritten));
+      return;
+    }
+    queue_.emplace_back(&v, variantStart(s));
+  }
+
+  void loop() {
+    total_ = queue_.size();
+    while (!running_.empty() || (!queue_.empty() && !stopping())) {
+      while (!stopping() && !queue_.empty() && int(running_.size()) < jobs_)
+        start();
+      if (stopping())
+        for (auto& [pid, r] : running_)
+          if (!r.signalled) r.signalled = ::kill(pid, SIGINT) == 0;  // it stops after its current frame
+      int status = 0;
+      const pid_t done = ::waitpid(-1, &status, WNOHANG);
+      if (done > 0 && running_.count(done)) {
+        finish(done, exitCodeOf(status));
+        display_.live(snapshot(), true);
+        continue;
+      }
+      display_.live(snapshot(), false);
+      std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    }
+    if (stopping()) result.interrupted += int(queue_.size());
+  }
+
+ private:
+  bool stopping() const { return o_.stop && o_.stop->load(); }
+
+  void start() {
+    auto [v, how] = queue_.front();
+    queue_.pop_front();
+    Running r;
+    r.variant = v;
+    r.started = Clock::now();
+    r.framesAtStart = variantState(*v).framesWritten;
+    r.log = (logs_ / (v->name + ".log")).string();
+    auto pid = spawnLogged(variantCommand(w_, *v, o_.molten, threads_, how), r.log);
+    if (!pid) {  // counted as failed; the running variants go on
+      ++result.failed;
+      display_.event(fmt::format("{}: failed to start ({})", v->name, pid.error().message));
+      return;
+    }
+    display_.event(fmt::format("{}: {} ({})", v->name, how == VariantStart::Resume ? "resuming" : "started",
+                               fmt::join(v->overrides, " ")));
+    running_.emplace(pid.value(), r);
+  }
+
+  void finish(pid_t pid, int code) {
+    Running& r = running_.at(pid);
+    refresh(r);
+    const double seconds = since(r.started);
+    if (code == 0) {
+      ++result.complete;
+      durations_.push_back(seconds);
+      display_.event(fmt::format("{}: complete ({} frames in {})", r.variant->name, r.state.framesWritten,
+                                 duration(seconds)));
+    } else if (code == 130) {
+      ++result.interrupted;
+      display_.event(fmt::format("{}: interrupted after frame {}; `molten wedge run` again resumes it",
+                                 r.variant->name, r.state.framesWritten));
+    } else {
+      ++result.failed;
+      display_.event(fmt::format("{}: failed (exit {}): {} (log: {})", r.variant->name, code, lastLine(r.log), r.log));
+    }
+    running_.erase(pid);
+  }
+
+  /// A line per running variant, then the wedge's: the remaining frames of the running variants
+  /// at their own pace plus the queued ones at the mean variant time, over the jobs.
+  std::vector<std::string> snapshot() {
+    std::vector<std::string> lines;
+    double remaining = 0.0, estimate = 0.0;
+    int estimated = 0;
+    for (auto& [pid, r] : running_) {
+      refresh(r);
+      lines.push_back(progressLine(r));
+      if (r.eta < 0) continue;
+      remaining += r.eta;
+      estimate += since(r.started) + r.eta;
+      ++estimated;
+    }
+    double mean = 0.0;
+    for (double d : durations_) mean += d / double(durations_.size());
+    if (durations_.empty() && estimated > 0) mean = estimate / estimated;
+    const double eta = (remaining + mean * double(queue_.size())) / double(jobs_);
+    const bool known = (mean > 0 || queue_.empty()) && estimated == int(running_.size());
+    lines.push_back(fmt::format("wedge {}: {} of {} done, {} running, {} queued, elapsed {}, ETA {}", w_.name,
+                                total_ - queue_.size() - running_.size(), total_, running_.size(), queue_.size(),
+                                duration(since(began_)), known ? duration(eta) : "?"));
+    return lines;
+  }
+
+  const Wedge& w_;
+  const LocalRunOptions& o_;
+  fs::path logs_;
+  Display display_;
+  int threads_, jobs_;
+  std::deque<std::pair<const Variant*, VariantStart>> queue_;
+  std::size_t total_ = 0;
+  std::map<pid_t, Running> running_;
+  std::vector<double> durations_;
+  Clock::time_point began_ = Clock::now();
+};
+
 }  // namespace
 
 Result<LocalRunResult> runWedgeLocally(const Wedge& w, const std::vector<Variant>& variants,
                                        const LocalRunOptions& options) {
   const auto started = Clock::now();
-  LocalRunResult result;
   const fs::path logs = fs::path(w.directory) / "logs";
   std::error_code ec;
   fs::create_directories(logs, ec);
   if (ec) return Error{fmt::format("{}: cannot create the wedge directory ({})", logs.string(), ec.message())};
-  Display display(::isatty(STDERR_FILENO));
-  std::deque<std::pair<const Variant*, VariantStart>> queue;
-  for (const Variant& v : variants) {
-    const VariantState s = variantState(v);
-    if (s.status == "complete" || s.status == "diverged") {
-      ++(s.status == "complete" ? result.skipped : result.failed);
-      display.event(fmt::format("{}: {} ({} frames), skipped", v.name, s.status, s.framesWritten));
-      continue;
-    }
-    queue.emplace_back(&v, variantStart(s));
-  }
-  const int threads = options.threads.value_or(w.threads);
-  const int jobs = std::max(1, options.jobs);
-  const std::size_t total = queue.size();
-  std::map<pid_t, Running> running;
-  std::vector<double> durations;
-  auto stopping = [&] { return options.stop && options.stop->load(); };
-  while (!running.empty() || (!queue.empty() && !stopping())) {
-    while (!stopping() && !queue.empty() && int(running.size()) < jobs) {
-      auto [v, start] = queue.front();
-      queue.pop_front();
-      Running r;
-      r.variant = v;
-      r.started = Clock::now();
-      r.framesAtStart = variantState(*v).framesWritten;
-      r.log = (logs / (v->name + ".log")).string();
-      auto pid = spawnLogged(variantCommand(w, *v, options.molten, threads, start), r.log);
-      if (!pid) return pid.error();
-      display.event(fmt::format("{}: {} ({})", v->name, start == VariantStart::Resume ? "resuming" : "started",
-                                fmt::join(v->overrides, " ")));
-      running.emplace(pid.value(), r);
-    }
-    if (stopping())
-      for (auto& [pid, r] : running)
-        if (!r.signalled) r.signalled = ::kill(pid, SIGINT) == 0;  // it stops after its current frame
-    int status = 0;
-    const pid_t done = ::waitpid(-1, &status, WNOHANG);
-    if (done > 0 && running.count(done)) {
-      Running& r = running.at(done);
-      refresh(r);
-      const int code = exitCodeOf(status);
-      const double seconds = since(r.started);
-      if (code == 0) {
-        ++result.complete;
-        durations.push_back(seconds);
-        display.event(fmt::format("{}: complete ({} frames in {})", r.variant->name, r.state.framesWritten, duration(seconds)));
-      } else if (code == 130) {
-        ++result.interrupted;
-        display.event(fmt::format("{}: interrupted after frame {}; `molten wedge run` again resumes it",
-                                  r.variant->name, r.state.framesWritten));
-      } else {
-        ++result.failed;
-        display.event(fmt::format("{}: failed (exit {}): {} (log: {})", r.variant->name, code, lastLine(r.log), r.log));
-      }
-      running.erase(done);
-      continue;
-    }
-    std::vector<std::string> lines;
-    double remaining = 0.0, estimate = 0.0;
-    int estimated = 0;
-    for (auto& [pid, r] : running) {
-      refresh(r);
-      lines.push_back(progressLine(r));
-      if (r.eta >= 0) {
-        remaining += r.eta;
-        estimate += since(r.started) + r.eta;
-        ++estimated;
-      }
-    }
-    double mean = 0.0;
-    for (double d : durations) mean += d / double(durations.size());
-    if (durations.empty() && estimated > 0) mean = estimate / estimated;
-    const double eta = (remaining + mean * double(queue.size())) / double(jobs);
-    lines.push_back(fmt::format("wedge {}: {} of {} done, {} running, {} queued, elapsed {}, ETA {}", w.name,
-                                total - queue.size() - running.size(), total, running.size(), queue.size(),
-                                duration(since(started)), mean > 0 || queue.empty() ? duration(eta) : "?"));
-    display.live(lines, false);
-    std::this_thread::sleep_for(std::chrono::milliseconds(250));
-  }
-  result.interrupted += int(queue.size()) * int(stopping());
-  result.wallSeconds = since(started);
-  display.live({}, true);
-  return result;
+  LocalRun run(w, options, logs);
+  for (const Variant& v : variants) run.enqueue(v);
+  run.loop();
+  run.result.wallSeconds = since(started);
+  return run.result;
 }
 
 }  // namespace molten

@@ -44,10 +44,23 @@ std::string submittedJob(const Wedge& w) {
   }
 }
 
-/// Array task id -> state, from squeue (pending and running tasks only).
+bool finished(const std::string& state) {
+  for (const char* s : {"COMPLETED", "FAILED", "CANCELLED", "TIMEOUT", "OUT_OF_MEMORY", "NODE_FAIL", "PREEMPTED",
+                        "BOOT_FAIL", "DEADLINE"})
+    if (state == s) return true;
+  return false;
+}
+
+std::size_t active(const std::map<int, std::string>& states) {
+  std::size_t n = 0;
+  for (const auto& [task, state] : states) n += !finished(state);
+  return n;
+}
+
+/// Array task id -> state, from squeue (which keeps finished tasks for the cluster's MinJobAge).
 std::map<int, std::string> queuedTasks(const std::string& job, std::string& note) {
   std::map<int, std::string> states;
-  auto q = runProcess({"squeue", "-h", "-r", "-j", job, "-o", "%K %T"});
+  auto q = runProcess({"squeue", "-h", "-r", "-t", "all", "-j", job, "-o", "%K %T"});
   if (!q) {
     note += fmt::format("squeue: {}\n", q.error().message);
     return states;
@@ -106,7 +119,7 @@ Result<std::string> submitWedge(const Wedge& w, const std::vector<Variant>& vari
     return Error{"sbatch: not found on PATH: Slurm is not installed here (Debian: slurm-client); nothing was submitted"};
   if (const std::string job = submittedJob(w); !job.empty()) {
     std::string note;
-    if (!queuedTasks(job, note).empty())
+    if (active(queuedTasks(job, note)) > 0)
       return Error{fmt::format("{}: Slurm job {} of this wedge is still queued or running; wait for it (molten wedge "
                                "status) or scancel it; nothing was submitted", w.file, job)};
   }
@@ -123,9 +136,12 @@ Result<std::string> submitWedge(const Wedge& w, const std::vector<Variant>& vari
   const std::string partition = o.partition.value_or(w.slurm.partition), time = o.time.value_or(w.slurm.time);
   const fs::path dir = slurmDirectory(w);
   std::error_code ec;
+  fs::path created;  // the outermost folder this submission creates, removed again on failure
+  for (fs::path p = fs::absolute(w.directory).lexically_normal(); !p.empty() && !fs::exists(p, ec); p = p.parent_path())
+    created = p;
   fs::remove_all(dir, ec);  // the last submission's files: its job is no longer queued
   auto discard = [&](Error e) {
-    fs::remove_all(dir, ec);
+    fs::remove_all(created.empty() ? dir : created, ec);
     return e;
   };
   if (Status s = writeTasks(w, todo, o, cpus); !s) return discard(s.error());
@@ -171,7 +187,7 @@ Result<std::string> wedgeStatus(const Wedge& w, const std::vector<Variant>& vari
   }
   std::string totals;
   for (const auto& [status, n] : counts) totals += fmt::format("{}{} {}", totals.empty() ? "" : ", ", n, status);
-  out += fmt::format("{} variants: {}; {} Slurm tasks queued or running\n", variants.size(), totals, queued.size());
+  out += fmt::format("{} variants: {}; {} Slurm tasks queued or running\n", variants.size(), totals, active(queued));
   std::istringstream notes(note);
   for (std::string line; std::getline(notes, line);) out += "  note: " + line + "\n";
   return out;
