@@ -124,7 +124,7 @@ void readSummary(const ObjectReader& r, Wedge& w) {
     for (std::size_t k = 0; k < w.columns.size(); ++k)
       if (std::find(kSummaryColumns.begin(), kSummaryColumns.end(), w.columns[k]) == kSummaryColumns.end())
         r.fail(fmt::format("columns[{}]", k), fmt::format("unknown figure \"{}\" (one of particles, front_m, "
-                                                          "solid_fraction, emitted_volume_m3, frames, wall_s, status)",
+                                                          "solid_fraction, emitted_volume_m3, shortfall, frames, wall_s, step_s, status)",
                                                           w.columns[k]));
   }
   if (r.has("inundation")) w.inundation = r.string("inundation");

@@ -40,8 +40,8 @@ struct Wedge {
 };
 
 /// Figures summary.csv can carry, from each variant's manifest.
-inline const std::vector<std::string> kSummaryColumns = {"particles", "front_m", "solid_fraction",
-                                                         "emitted_volume_m3", "frames", "wall_s", "status"};
+inline const std::vector<std::string> kSummaryColumns = {"particles", "front_m", "solid_fraction", "emitted_volume_m3",
+                                                         "shortfall", "frames", "wall_s", "step_s", "status"};
 
 struct Variant {
   int index = 0;

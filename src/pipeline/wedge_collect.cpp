@@ -44,9 +44,11 @@ std::string figure(const nlohmann::json& m, const std::string& column) {
   if (column == "front_m") return number(last, "front_m");
   if (column == "solid_fraction") return number(last, "solid_fraction");
   if (column == "emitted_volume_m3") return number(m, "emitted_volume_m3");
-  double wall = 0.0;  // wall_s: the frames' own times, which add up across a resumed run's parts
-  for (const auto& f : frames) wall += f.value("wall_s", 0.0);
-  return frames.empty() ? "" : fmt::format("{:.3f}", wall);
+  if (column == "shortfall") return m.value("emission_shortfall", std::string());
+  if (column == "wall_s") return m.contains("timings") ? number(m["timings"], "wall_s") : "";
+  double steps = 0.0;  // step_s: the frames' own stepping times, which add up across a resumed run's parts
+  for (const auto& f : frames) steps += f.value("wall_s", 0.0);
+  return frames.empty() ? "" : fmt::format("{:.3f}", steps);
 }
 
 nlohmann::json manifestOf(const Variant& v) {
@@ -77,7 +79,7 @@ Status cover(const Variant& v, const nlohmann::json& m, const HeightGrid& grid, 
   if (!frame) return frame.error();
   const PlyColumn *x = frame->column("x"), *y = frame->column("y"), *z = frame->column("z");
   if (!x || !y || !z) return Error{fmt::format("{}: frame {} lacks x, y or z", v.directory, last)};
-  const double spacing = m.contains("scene") ? m["scene"].value("particle_spacing", 0.05) : 0.05;
+  const double spacing = m.contains("scene") && m["scene"].is_object() ? m["scene"].value("particle_spacing", 0.05) : 0.05;
   for (std::size_t k = 0; k < frame->count; ++k) {
     const double px = x->values[k], py = y->values[k];
     const int i = int(std::lround((px - grid.x0()) / grid.cell())), j = int(std::lround((py - grid.y0()) / grid.cell()));
@@ -142,17 +144,21 @@ Result<CollectResult> collectWedge(const Wedge& w, const std::vector<Variant>& v
   header.insert(header.end(), w.columns.begin(), w.columns.end());
   std::string csv = fmt::format("{}\n", fmt::join(header, ","));
   for (const Variant& v : variants) {
-    const nlohmann::json m = manifestOf(v);
-    std::vector<std::string> row = {csvField(v.name), csvField(v.directory)};
-    for (const std::string& o : v.overrides) row.push_back(csvField(o.substr(o.find('=') + 1)));
-    for (const std::string& c : w.columns) row.push_back(csvField(figure(m, c)));
-    csv += fmt::format("{}\n", fmt::join(row, ","));
-    if (m.value("status", std::string()) != "complete") continue;
-    ++result.complete;
-    if (!g) continue;
-    covered.assign(probability.size(), 0);
-    if (Status s = cover(v, m, *g, covered); !s) return s.error();
-    for (std::size_t k = 0; k < covered.size(); ++k) probability[k] += covered[k];
+    try {
+      const nlohmann::json m = manifestOf(v);
+      std::vector<std::string> row = {csvField(v.name), csvField(v.directory)};
+      for (const std::string& o : v.overrides) row.push_back(csvField(o.substr(o.find('=') + 1)));
+      for (const std::string& c : w.columns) row.push_back(csvField(figure(m, c)));
+      csv += fmt::format("{}\n", fmt::join(row, ","));
+      if (m.value("status", std::string()) != "complete") continue;
+      ++result.complete;
+      if (!g) continue;
+      covered.assign(probability.size(), 0);
+      if (Status s = cover(v, m, *g, covered); !s) return s.error();
+      for (std::size_t k = 0; k < covered.size(); ++k) probability[k] += covered[k];
+    } catch (const nlohmann::json::exception& e) {  // a manifest edited by hand, say
+      return Error{fmt::format("{}/manifest.json: unexpected content ({})", v.directory, e.what())};
+    }
   }
   result.summary = (fs::path(w.directory) / "summary.csv").string();
   std::error_code ec;

@@ -85,7 +85,7 @@ std::map<int, std::string> accountedTasks(const std::string& job, std::string& n
     const auto bar = line.find('|'), bar2 = line.rfind('|'), under = line.find('_');
     if (bar == std::string::npos || under == std::string::npos || under > bar) continue;
     const std::string task = line.substr(under + 1, bar - under - 1);
-    if (task.empty() || task.find_first_not_of("0123456789") != std::string::npos) continue;
+    if (task.empty() || task.size() > 9 || task.find_first_not_of("0123456789") != std::string::npos) continue;
     states[std::stoi(task)] = fmt::format("{} (exit {})", line.substr(bar + 1, bar2 - bar - 1), line.substr(bar2 + 1));
   }
   return states;

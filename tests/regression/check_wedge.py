@@ -193,7 +193,9 @@ def local_runs(tmp):
         good = good and (json.loads(row["emitters.0.center"]) == v and int(row["particles"]) == last["particles"]
                          and abs(float(row["front_m"]) - last["front_m"]) <= 1e-5 * max(1.0, last["front_m"])
                          and row["status"] == "complete" and row["frames"] == "24" and row["solid_fraction"] == ""
-                         and abs(float(row["wall_s"]) - sum(f["wall_s"] for f in m["frames"])) < 2e-3)
+                         and row["shortfall"] == m.get("emission_shortfall", "")
+                         and abs(float(row["step_s"]) - sum(f["wall_s"] for f in m["frames"])) < 2e-3
+                         and abs(float(row["wall_s"]) - m["timings"]["wall_s"]) <= 1e-5 * m["timings"]["wall_s"])
     report(good, "collect: summary.csv has one row per variant with the manifests' figures",
            f"{summary.stderr!r} {rows[:1]}")
     header, grid = read_asc(os.path.join(tmp, "out/local/inundation.asc"))
