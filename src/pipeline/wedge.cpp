@@ -213,6 +213,21 @@ bool pathExists(const nlohmann::json& root, const std::string& path) {
   }
 }
 
+/// Why a variant's existing cache is not this variant's ("" when it is, or there is none): a cache
+/// of another scene would be skipped as complete, or refuse to resume, so it is named up front.
+std::string staleCache(const Variant& v, const nlohmann::json& scene) {
+  const fs::path manifest = fs::path(v.directory) / "manifest.json";
+  std::error_code ec;
+  if (!fs::exists(manifest, ec)) return "";
+  try {
+    if (readJsonFile(manifest.string()).value("scene", nlohmann::json()) == scene) return "";
+  } catch (const std::exception&) {
+    return fmt::format("{}: unreadable; remove it to run the variant afresh", manifest.string());
+  }
+  return fmt::format("{} holds a cache of a different scene (the wedge or the scene changed since it ran); remove it, "
+                     "or give the wedge another directory", v.directory);
+}
+
 }  // namespace
 
 Result<Wedge> loadWedge(const std::string& file) {
@@ -275,13 +290,11 @@ Status validateWedge(const Wedge& w, const std::vector<Variant>& variants) {
   check.frames = w.frames;
   for (const Variant& v : variants) {
     auto scene = loadScene(w.scene, v.sets());
-    if (scene) {
-      auto run = checkRun(scene.value(), check);
-      if (run) continue;
-      problems += fmt::format("{}: variant {} ({}): {}\n", w.file, v.name, fmt::join(v.overrides, " "), run.error().message);
-    } else {
-      problems += fmt::format("{}: variant {} ({}): {}\n", w.file, v.name, fmt::join(v.overrides, " "), scene.error().message);
-    }
+    std::string why;
+    if (!scene) why = scene.error().message;
+    else if (auto run = checkRun(scene.value(), check); !run) why = run.error().message;
+    else why = staleCache(v, scene->source);
+    if (!why.empty()) problems += fmt::format("{}: variant {} ({}): {}\n", w.file, v.name, fmt::join(v.overrides, " "), why);
   }
   if (!problems.empty()) return Error{problems.substr(0, problems.size() - 1)};
   return okStatus();

@@ -185,6 +185,14 @@ def local_runs(tmp):
     report(again.returncode == 0 and "0 complete, 4 skipped" in again.stdout and again.stderr.count("skipped") == 4,
            "run again: every complete variant is skipped", again.stdout + again.stderr)
 
+    changed = write(os.path.join(tmp, "local_changed.json"), {**json.load(open(path)), "set": ["model.stiffness=40"]})
+    before = [os.path.getmtime(os.path.join(d, "manifest.json")) for d in dirs]
+    stale = cli("wedge", "run", changed, cwd=tmp)
+    lines = stale.stderr.splitlines()
+    report(stale.returncode == 1 and len(lines) == 4 and all("holds a cache of a different scene" in l for l in lines)
+           and before == [os.path.getmtime(os.path.join(d, "manifest.json")) for d in dirs],
+           "run after the wedge changed: each variant's cache of the old scene is named, nothing runs", stale.stderr)
+
     summary = cli("wedge", "collect", path, cwd=tmp)
     rows = read_csv(os.path.join(tmp, "out/local/summary.csv"))
     good = summary.returncode == 0 and len(rows) == 4

@@ -94,6 +94,10 @@ with tempfile.TemporaryDirectory() as tmp:
         job = sub.stdout.strip().rsplit(" ", 1)[-1]
         report(sub.returncode == 0 and sub.stdout.startswith("wedge vents: submitted Slurm job ") and job.isdigit(),
                f"submit: one array job ({job})", sub.stdout + sub.stderr)
+        twice = cli("wedge", "submit", wedge, cwd=work, env=env)
+        report(twice.returncode != 0 and f"Slurm job {job} of this wedge is still queued or running" in twice.stderr
+               and len(twice.stderr.splitlines()) == 1 and os.path.exists(os.path.join(work, "out/vents/slurm/job.json")),
+               "submit while the array is queued: refused, the job's files kept", twice.stderr)
         states = wait_for_job(job, env)
         report(states == {str(k): "COMPLETED" for k in range(4)},
                f"the array's 4 tasks complete ({time.time() - submitted:.1f} s after submission)", states)
