@@ -142,9 +142,22 @@ def plan_and_samples(tmp):
                                                     "axes": [samples, {"key": "model.radius", "values": [0.1] * 5}]})
     first, again = cli("wedge", "plan", path, cwd=tmp).stdout, cli("wedge", "plan", path, cwd=tmp).stdout
     points = [json.loads(l.split()[1].split("=", 1)[1]) for l in first.splitlines()[1:]]
-    report(first == again and len(points) == 5 and len({tuple(p) for p in points}) == 5
-           and all(0.7 <= p[0] <= 1.3 and -0.2 <= p[1] <= 0.2 and p[2] == 1.5 for p in points),
-           "plan: seeded random samples are reproducible, distinct and inside [min, max]", first)
+    stream = splitmix64(9)
+    want = [[float(f"{lo + (hi - lo) * next(stream):.6g}") for lo, hi in ((0.7, 1.3), (-0.2, 0.2), (1.5, 1.5))]
+            for _ in range(5)]
+    report(first == again and points == want and len({tuple(p) for p in points}) == 5,
+           "plan: seeded random samples are splitmix64's (an independent implementation), the same every time",
+           f"{points} != {want}")
+
+
+def splitmix64(seed):
+    """Steele, Lea, Flood 2014, as docs/wedges.md names it: uniform doubles in [0, 1)."""
+    mask, state = (1 << 64) - 1, seed
+    while True:
+        state = (state + 0x9E3779B97F4A7C15) & mask
+        z = ((state ^ (state >> 30)) * 0xBF58476D1CE4E5B9) & mask
+        z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & mask
+        yield ((z ^ (z >> 31)) >> 11) * 2.0 ** -53
 
 
 def wait_for_frames(dirs, frames, limit=60):
