@@ -281,7 +281,10 @@ Status validateWedge(const Wedge& w, const std::vector<Variant>& variants) {
     std::vector<std::string> sets = w.set;
     sets.push_back(w.axes[a].key + "=" + w.axes[a].values[0].dump());
     auto scene = loadScene(w.scene, sets);
-    if (!scene)
+    // Only a refusal of the key itself; a value the key takes badly is the variants' error below.
+    const bool keyRefused = !scene && (scene.error().message.find("unknown key") != std::string::npos ||
+                                       scene.error().message.find("--set ") != std::string::npos);
+    if (keyRefused)
       problems += fmt::format("{}: axes[{}].key: \"{}\" is not a key the scene takes ({})\n", w.file, a, w.axes[a].key,
                               scene.error().message);
   }

@@ -51,6 +51,8 @@ def bad_input(tmp):
         ("values the scene rejects, per variant", {"axes": [{"key": "model.radius", "values": [0.11, -1, 0.12, "big"]}]},
          ["variant 001_radius=-1 (model.radius=-1)", "model.radius: must be > 0", "variant 003_radius=big",
           "model.radius: expected a number"], 2),
+        ("a bad value for a key the base scene leaves out", {"axes": [{"key": "max_particles", "values": [0, 1e6]}]},
+         ["variant 000_max_particles=0 (max_particles=0)", "max_particles"], 1),
         ("unknown wedge key", {"outputs": ["x"]}, ["outputs: unknown key"], 1),
         ("unknown key in a range", {"axes": [{"key": "model.radius", "range": {"from": 0.1, "to": 0.2, "count": 3,
                                                                               "step": 0.1}}]},
