@@ -61,6 +61,9 @@ file(GLOB MATERIAL_SOURCES CONFIGURE_DEPENDS src/material/*.cpp)
 file(GLOB MODEL_SOURCES CONFIGURE_DEPENDS src/models/*.cpp)
 molten_layer(molten_models SOURCES ${MODEL_SOURCES} ${MATERIAL_SOURCES} DEPS molten_core)
 
+# The edge: the seed field's C ABI (include/molten/field.h) over the models layer.
+molten_layer(molten_capi SOURCES src/capi/field_c_api.cpp DEPS molten_models)
+
 file(GLOB IO_SOURCES CONFIGURE_DEPENDS src/io/*.cpp)
 molten_layer(molten_io SOURCES ${IO_SOURCES} DEPS molten_core nlohmann_json::nlohmann_json PRIVATE_DEPS fmt::fmt)
 

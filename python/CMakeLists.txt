@@ -26,7 +26,7 @@ set(MOLTEN_PYTHON_MODULE_DIR ${PROJECT_BINARY_DIR}/python PARENT_SCOPE)
 if(MOLTEN_BUILD_TESTS)
   # C++ reference values for the field test: the C ABI (include/molten/field.h) on arrays from a file.
   add_executable(field_reference ${PROJECT_SOURCE_DIR}/tests/python/field_reference.cpp)
-  target_link_libraries(field_reference PRIVATE molten_models)
+  target_link_libraries(field_reference PRIVATE molten_capi)
   add_test(NAME python.pytest
            COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/tests/python)
   set_tests_properties(python.pytest PROPERTIES LABELS python TIMEOUT 300

@@ -28,7 +28,7 @@ endif()
 # --- seed field C ABI (include/molten/field.h), compiled as C99 ---
 add_executable(test_field_c c/test_field_api.c)
 set_target_properties(test_field_c PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
-target_link_libraries(test_field_c PRIVATE molten_models m)
+target_link_libraries(test_field_c PRIVATE molten_capi m)
 add_test(NAME field_c_api COMMAND test_field_c)
 set_tests_properties(field_c_api PROPERTIES LABELS unit)
 # --- end seed field C ABI ---

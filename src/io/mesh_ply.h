@@ -2,13 +2,15 @@
 // Surface meshes as binary little-endian PLY: a "vertex" element (x y z, then one float property
 // per sampled particle attribute: vx vy vz age temperature ...) and a "face" element of triangles
 // ("property list uchar uint vertex_indices"), wound counter-clockwise seen from outside.
-// Blender, Houdini and ParaView read it; see docs/meshing.md.
+// Blender, Houdini and ParaView read it; see docs/meshing.md. And the reading of PLY triangle meshes
+// (ascii 1.0 and binary_little_endian 1.0) for mesh colliders.
 #include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "core/result.h"
+#include "core/sdf_grid.h"
 #include "io/ply.h"
 
 namespace molten {
@@ -37,5 +39,9 @@ struct EdgeCheck {
   std::size_t edges = 0, nonManifold = 0, misoriented = 0;
 };
 EdgeCheck checkEdges(const SurfaceTriangles& mesh);
+
+/// Reads the "vertex" (x, y, z) and "face" (vertex_indices or vertex_index list) elements; other
+/// elements and properties are skipped. Polygons are fanned into triangles. Not validated.
+Result<TriangleMesh> readPlyMesh(const std::string& file);
 
 }  // namespace molten

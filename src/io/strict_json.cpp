@@ -21,8 +21,20 @@ ObjectReader::ObjectReader(const nlohmann::json& object, std::string file, std::
   if (!object.is_object()) throw SettingsError(fmt::format("{}: {}: expected an object", file_, path_.empty() ? "(top level)" : path_));
 }
 
+namespace {
+
+/// A key or value as a message may show it: one line, control characters escaped as JSON writes them.
+std::string printable(const std::string& text) {
+  if (std::none_of(text.begin(), text.end(), [](char c) { return static_cast<unsigned char>(c) < 0x20; }))
+    return text;
+  const std::string quoted = nlohmann::json(text).dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  return quoted.substr(1, quoted.size() - 2);
+}
+
+}  // namespace
+
 std::string ObjectReader::keyPath(const std::string& key) const {
-  return path_.empty() ? key : path_ + "." + key;
+  return path_.empty() ? printable(key) : path_ + "." + printable(key);
 }
 
 void ObjectReader::fail(const std::string& key, const std::string& problem) const {
@@ -89,7 +101,7 @@ std::string ObjectReader::choice(const std::string& key, const std::vector<std::
     if (n == v) return v;
     all += (all.empty() ? "" : ", ") + ("\"" + n + "\"");
   }
-  fail(key, fmt::format("unknown value \"{}\" (expected one of {})", v, all));
+  fail(key, fmt::format("unknown value \"{}\" (expected one of {})", printable(v), all));
 }
 
 std::string ObjectReader::choice(const std::string& key, const std::vector<std::string>& names,
@@ -164,7 +176,7 @@ struct JsonLevel {
 std::string levelPath(const std::vector<JsonLevel>& levels) {
   std::string path;
   for (const JsonLevel& l : levels) {
-    if (l.object && !l.key.empty()) path += (path.empty() ? "" : ".") + l.key;
+    if (l.object && !l.key.empty()) path += (path.empty() ? "" : ".") + printable(l.key);
     else if (!l.object && l.index >= 0) path += fmt::format("[{}]", l.index);
   }
   return path;

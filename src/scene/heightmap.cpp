@@ -116,7 +116,9 @@ Result<Raster> readAsciiGrid(const std::string& file) {
 }
 
 Result<HeightGrid> loadHeightmap(const std::string& file, const HeightmapOptions& o) {
-  if (!std::filesystem::exists(file)) return Error{fmt::format("{}: height map file not found", file)};
+  std::error_code ec;  // a name the file system refuses (too long, say) is an error here, not a throw
+  if (!std::filesystem::exists(file, ec))
+    return Error{fmt::format("{}: height map file not found{}", file, ec ? " (" + ec.message() + ")" : "")};
   const std::string ext = lower(std::filesystem::path(file).extension().string());
   const bool png = ext == ".png";
   if (!png && ext != ".asc")

@@ -8,7 +8,7 @@
 
 #include <fmt/format.h>
 
-#include "scene/mesh_ply.h"
+#include "io/mesh_ply.h"
 
 namespace molten {
 namespace {
@@ -79,7 +79,9 @@ Result<TriangleMesh> loadPly(const std::string& file) {
 }
 
 Result<TriangleMesh> loadMesh(const std::string& file) {
-  if (!std::filesystem::exists(file)) return Error{fmt::format("{}: mesh file not found", file)};
+  std::error_code ec;  // a name the file system refuses (too long, say) is an error here, not a throw
+  if (!std::filesystem::exists(file, ec))
+    return Error{fmt::format("{}: mesh file not found{}", file, ec ? " (" + ec.message() + ")" : "")};
   const std::string ext = lowerExtension(file);
   if (ext == ".obj") return loadObj(file);
   if (ext == ".ply") return loadPly(file);

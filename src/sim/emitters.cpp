@@ -172,9 +172,9 @@ std::size_t Emitter<D>::fill(ParticleSet<D>& particles, std::span<const Collider
   for (const Vec<D>& y : points) centre += y / double(points.size());
   double reach = 0.0;
   for (const Vec<D>& y : points) reach = std::max(reach, norm(y - centre));
+  particles.reserve(particles.size() + points.size());  // before the occupancy takes its view of x
   Occupancy<D> occupancy(particles, centre, reach + 2.0 * desc_.spacing, desc_.spacing);
   const bool checkOthers = !particles.empty();
-  particles.reserve(particles.size() + points.size());
   std::size_t added = 0;
   for (const Vec<D>& y : points) {
     if (checkOthers && occupancy.occupied(y)) continue;

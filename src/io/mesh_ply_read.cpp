@@ -1,4 +1,5 @@
-#include "scene/mesh_ply.h"
+// Reading PLY triangle meshes (mesh colliders); writing surfaces is in mesh_ply.cpp.
+#include "io/mesh_ply.h"
 
 #include <bit>
 #include <cstring>
