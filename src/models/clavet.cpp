@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <utility>
 
 #include "core/attributes.h"
@@ -252,13 +253,24 @@ StepReport ClavetModel<D>::step(ParticleSet<D>& particles, std::span<const Colli
 }
 
 double latticeRestDensity(int dimension, double spacing, double radius) {
-  const int reach = int(std::ceil(radius / spacing)) + 1;
+  const double ratio = radius / spacing;
+  // The lattice sum costs (2 reach)^dimension terms, a hang when radius >> spacing; far before
+  // that it has converged to its continuum limit, the integral of (1 - r/h)^2 over the support
+  // per lattice cell, 2 pi/15 (h/s)^3 in 3D and pi/6 (h/s)^2 in 2D, less the particle's own
+  // weight 1 (docs/reliability.md gives the agreement at the switch).
+  const double exactReach = dimension == 3 ? 64.0 : 1024.0;
+  if (!(ratio <= exactReach)) {
+    const double integral = dimension == 3 ? 2.0 * std::numbers::pi / 15.0 * ratio * ratio * ratio
+                                           : std::numbers::pi / 6.0 * ratio * ratio;
+    return integral - 1.0;
+  }
+  const int reach = int(std::ceil(ratio)) + 1;
   double rho = 0.0;
   for (int a = -reach; a <= reach; ++a)
     for (int b = -reach; b <= reach; ++b)
       for (int c = (dimension == 3 ? -reach : 0); c <= (dimension == 3 ? reach : 0); ++c) {
         if (a == 0 && b == 0 && c == 0) continue;
-        const double q = spacing * std::sqrt(double(a * a + b * b + c * c)) / radius;
+        const double q = spacing * std::sqrt(double(a) * a + double(b) * b + double(c) * c) / radius;
         if (q < 1.0) rho += clavetDensityWeight(q);
       }
   return rho;

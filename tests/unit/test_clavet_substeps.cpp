@@ -1,6 +1,7 @@
 // Clavet 2005 sub-steps against their formulas (issue 2, must-show 3).
 #include <gtest/gtest.h>
 
+#include <numbers>
 #include <random>
 
 #include "models/clavet.h"
@@ -119,6 +120,26 @@ TEST(ClavetCollision, ParticlesEndOutsideWithFriction) {
   p.positions()[0] = Vec3{{0.0, 0, -0.01}};
   resolveCollisions<3>(p, std::span<const Collider<3>>(&floor, 1), 0.0, dt);
   EXPECT_NEAR(p.positions()[0][0], 0.0, 1e-15);  // slip keeps the tangential motion
+}
+
+TEST(ClavetRestDensity, LatticeSumAndItsContinuumLimit) {
+  // Exact lattice sums (sum over lattice points 0 < |x| < h of (1 - |x|/h)^2) at h = 2 s.
+  EXPECT_NEAR(latticeRestDensity(3, 0.05, 0.1), 2.673030790971841, 1e-12);
+  EXPECT_NEAR(latticeRestDensity(2, 0.05, 0.1), 1.3431457505076196, 1e-12);
+  // Either side of the switch to the continuum limit the two agree to 1e-7 (3D) and 1e-8 (2D).
+  const double below3 = latticeRestDensity(3, 1.0, 64.0), above3 = latticeRestDensity(3, 1.0, 64.0 + 1e-9);
+  EXPECT_NEAR(above3 / below3, 1.0, 1e-7) << below3 << " " << above3;
+  const double below2 = latticeRestDensity(2, 1.0, 1024.0), above2 = latticeRestDensity(2, 1.0, 1024.0 + 1e-9);
+  EXPECT_NEAR(above2 / below2, 1.0, 1e-8) << below2 << " " << above2;
+}
+
+TEST(ClavetRestDensity, RadiusFarAboveTheSpacingIsBoundedAndDefined) {
+  // A scene with model.radius 1e5 at particle_spacing 0.02 (a fuzzer's find): the lattice sum
+  // overflowed int (a * a, UB) and would have run (5e6)^3 terms. Now the continuum limit.
+  const double ratio = 100001.0 / 0.02;
+  EXPECT_NEAR(latticeRestDensity(3, 0.02, 100001.0) / (2.0 * std::numbers::pi / 15.0 * ratio * ratio * ratio - 1.0),
+              1.0, 1e-12);
+  EXPECT_NEAR(latticeRestDensity(2, 0.02, 100001.0) / (std::numbers::pi / 6.0 * ratio * ratio - 1.0), 1.0, 1e-12);
 }
 
 }  // namespace
