@@ -42,7 +42,8 @@ class ByteReader {
     std::uint64_t n = 0;
     if (!pod(n) || n > (in_.size() - at_) / std::max<std::size_t>(sizeof(T), 1)) return false;
     v.resize(n);
-    std::memcpy(v.data(), in_.data() + at_, n * sizeof(T));
+    // An empty vector's data() may be null, and memcpy's pointers must not be even for 0 bytes.
+    if (n > 0) std::memcpy(v.data(), in_.data() + at_, n * sizeof(T));
     at_ += n * sizeof(T);
     return true;
   }

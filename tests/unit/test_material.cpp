@@ -94,6 +94,20 @@ TEST(Curves, PiecewiseLinearAndStrict) {
   EXPECT_FALSE(validateCurve(Curve{}, 0.0).ok());
 }
 
+// A NaN temperature (a diverging run, before its finite check stops it) brackets no key: the
+// search ran to end() and read one pair past the keys (ASan: heap-buffer-overflow in Curve()).
+// The sanitizer build (scripts/sanitize.sh) fails this test without the isnan guard.
+TEST(Curves, NaNInputGivesNaNAndReadsNoKeyPastTheEnd) {
+  const double nan = std::nan("");
+  for (std::size_t n = 1; n <= 3; ++n) {
+    Curve c{CurveInput::Temperature, {}};
+    for (std::size_t k = 0; k < n; ++k) c.keys.push_back({1000.0 + 100.0 * double(k), 5.0 - double(k)});
+    EXPECT_TRUE(std::isnan(c(nan))) << n << " keys";
+    EXPECT_DOUBLE_EQ(c(HUGE_VAL), c.keys.back().second);
+    EXPECT_DOUBLE_EQ(c(-HUGE_VAL), c.keys.front().second);
+  }
+}
+
 nlohmann::json thermalScene(const nlohmann::json& material) {
   return {{"dimension", 2},
           {"time", {{"frames", 2}}},

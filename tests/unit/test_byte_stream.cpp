@@ -1,0 +1,63 @@
+// Checkpoint byte streams (core/byte_stream.h): round trips, truncation, and empty arrays.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/byte_stream.h"
+
+namespace molten {
+namespace {
+
+TEST(ByteStream, ValuesAndArraysRoundTrip) {
+  ByteWriter w;
+  w.pod<std::uint32_t>(7u);
+  const std::vector<double> x{1.5, -2.25, 3.0};
+  w.array<double>(x);
+  w.text("lava");
+  ByteReader r(w.out);
+  std::uint32_t seven = 0;
+  std::vector<double> y;
+  std::vector<char> text;
+  ASSERT_TRUE(r.pod(seven));
+  ASSERT_TRUE(r.array(y));
+  ASSERT_TRUE(r.array(text));
+  EXPECT_EQ(seven, 7u);
+  EXPECT_EQ(y, x);
+  EXPECT_EQ(std::string(text.begin(), text.end()), "lava");
+  EXPECT_TRUE(r.done());
+}
+
+// Every --resume read empty arrays (a model without springs, a scene without attributes) into
+// empty vectors: memcpy(nullptr, ..., 0) is undefined (UBSan: "null pointer passed as argument 1").
+// This test fails in the sanitizer build (scripts/sanitize.sh) without the n > 0 guard.
+TEST(ByteStream, EmptyArrayIntoEmptyVector) {
+  ByteWriter w;
+  w.array<float>(std::vector<float>{});
+  w.pod<std::uint8_t>(9);
+  ByteReader r(w.out);
+  std::vector<float> v;
+  ASSERT_TRUE(r.array(v));
+  EXPECT_TRUE(v.empty());
+  std::uint8_t nine = 0;
+  ASSERT_TRUE(r.pod(nine));
+  EXPECT_EQ(nine, 9);
+  EXPECT_TRUE(r.done());
+}
+
+TEST(ByteStream, TruncatedOrOversizedArraysAreRefused) {
+  ByteWriter w;
+  w.array<double>(std::vector<double>{1.0, 2.0});
+  const std::string cut = w.out.substr(0, w.out.size() - 1);
+  ByteReader r(cut);
+  std::vector<double> v;
+  EXPECT_FALSE(r.array(v));
+  ByteWriter huge;
+  huge.pod<std::uint64_t>(~std::uint64_t{0});  // a corrupt length: more elements than bytes left
+  ByteReader h(huge.out);
+  EXPECT_FALSE(h.array(v));
+}
+
+}  // namespace
+}  // namespace molten
