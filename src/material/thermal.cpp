@@ -36,7 +36,8 @@ void conductHeat(const ParticleSet<D>& p, const NeighborGrid<D>& grid, const Cub
   const auto x = p.positions();
   const auto mass = p.masses();
   const auto T = p.attribute(kTemperature);
-  assert(!T.empty() && rho.size() == p.size() && heat.size() == p.size());
+  // An empty set (a vent that has not started) has an empty temperature array too.
+  assert(T.size() == p.size() && rho.size() == p.size() && heat.size() == p.size());
   const double k = m.conductivity * calibration;
   const double kPair = 4.0 * (k * k) / (k + k);  // one material: 4 k_i k_j / (k_i + k_j) = 2 k
   const double eta2 = 0.01 * W.h * W.h;

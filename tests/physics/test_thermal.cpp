@@ -159,5 +159,23 @@ TEST(ThermalConservation, ConductionConservesEnergyExactly) {
   EXPECT_GT(moved, 100.0);  // heat really flowed
 }
 
+// Before a vent starts there are no particles, and so no temperatures: the conduction sub-step
+// has nothing to do. Its precondition check took the empty array for a missing attribute and
+// aborted volcano_lava_sph in any build with assertions (the sanitizer build, scripts/sanitize.sh).
+TEST(ThermalConservation, ConductionOfNoParticlesDoesNothing) {
+  const MaterialSettings m = unitMaterial(300.0, 1300.0);
+  ParticleSet<3> p;
+  p.addAttribute(kTemperature, 0.0f);
+  NeighborGrid<3> grid;
+  const CubicSplineKernel<3> W{2.0};
+  grid.build(p.positions(), W.h);
+  std::vector<double> rho, heat;
+  summationDensity(p, grid, W, rho);
+  conductHeat(p, grid, W, m, rho, heat);
+  EXPECT_EQ(p.size(), 0u);
+  EXPECT_TRUE(rho.empty());
+  EXPECT_TRUE(heat.empty());
+}
+
 }  // namespace
 }  // namespace molten
