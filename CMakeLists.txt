@@ -17,6 +17,7 @@ option(MOLTEN_WITH_PYTHON "Build the molten Python module (pybind11, for /usr/bi
 option(MOLTEN_BLENDER_TESTS "Test the Blender add-on headless (needs the blender package)" ON)
 # --- end python/blender ---
 option(MOLTEN_WITH_OPENVDB "Surface meshes and VDB caches over OpenVDB (libopenvdb-dev)" ON)
+option(MOLTEN_LIBFUZZER "Also build the libFuzzer scene-parser target (clang only; scripts/fuzz.sh)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
