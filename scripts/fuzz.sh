@@ -14,7 +14,8 @@ command -v clang++ >/dev/null || { echo "fuzz: needs clang (apt-get install clan
 flags="-fsanitize=address,undefined,fuzzer-no-link -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
 export CCACHE_BASEDIR="$PWD"
 # Only the scene layer and below are needed: no Python module, benchmarks or OpenVDB.
-cmake -S . -B "$build" -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+# CC/CXX, not CMAKE_*_COMPILER: on a configured build dir those wipe the cache and rebuild all.
+CC=clang CXX=clang++ cmake -S . -B "$build" \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g" -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
   -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" \
@@ -23,7 +24,8 @@ cmake -S . -B "$build" -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
 cmake --build "$build" -j"${JOBS:-$(nproc)}" --target fuzz_scene_libfuzzer
 
 mkdir -p "$build/corpus" "$build/findings"
-[ $# -gt 0 ] || set -- -runs=1000000 -seed=1
+# -max_len: scenes/ also holds a 37 KB height map, which would set the limit otherwise.
+[ $# -gt 0 ] || set -- -runs=1000000 -seed=1 -max_len=8192
 # Nesting beyond this recurses the JSON layer into a known stack overflow (docs/reliability.md).
 export MOLTEN_FUZZ_MAX_DEPTH="${MOLTEN_FUZZ_MAX_DEPTH:-200}"
 # An open finding in src/scene (tests/fuzz/findings/long_file_name_terminates.json); unset to see it.

@@ -24,6 +24,8 @@ cmake --build "$build" -j"$jobs"
 built=$(date +%s)
 
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+# Subprocess limits inside the CLI regression checks (check_volcano_lava_sph.py) scale with it.
+export MOLTEN_TEST_TIMEOUT_SCALE="${MOLTEN_TEST_TIMEOUT_SCALE:-4}"
 status=0
 # Our own executables link the ASan runtime; leaks are reported too.
 ASAN_OPTIONS="detect_leaks=1:strict_string_checks=1:check_initialization_order=1" \

@@ -15,6 +15,8 @@ sys.path.insert(0, os.path.join(source, "scripts"))
 sys.path.insert(0, os.path.join(source, "tests", "regression"))
 from measure_flow_descent import height, read_asc  # noqa: E402
 from plyread import read_ply  # noqa: E402
+# Instrumented builds (scripts/sanitize.sh) run several times slower and scale the limit.
+TIME_SCALE = float(os.environ.get("MOLTEN_TEST_TIMEOUT_SCALE", "1"))
 
 scene_path = os.path.join(source, "scenes", "volcano_lava_sph.json")
 dem_path = os.path.join(source, "scenes", "data", "volcano_cone.asc")
@@ -61,7 +63,7 @@ keys = scene["emitters"][0]["rate_keys"]
 with tempfile.TemporaryDirectory() as tmp:
     cache = os.path.join(tmp, "cache")
     run = subprocess.run([molten, "run", scene_path, "-o", cache, "--threads", "2", "--set",
-                          f"particle_spacing={SPACING}"], capture_output=True, text=True, timeout=900)
+                          f"particle_spacing={SPACING}"], capture_output=True, text=True, timeout=900 * TIME_SCALE)
     check(run.returncode == 0, f"reduced shot runs (exit {run.returncode}) {run.stderr.strip()[-300:]}")
     manifest = json.load(open(os.path.join(cache, "manifest.json")))
     frames = manifest["frames"]
