@@ -26,10 +26,10 @@ cmake --build "$build" -j"${JOBS:-$(nproc)}" --target fuzz_scene_libfuzzer
 mkdir -p "$build/corpus" "$build/findings"
 # -max_len: scenes/ also holds a 37 KB height map, which would set the limit otherwise.
 [ $# -gt 0 ] || set -- -runs=1000000 -seed=1 -max_len=8192
-# Nesting beyond this recurses the JSON layer into a known stack overflow (docs/reliability.md).
-export MOLTEN_FUZZ_MAX_DEPTH="${MOLTEN_FUZZ_MAX_DEPTH:-200}"
-# An open finding in src/scene (tests/fuzz/findings/long_file_name_terminates.json); unset to see it.
-export MOLTEN_FUZZ_KNOWN_EXCEPTION="${MOLTEN_FUZZ_KNOWN_EXCEPTION-File name too long}"
+# Values nested up to this deep (the parser refuses beyond 64 levels).
+export MOLTEN_FUZZ_MAX_DEPTH="${MOLTEN_FUZZ_MAX_DEPTH:-100000}"
+# Exceptions to count rather than report (none open: tests/fuzz/findings/ lists the fixed ones).
+export MOLTEN_FUZZ_KNOWN_EXCEPTION="${MOLTEN_FUZZ_KNOWN_EXCEPTION-}"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export ASAN_OPTIONS="detect_leaks=1"
 "$build/tests/fuzz_scene_libfuzzer" -artifact_prefix="$build/findings/" -print_final_stats=1 "$@" \

@@ -69,8 +69,8 @@ set_tests_properties(regression.volcano_lava_sph_crusts_and_stops PROPERTIES LAB
 # --- end terrain ---
 
 # --- fuzzing (issue 17): the scene parser, the entry point of `molten validate` (docs/reliability.md) ---
-# A deterministic mutation run (fixed seed and run count) from the shipped scenes; inputs nested
-# deeper than 200 levels are skipped until the recursion in the JSON layer is bounded.
+# A deterministic mutation run (fixed seed and run count) from the shipped scenes, with values
+# nested up to 1e5 levels deep (the parser refuses beyond 64).
 add_executable(fuzz_scene_driver fuzz/fuzz_scene.cpp fuzz/mutation_driver.cpp)
 target_link_libraries(fuzz_scene_driver PRIVATE molten_scene)
 # A sanitizer build (scripts/sanitize.sh) runs the start of the same sequence: instrumented, the
@@ -80,11 +80,9 @@ if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=")
   set(MOLTEN_FUZZ_RUNS 15000)
 endif()
 add_test(NAME fuzz.scene_parser_bounded
-         COMMAND fuzz_scene_driver --runs ${MOLTEN_FUZZ_RUNS} --seed 1 --max-depth 200 --timeout 60
+         COMMAND fuzz_scene_driver --runs ${MOLTEN_FUZZ_RUNS} --seed 1 --max-depth 100000 --timeout 60
                  --crash-dir ${CMAKE_CURRENT_BINARY_DIR}/fuzz_findings
                  --min-accepted-permille 20 --min-messages 100
-                 # open finding, src/scene (tests/fuzz/findings/long_file_name_terminates.json)
-                 --known-exception "File name too long"
                  ${PROJECT_SOURCE_DIR}/scenes)
 set_tests_properties(fuzz.scene_parser_bounded PROPERTIES LABELS fuzz TIMEOUT 600)
 # The same target under libFuzzer: configure with clang and -DMOLTEN_LIBFUZZER=ON (scripts/fuzz.sh).

@@ -26,7 +26,7 @@ def molten_run(args, timeout=60):
         return None
 
 
-def expect_error(what, args, needles, out_dir, timeout=30):
+def expect_error(what, args, needles, out_dir, timeout=30, max_len=600):
     """Both validate and run refuse, with one line holding every needle, and write nothing."""
     for command in ("validate", "run"):
         full = [command] + args + (["-o", out_dir] if command == "run" else [])
@@ -37,7 +37,7 @@ def expect_error(what, args, needles, out_dir, timeout=30):
         err = run.stderr.decode("utf-8", "replace")
         lines = [l for l in err.splitlines() if l.strip()]
         ok = (run.returncode == 1 and len(lines) == 1 and all(n in lines[0] for n in needles)
-              and len(lines[0]) < 600 and not os.path.exists(out_dir))
+              and len(lines[0]) < max_len and not os.path.exists(out_dir))
         report(ok, f"{what} ({command}): {lines[0][:160] if lines else '(no message)'}",
                f"exit {run.returncode}, stderr {err[:400]!r}, output exists {os.path.exists(out_dir)}")
 
@@ -102,6 +102,15 @@ with tempfile.TemporaryDirectory() as tmp:
     err = run.stderr.decode()
     report(run.returncode != 0 and "must be a number > 0 (got 0)" in err and len(err) < 200,
            "--frames 0 says what is wrong in one short line", err)
+    # The fuzzer's findings (tests/fuzz/findings/): each is one error line now, not a hang, an abort
+    # or a message split over lines.
+    findings = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "fuzz", "findings")
+    for name, needle in [("clavet_radius_far_above_spacing.json", "more than 8 particle spacings"),
+                         ("long_file_name_terminates.json", "file not found (File name too long)"),
+                         ("multiline_error_key.json", "model.radius\\nx: unknown key"),
+                         ("multiline_error_value.json", 'unknown value "cla\\nvet"')]:
+        path = os.path.join(findings, name)
+        expect_error(f"fuzz finding {name}", [path], [needle], never, max_len=10000)  # names the 4 kB file name
     # A fill overlapping a solid: the points inside are left out, with a warning naming the count.
     sphere = ["--set", 'colliders.0={"type": "sphere", "name": "rock", "center": [0.1, 0.1, 0.1], "radius": 0.2}']
     run = molten_run(["validate", goo] + sphere)
