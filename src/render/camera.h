@@ -2,6 +2,7 @@
 // Cameras of the preview renderer. Camera space: x right, y up, z forward (into the picture);
 // pixel (0, 0) is the top-left corner. Perspective cameras come from settings or are framed on a
 // bounding box from a 3/4 elevated view; 2D scenes get an orthographic view of the x-y plane.
+#include <array>
 #include <optional>
 
 #include "core/vec.h"
@@ -52,6 +53,12 @@ class Camera {
     const double dx = px - 0.5 * width_, dy = 0.5 * height_ - py;
     if (orthographic_) return {Vec3{{dx * metresPerPixel_, dy * metresPerPixel_, 0.0}}, Vec3{{0.0, 0.0, 1.0}}};
     return {Vec3{}, Vec3{{dx / focal_, dy / focal_, 1.0}}};
+  }
+  /// Pixel coordinates (x right, y down, continuous) of a camera-space point in front of the
+  /// eye: the inverse of pixelRay.
+  std::array<double, 2> toPixel(const Vec3& c) const {
+    if (orthographic_) return {0.5 * width_ + c[0] / metresPerPixel_, 0.5 * height_ - c[1] / metresPerPixel_};
+    return {0.5 * width_ + focal_ * c[0] / c[2], 0.5 * height_ - focal_ * c[1] / c[2]};
   }
   /// Pixels a sphere (centre in camera space) may cover; empty if behind or off-screen.
   PixelRect sphereRect(const Vec3& center, double radius) const;

@@ -152,20 +152,59 @@ void drawSprite(Target& t, const Camera& cam, const Sprite& s, double radius, in
     }
 }
 
-/// Counting sort of sprite indices into row bands, in index order within each band.
-void binSprites(const std::vector<Sprite>& sprites, int bands, std::vector<std::uint32_t>& start,
-                std::vector<std::uint32_t>& items) {
+/// Counting sort of item indices into row bands by their pixel rectangles, in index order within
+/// each band: what keeps the picture independent of the thread count.
+template <class RectOf>
+void binByBand(std::size_t count, RectOf rectOf, int bands, std::vector<std::uint32_t>& start,
+               std::vector<std::uint32_t>& items) {
   start.assign(std::size_t(bands) + 1, 0);
-  for (const Sprite& s : sprites)
-    if (!s.rect.empty())
-      for (int b = s.rect.y0 / kBandRows; b <= s.rect.y1 / kBandRows; ++b) ++start[std::size_t(b) + 1];
+  for (std::size_t i = 0; i < count; ++i)
+    if (const PixelRect r = rectOf(i); !r.empty())
+      for (int b = r.y0 / kBandRows; b <= r.y1 / kBandRows; ++b) ++start[std::size_t(b) + 1];
   for (int b = 0; b < bands; ++b) start[std::size_t(b) + 1] += start[std::size_t(b)];
   items.resize(start.back());
   std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-  for (std::uint32_t i = 0; i < sprites.size(); ++i)
-    if (!sprites[i].rect.empty())
-      for (int b = sprites[i].rect.y0 / kBandRows; b <= sprites[i].rect.y1 / kBandRows; ++b)
-        items[fill[std::size_t(b)]++] = i;
+  for (std::size_t i = 0; i < count; ++i)
+    if (const PixelRect r = rectOf(i); !r.empty())
+      for (int b = r.y0 / kBandRows; b <= r.y1 / kBandRows; ++b) items[fill[std::size_t(b)]++] = std::uint32_t(i);
+}
+
+/// A triangle in pixel space: corners (x right, y down), their depths (camera z) and shaded colours.
+struct ScreenTriangle {
+  std::array<std::array<double, 2>, 3> p;
+  std::array<double, 3> depth;
+  std::array<Rgb, 3> colour;
+  PixelRect rect;
+};
+
+/// Pixel centres inside the triangle in rows [y0, y1], nearer hits win. Depth is interpolated as
+/// 1/z under perspective (linear in the image) and as z under orthographic projection; colours
+/// are interpolated in the image, which faces a pixel or two across cannot tell apart.
+void drawTriangle(Target& t, const ScreenTriangle& tri, bool perspective, int y0, int y1) {
+  const auto& [a, b, c] = tri.p;
+  const double area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+  if (area == 0.0) return;
+  const double inv = 1.0 / area;
+  std::array<double, 3> q;
+  for (int k = 0; k < 3; ++k) q[std::size_t(k)] = perspective ? 1.0 / tri.depth[std::size_t(k)] : tri.depth[std::size_t(k)];
+  for (int y = std::max(y0, tri.rect.y0); y <= std::min(y1, tri.rect.y1); ++y)
+    for (int x = tri.rect.x0; x <= tri.rect.x1; ++x) {
+      const double px = x + 0.5, py = y + 0.5;
+      // Barycentric weights from the edge functions, each the sub-triangle's share of the area.
+      const double w0 = ((b[0] - px) * (c[1] - py) - (b[1] - py) * (c[0] - px)) * inv;
+      const double w1 = ((c[0] - px) * (a[1] - py) - (c[1] - py) * (a[0] - px)) * inv;
+      const double w2 = 1.0 - w0 - w1;
+      if (w0 < 0.0 || w1 < 0.0 || w2 < 0.0) continue;
+      const double qz = w0 * q[0] + w1 * q[1] + w2 * q[2];
+      const double depth = perspective ? 1.0 / qz : qz;
+      const std::size_t k = t.at(x, y);
+      if (!(depth > 0.0) || depth >= t.depth[k]) continue;
+      t.depth[k] = float(depth);
+      const auto& col = tri.colour;
+      t.colour[k] = {float(w0 * col[0].r + w1 * col[1].r + w2 * col[2].r),
+                     float(w0 * col[0].g + w1 * col[1].g + w2 * col[2].g),
+                     float(w0 * col[0].b + w1 * col[1].b + w2 * col[2].b)};
+    }
 }
 
 Image toSrgb8(const Target& t) {
@@ -231,23 +270,16 @@ Backdrop drawBackdrop(const RenderView& view) {
   return {std::move(t.colour), std::move(t.depth)};
 }
 
-}  // namespace
-
-Image renderSprites(const SpriteBatch& batch, const RenderView& view) {
-  const Camera& cam = view.camera;
-  Target t = emptyTarget(cam);
+/// The frame's target over its backdrop (shared through view.backdrop when nothing moves), then
+/// drawBand(target, band, y0, y1) for every band of rows, bands in parallel.
+template <class DrawBand>
+Image renderBands(const RenderView& view, DrawBand&& drawBand) {
+  Target t = emptyTarget(view.camera);
   // Colliders that move change the backdrop every frame; still ones only with the view.
   std::shared_ptr<const Backdrop> backdrop;
   if (view.backdrop && (!view.world || view.world->still))
     backdrop = view.backdrop->get(view, [&view] { return drawBackdrop(view); });
-  std::vector<Sprite> sprites(batch.x.size());
-  parallelFor(0, sprites.size(), [&](std::size_t i) {
-    const Vec3 c = cam.toCamera(Vec3{{batch.x[i], batch.y[i], batch.z[i]}});
-    sprites[i] = {c, batch.colour[i], cam.sphereRect(c, batch.radius)};
-  }, 1024);
   const int bands = (t.height + kBandRows - 1) / kBandRows;
-  std::vector<std::uint32_t> start, items;
-  binSprites(sprites, bands, start, items);
   parallelFor(0, std::size_t(bands), [&](std::size_t b) {
     const int y0 = int(b) * kBandRows, y1 = std::min(y0 + kBandRows, t.height) - 1;
     if (backdrop) {
@@ -257,9 +289,98 @@ Image renderSprites(const SpriteBatch& batch, const RenderView& view) {
     } else {
       drawBackdropRows(t, view, y0, y1);
     }
-    for (std::uint32_t k = start[b]; k < start[b + 1]; ++k) drawSprite(t, cam, sprites[items[k]], batch.radius, y0, y1);
+    drawBand(t, b, y0, y1);
   }, 1);
   return toSrgb8(t);
+}
+
+int bandCount(const Camera& cam) { return (cam.height() + kBandRows - 1) / kBandRows; }
+
+/// Area-weighted vertex normals (unit, world; zero for an unused vertex), summed in face order.
+std::vector<Vec3> vertexNormals(const SurfaceBatch& batch) {
+  const auto at = [&](std::uint32_t i) {
+    const auto& v = batch.vertices[i];
+    return Vec3{{v[0], v[1], v[2]}};
+  };
+  std::vector<Vec3> n(batch.vertices.size(), Vec3{});
+  for (const auto& f : batch.triangles) {
+    const Vec3 a = at(f[0]), face = cross(at(f[1]) - a, at(f[2]) - a);  // |face| = twice the area
+    for (std::uint32_t i : f) n[i] = n[i] + face;
+  }
+  for (Vec3& v : n)
+    if (const double l = norm(v); l > 0.0) v = v / l;
+  return n;
+}
+
+/// Faces the eye sees, in pixel space; culled faces get an empty rectangle.
+std::vector<ScreenTriangle> projectSurface(const SurfaceBatch& batch, const Camera& cam) {
+  constexpr double kNear = 1e-6;  ///< m; a face reaching this close to the eye's plane is dropped
+  const std::vector<Vec3> normals = vertexNormals(batch);
+  std::vector<Vec3> c(batch.vertices.size());
+  std::vector<Rgb> shaded(batch.vertices.size());
+  const Vec3 light = keyLight();
+  parallelFor(0, c.size(), [&](std::size_t i) {
+    const auto& v = batch.vertices[i];
+    c[i] = cam.toCamera(Vec3{{v[0], v[1], v[2]}});
+    shaded[i] = scale(batch.colour[i], lambert(cam.directionToCamera(normals[i]), light));
+  }, 4096);
+  const auto world = [&](std::uint32_t i) {
+    const auto& v = batch.vertices[i];
+    return Vec3{{v[0], v[1], v[2]}};
+  };
+  std::vector<ScreenTriangle> tris(batch.triangles.size());
+  const bool ortho = cam.orthographicView();
+  parallelFor(0, tris.size(), [&](std::size_t f) {
+    const auto& idx = batch.triangles[f];
+    const Vec3 &a = c[idx[0]], &b = c[idx[1]], &d = c[idx[2]];
+    ScreenTriangle& t = tris[f];
+    if (!ortho && std::min({a[2], b[2], d[2]}) <= kNear) return;
+    // Seen from its back (outward normal away from the eye): hidden behind the front faces. The
+    // normal is taken in the world: camera space (x right, y up, z forward) is left-handed.
+    const Vec3 n = cam.directionToCamera(cross(world(idx[1]) - world(idx[0]), world(idx[2]) - world(idx[0])));
+    if ((ortho ? n[2] : dot(n, a)) >= 0.0) return;
+    double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+    for (int k = 0; k < 3; ++k) {
+      const Vec3& v = c[idx[std::size_t(k)]];
+      t.p[std::size_t(k)] = cam.toPixel(v);
+      t.depth[std::size_t(k)] = v[2];
+      t.colour[std::size_t(k)] = shaded[idx[std::size_t(k)]];
+      x0 = std::min(x0, t.p[std::size_t(k)][0]), x1 = std::max(x1, t.p[std::size_t(k)][0]);
+      y0 = std::min(y0, t.p[std::size_t(k)][1]), y1 = std::max(y1, t.p[std::size_t(k)][1]);
+    }
+    // Pixel centres x + 0.5 in [x0, x1]; clipped to the image.
+    if (x1 < 0.0 || y1 < 0.0 || x0 > cam.width() || y0 > cam.height()) return;
+    t.rect = {std::max(0, int(std::ceil(x0 - 0.5))), std::min(cam.width() - 1, int(std::floor(x1 - 0.5))),
+              std::max(0, int(std::ceil(y0 - 0.5))), std::min(cam.height() - 1, int(std::floor(y1 - 0.5)))};
+  }, 4096);
+  return tris;
+}
+
+}  // namespace
+
+Image renderSprites(const SpriteBatch& batch, const RenderView& view) {
+  const Camera& cam = view.camera;
+  std::vector<Sprite> sprites(batch.x.size());
+  parallelFor(0, sprites.size(), [&](std::size_t i) {
+    const Vec3 c = cam.toCamera(Vec3{{batch.x[i], batch.y[i], batch.z[i]}});
+    sprites[i] = {c, batch.colour[i], cam.sphereRect(c, batch.radius)};
+  }, 1024);
+  std::vector<std::uint32_t> start, items;
+  binByBand(sprites.size(), [&](std::size_t i) { return sprites[i].rect; }, bandCount(cam), start, items);
+  return renderBands(view, [&](Target& t, std::size_t b, int y0, int y1) {
+    for (std::uint32_t k = start[b]; k < start[b + 1]; ++k) drawSprite(t, cam, sprites[items[k]], batch.radius, y0, y1);
+  });
+}
+
+Image renderSurface(const SurfaceBatch& batch, const RenderView& view) {
+  const Camera& cam = view.camera;
+  const std::vector<ScreenTriangle> tris = projectSurface(batch, cam);
+  std::vector<std::uint32_t> start, items;
+  binByBand(tris.size(), [&](std::size_t i) { return tris[i].rect; }, bandCount(cam), start, items);
+  const bool perspective = !cam.orthographicView();
+  return renderBands(view, [&](Target& t, std::size_t b, int y0, int y1) {
+    for (std::uint32_t k = start[b]; k < start[b + 1]; ++k) drawTriangle(t, tris[items[k]], perspective, y0, y1);
+  });
 }
 
 Result<Bounds> frameBounds(const ParticleFrame& frame) {

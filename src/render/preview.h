@@ -4,6 +4,8 @@
 // ground plane at z = 0 where no collider is the floor, and a background gradient.
 // Rows are split into bands rasterised independently through parallelFor; each band draws its
 // particles in index order, so the image is the same at any thread count.
+#include <array>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -62,6 +64,20 @@ struct SpriteBatch {
 };
 
 Image renderSprites(const SpriteBatch& batch, const RenderView& view);
+
+/// A closed triangle surface ready to draw: world vertices (m), a linear colour per vertex, and
+/// triangles wound counter-clockwise seen from outside (io/mesh_ply.h's SurfaceTriangles).
+struct SurfaceBatch {
+  std::span<const std::array<float, 3>> vertices;
+  std::span<const std::array<std::uint32_t, 3>> triangles;
+  std::span<const Rgb> colour;  ///< one per vertex
+};
+
+/// The surface z-buffered over the same backdrop as the sprites: faces turned away from the eye
+/// are culled, faces reaching behind the eye are dropped, vertex colours are Lambert-shaded by
+/// area-weighted vertex normals and interpolated across each face (Gouraud). Bands draw their
+/// faces in index order, so the image is the same at any thread count.
+Image renderSurface(const SurfaceBatch& batch, const RenderView& view);
 
 /// What a frame alone does not say: the scene's dimension and spacing, and for films a fixed
 /// framing box, the colliders at the frame's time and one colour range for every frame.
