@@ -18,7 +18,7 @@ endforeach()
 
 # --- OpenVDB: surface meshes and VDB point caches (tests/vdb; the points test reads with OpenVDB) ---
 if(MOLTEN_WITH_OPENVDB)
-  add_executable(test_vdb vdb/test_mesh.cpp vdb/test_vdb_points.cpp)
+  add_executable(test_vdb vdb/test_mesh.cpp vdb/test_vdb_points.cpp vdb/test_render_surface.cpp)
   target_link_libraries(test_vdb PRIVATE molten_pipeline OpenVDB::openvdb GTest::gtest_main)
   target_compile_definitions(test_vdb PRIVATE MOLTEN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(test_vdb PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)

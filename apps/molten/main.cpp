@@ -164,8 +164,9 @@ int main(int argc, char** argv) {
   render->add_option("--film", film, "also encode this MP4 (H.264, the cache's fps; needs ffmpeg)");
   render->add_option("--frames", frameSpan, "frames A:B, A:, :B or A (default: all written)");
   render->add_option("--threads", threads, "worker threads (default: all cores)")->check(kNonNegative);
-  bool force = false;
+  bool force = false, surface = false;
   render->add_flag("--force", force, "render every frame again, even those this job already rendered");
+  render->add_flag("--surface", surface, "draw each frame's surface (OpenVDB level set, as molten mesh) instead of spheres (3D)");
   // end render
 
   // mesh: surface meshes (and optionally VDB level sets) from a cache
@@ -248,6 +249,7 @@ int main(int argc, char** argv) {
     if (!film.empty()) options.film = film;
     if (!frameSpan.empty()) options.frames = frameSpan;
     options.force = force;
+    options.surface = surface;
     options.progress = frameProgress("render");
     auto done = molten::renderCache(options);
     if (!done) return fail(done.error().message);

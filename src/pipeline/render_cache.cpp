@@ -13,10 +13,12 @@
 #include "pipeline/cache_frames.h"
 #include "pipeline/preview_world.h"
 #include "pipeline/run.h"
+#include "pipeline/surface_preview.h"
 #include "render/film.h"
 #include "render/preview.h"
 #include "material/material.h"
 #include "scene/scene.h"
+#include "vdb/vdb.h"
 
 namespace molten {
 namespace fs = std::filesystem;
@@ -104,10 +106,10 @@ nlohmann::json boundsJson(const Bounds& b) {
 }
 
 /// Everything that shapes the pixels, for the job stamp.
-nlohmann::json jobSettings(const PreviewSettings& s, const PreviewContext& context, bool world) {
+nlohmann::json jobSettings(const PreviewSettings& s, const PreviewContext& context, bool world, bool surface) {
   nlohmann::json j = {{"attribute", colorAttributeName(s.attribute)}, {"width", s.width}, {"height", s.height},
                       {"radius", s.radius}, {"ground", s.ground}, {"framing", boundsJson(*context.framing)},
-                      {"solidus", context.solidus}, {"world", world}};
+                      {"solidus", context.solidus}, {"world", world}, {"surface", surface}};
   if (const auto r = s.range ? s.range : context.range) j["range"] = {r->min, r->max};
   if (s.camera)
     j["camera"] = {s.camera->position[0], s.camera->position[1], s.camera->position[2], s.camera->lookAt[0],
@@ -122,6 +124,7 @@ struct RenderJob {
   const PreviewContext& context;
   const World& world;
   std::string out;
+  bool surface = false;
 };
 
 Status renderFrame(const RenderJob& job, int f) {
@@ -130,7 +133,8 @@ Status renderFrame(const RenderJob& job, int f) {
   const WorldFrame posed = job.world.at(job.info.frameTimes[std::size_t(f - 1)]);
   PreviewContext context = job.context;
   context.world = &posed;
-  auto image = renderPreview(frame.value(), job.settings, context);
+  auto image = job.surface ? renderSurfacePreview(frame.value(), job.settings, context)
+                           : renderPreview(frame.value(), job.settings, context);
   if (!image) return Error{fmt::format("{}: {}", framePath(job.info, f), image.error().message)};
   return writePng((fs::path(job.out) / previewFrameName(f)).string(), image.value());
 }
@@ -163,6 +167,9 @@ Result<RenderSummary> renderCache(const RenderOptions& options) {
   const bool thermal = manifest.contains("scene") && manifest["scene"].contains("thermal");
   auto settings = settingsFor(info.value(), options, thermal);
   if (!settings) return settings.error();
+  if (options.surface && info->dimension != 3)
+    return Error{fmt::format("{}: --surface needs a 3D cache (this one is {}D)", options.cache, info->dimension)};
+  if (options.surface && !vdbAvailable()) return Error{vdbUnavailableMessage("molten render --surface")};
   const std::string out = options.outputDirectory.value_or((fs::path(options.cache) / "preview").string());
   std::error_code ec;
   fs::create_directories(out, ec);
@@ -184,12 +191,12 @@ Result<RenderSummary> renderCache(const RenderOptions& options) {
   BackdropCache backdrop;  // one camera for the film: still colliders are drawn once
   const PreviewContext context{info->dimension, info->particleSpacing, film->framing, nullptr,
                                film->range,     solidus,               &backdrop};
-  const RenderJob job{info.value(), settings.value(), context, world, out};
+  const RenderJob job{info.value(), settings.value(), context, world, out, options.surface};
   FrameJob frames;
   frames.first = span.first;
   frames.last = span.last;
   frames.stampFile = (fs::path(out) / "render_job.json").string();
-  frames.settings = jobSettings(settings.value(), context, !world.empty());
+  frames.settings = jobSettings(settings.value(), context, !world.empty(), options.surface);
   frames.force = options.force;
   frames.input = [&](int f) { return framePath(info.value(), f); };
   frames.outputs = [&](int f) { return std::vector<std::string>{(fs::path(out) / previewFrameName(f)).string()}; };

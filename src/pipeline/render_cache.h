@@ -17,6 +17,7 @@ struct RenderOptions {
   std::optional<std::string> frames;          ///< "A:B", "A:", ":B" or "A" (default: all written)
   int threads = 0;                            ///< 0: all hardware threads
   bool force = false;                         ///< redo frames this job already rendered
+  bool surface = false;                       ///< draw each frame's OpenVDB surface, not spheres (3D; needs OpenVDB)
   FrameJobSink progress;                      ///< after each frame (from one thread at a time)
 };
 
