@@ -30,7 +30,11 @@ Result<SurfaceMesh> meshPreviewSurface(const ParticleFrame& frame, const Preview
   if (context.dimension != 3)
     return Error{fmt::format("--surface needs a 3D cache (this one is {}D)", context.dimension)};
   if (!vdbAvailable()) return Error{vdbUnavailableMessage("molten render --surface")};
-  return meshFrame(frame, SurfaceSettings{.spacing = context.particleSpacing});
+  // One voxel per spacing, not molten mesh's 2/3: (3/2)^3 = 3.4 times fewer voxels to rasterise
+  // and filter, which is most of a frame's time, and the default radius (1.5 spacings) is still
+  // the 1.5 voxels the level set needs. Finer detail than a spacing is below a preview's pixels.
+  return meshFrame(frame, SurfaceSettings{.spacing = context.particleSpacing,
+                                          .voxel = kPreviewVoxelPerSpacing * context.particleSpacing});
 }
 
 Result<Image> renderSurfacePreview(const ParticleFrame& frame, const SurfaceMesh& mesh,

@@ -11,7 +11,11 @@
 
 namespace molten {
 
-/// The surface of `frame` (3D), meshed with the defaults for context.particleSpacing.
+/// Voxel edge of a preview's level set, in particle spacings (molten mesh's default is 2/3).
+inline constexpr double kPreviewVoxelPerSpacing = 1.0;
+
+/// The surface of `frame` (3D), meshed as molten mesh does for context.particleSpacing with its
+/// default radius and smoothing, at kPreviewVoxelPerSpacing voxels.
 Result<SurfaceMesh> meshPreviewSurface(const ParticleFrame& frame, const PreviewContext& context);
 
 /// Draws a mesh made by meshPreviewSurface (or meshFrame) from `frame`: the framing and, without

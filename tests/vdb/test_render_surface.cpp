@@ -63,15 +63,15 @@ TEST(RenderSurfaceVdb, BallCoversTheDiscOfItsSurface) {
           ++covered;
           break;
         }
-  // The ball's silhouette: radius f R / sqrt(D^2 - R^2) pixels, f = (H / 2) / tan(fov / 2). The
-  // level set's zero crossing stands about where the lattice ends (R = 0.5 m; tests/vdb/
-  // test_mesh.cpp holds the volume to 10 % of the ball's); +-5 % of the area is +-2.5 % of the
-  // radius, a quarter spacing.
+  // The ball's silhouette: radius f R / sqrt(D^2 - R^2) pixels, f = (H / 2) / tan(fov / 2), for
+  // R = 0.5 m, where the lattice ends. The preview's level set (a voxel per spacing, smoothed)
+  // stands a fraction of a voxel inside a convex surface: the radius the pixels imply, R
+  // sqrt(covered / disc), is held to 0.4 spacings (4 %) of R.
   const double f = 0.5 * kHeight / std::tan(20.0 * std::numbers::pi / 180.0);
   const double r = kBallRadius;
   const double disc = std::numbers::pi * std::pow(f * r / std::sqrt(kDistance * kDistance - r * r), 2);
   std::printf("surface covers %zu pixels, disc of a %.4f m ball %.1f (ratio %.4f)\n", covered, r, disc, covered / disc);
-  EXPECT_NEAR(covered / disc, 1.0, 0.05);
+  EXPECT_NEAR(r * std::sqrt(covered / disc), r, 0.4 * kSpacing);
 }
 
 TEST(RenderSurfaceVdb, ColourIsTheColourMapOfTheAttribute) {
