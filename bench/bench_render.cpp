@@ -2,6 +2,9 @@
 // with the ground plane, at 1 and 2 threads. Goal: <= 1 s per frame on 2 cores, PNG encoding included.
 // BM_RenderTerrainFrame: the same block standing on a heightfield hill (the terrain march, no
 // backdrop cache: every frame of a moving camera pays it).
+// BM_SurfaceFrame: the same block as `molten render --surface` draws it (OpenVDB level set,
+// attributes on the vertices, z-buffered triangles); BM_SurfaceMesh and BM_SurfaceRaster are its
+// two halves. Goal: <= 1.5 s per frame on 2 cores. Compare with BM_RenderFrame of the same run.
 //   ./build/bench/bench_render
 #include <benchmark/benchmark.h>
 
@@ -11,6 +14,7 @@
 
 #include "core/parallel.h"
 #include "io/ply.h"
+#include "pipeline/surface_preview.h"
 #include "render/preview.h"
 #include "render/world.h"
 
@@ -97,6 +101,42 @@ void BM_RenderTerrainFrame(benchmark::State& state) {
   state.counters["particles"] = double(block().count);
 }
 BENCHMARK(BM_RenderTerrainFrame)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_SurfaceFrame(benchmark::State& state) {
+  const molten::ThreadLimit threads(int(state.range(0)));
+  const molten::PreviewContext context{.dimension = 3, .particleSpacing = 0.02};
+  for (auto _ : state) {
+    auto image = molten::renderSurfacePreview(block(), hd(), context);
+    benchmark::DoNotOptimize(image.value().rgb.data());
+  }
+  state.counters["particles"] = double(block().count);
+}
+BENCHMARK(BM_SurfaceFrame)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_SurfaceMesh(benchmark::State& state) {
+  const molten::ThreadLimit threads(int(state.range(0)));
+  const molten::PreviewContext context{.dimension = 3, .particleSpacing = 0.02};
+  std::size_t triangles = 0;
+  for (auto _ : state) {
+    auto mesh = molten::meshPreviewSurface(block(), context);
+    triangles = mesh.value().geometry.triangles.size();
+    benchmark::DoNotOptimize(triangles);
+  }
+  state.counters["triangles"] = double(triangles);
+}
+BENCHMARK(BM_SurfaceMesh)->ArgName("threads")->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_SurfaceRaster(benchmark::State& state) {
+  const molten::ThreadLimit threads(int(state.range(0)));
+  const molten::PreviewContext context{.dimension = 3, .particleSpacing = 0.02};
+  static const molten::SurfaceMesh mesh = molten::meshPreviewSurface(block(), context).value();
+  for (auto _ : state) {
+    auto image = molten::renderSurfacePreview(block(), mesh, hd(), context);
+    benchmark::DoNotOptimize(image.value().rgb.data());
+  }
+  state.counters["triangles"] = double(mesh.geometry.triangles.size());
+}
+BENCHMARK(BM_SurfaceRaster)->ArgName("threads")->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
