@@ -69,16 +69,15 @@ void setScalars(std::span<T> dst, const InArray<T>& a, const char* what) {
   std::copy(a.data(), a.data() + dst.size(), dst.begin());
 }
 
+/// The frame report under the manifest's names (frameReportJson), as Python numbers and booleans.
 py::dict frameDict(const FrameReport& f) {
   py::dict d;
-  d["frame"] = f.frame;
-  d["steps"] = f.steps;
-  d["particles"] = f.particles;
-  d["emitted"] = f.emitted;
-  d["removed"] = f.removed;
-  d["max_speed"] = f.maxSpeed;
-  d["max_density_error"] = f.maxDensityError;
-  d["finite"] = f.finite;
+  const nlohmann::json report = frameReportJson(f);  // items() of a temporary would dangle
+  for (const auto& [key, value] : report.items()) {
+    if (value.is_boolean()) d[py::str(key)] = value.get<bool>();
+    else if (value.is_number_float()) d[py::str(key)] = value.get<double>();
+    else d[py::str(key)] = value.get<long long>();
+  }
   return d;
 }
 

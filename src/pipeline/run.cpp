@@ -122,21 +122,12 @@ Status writeFrame(const Simulation<D>& sim, const FrameReport& report, const Flo
   if (Status s = writeCacheFrame((fs::path(dir) / file).string(), frame, format); !s) return s;
   if (preview)
     if (Status s = preview->addFrame(f, frame); !s) return s;
-  manifest.json["frames"].push_back({{"frame", f}, {"file", file}, {"time", sim.time()},
-                                     {"particles", report.particles}, {"steps", report.steps},
-                                     {"wall_s", wall}, {"max_speed", report.maxSpeed},
-                                     {"mean_neighbors", report.last.meanNeighbors},
-                                     {"max_density_error", report.maxDensityError},
-                                     {"mean_density_error", report.meanDensityError},
-                                     {"pressure_iterations", report.pressureIterations},
-                                     {"divergence_iterations", report.divergenceIterations},
-                                     {"viscosity_iterations", report.viscosityIterations},
-                                     {"sub_steps", report.subSteps},
-                                     {"min_dt", report.minDt},
-                                     {"viscosity_residual", report.viscosityResidual},
-                                     {"density_residual", report.densityResidual},
-                                     {"neighbor_builds", report.neighborBuilds}});
+  manifest.json["frames"].push_back(frameReportJson(report));
   auto& entry = manifest.json["frames"].back();
+  entry["frame"] = f;
+  entry["file"] = file;
+  entry["time"] = sim.time();
+  entry["wall_s"] = wall;
   entry["front_m"] = flow.front;
   entry["emitted_volume_m3"] = flow.emittedVolume;
   entry["requested_volume_m3"] = flow.requestedVolume;

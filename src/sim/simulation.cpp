@@ -168,6 +168,36 @@ void Simulation<D>::checkFinite(StepReport& report) {
   report.finite = false;
 }
 
+void FrameReport::add(const StepReport& step) {
+  last = step;
+  ++steps;
+  maxSpeed = std::max(maxSpeed, step.maxSpeed);
+  maxDensityError = std::max(maxDensityError, step.maxDensityError);
+  neighborBuilds += step.neighborBuilds;
+  meanDensityError = std::max(meanDensityError, step.meanDensityError);
+  pressureIterations += step.pressureIterations + step.divergenceIterations;
+  divergenceIterations += step.divergenceIterations;
+  viscosityIterations += step.viscosityIterations;
+  subSteps += step.subSteps;
+  minDt = steps == 1 ? step.dt : std::min(minDt, step.dt);
+  viscosityResidual = std::max(viscosityResidual, step.viscosityResidual);
+  densityResidual = std::max(densityResidual, step.pressureResidual);
+  if (!step.finite) {
+    failure = step.failure;
+    finite = false;
+  }
+}
+
+nlohmann::json frameReportJson(const FrameReport& f) {
+  return {{"frame", f.frame}, {"steps", f.steps}, {"particles", f.particles}, {"emitted", f.emitted},
+          {"removed", f.removed}, {"max_speed", f.maxSpeed}, {"mean_neighbors", f.last.meanNeighbors},
+          {"max_density_error", f.maxDensityError}, {"mean_density_error", f.meanDensityError},
+          {"pressure_iterations", f.pressureIterations}, {"divergence_iterations", f.divergenceIterations},
+          {"viscosity_iterations", f.viscosityIterations}, {"sub_steps", f.subSteps}, {"min_dt", f.minDt},
+          {"viscosity_residual", f.viscosityResidual}, {"density_residual", f.densityResidual},
+          {"neighbor_builds", f.neighborBuilds}, {"finite", f.finite}};
+}
+
 template <int D>
 FrameReport Simulation<D>::advanceFrame() {
   FrameReport f;
@@ -177,24 +207,8 @@ FrameReport Simulation<D>::advanceFrame() {
   }, model_);
   const double dt = 1.0 / (scene_.time.fps * scene_.time.substeps);
   for (int s = 0; s < scene_.time.substeps; ++s) {
-    f.last = step(dt);
-    ++f.steps;
-    f.maxSpeed = std::max(f.maxSpeed, f.last.maxSpeed);
-    f.maxDensityError = std::max(f.maxDensityError, f.last.maxDensityError);
-    f.neighborBuilds += f.last.neighborBuilds;
-    f.meanDensityError = std::max(f.meanDensityError, f.last.meanDensityError);
-    f.pressureIterations += f.last.pressureIterations + f.last.divergenceIterations;
-    f.divergenceIterations += f.last.divergenceIterations;
-    f.viscosityIterations += f.last.viscosityIterations;
-    f.subSteps += f.last.subSteps;
-    f.minDt = f.steps == 1 ? f.last.dt : std::min(f.minDt, f.last.dt);
-    f.viscosityResidual = std::max(f.viscosityResidual, f.last.viscosityResidual);
-    f.densityResidual = std::max(f.densityResidual, f.last.pressureResidual);
-    if (!f.last.finite) {
-      f.failure = f.last.failure;
-      f.finite = false;
-      break;
-    }
+    f.add(step(dt));
+    if (!f.finite) break;
   }
   ++frame_;
   f.frame = frame_;

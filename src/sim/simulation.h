@@ -36,7 +36,11 @@ struct FrameReport {
   double viscosityResidual = 0.0, densityResidual = 0.0;  ///< worst final solver residuals
   const char* failure = nullptr;    ///< why a solve diverged, if one did
   bool finite = true;
+  /// Takes one step's report into the frame's sums and maxima.
+  void add(const StepReport& step);
 };
+/// The frame's figures under the names the manifest and the Python module use.
+nlohmann::json frameReportJson(const FrameReport& report);
 
 /// What a volcanologist and an effects TD read per frame (manifest, progress line): how far the
 /// flow reached, how much of it froze, what the emitters emitted against what they were asked.
