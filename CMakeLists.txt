@@ -12,10 +12,9 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 option(MOLTEN_WITH_TBB "Parallel loops over oneTBB (serial fallback when OFF)" ON)
 option(MOLTEN_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(MOLTEN_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
-# --- python/blender (issue 8) ---
+# python/blender (issue 8)
 option(MOLTEN_WITH_PYTHON "Build the molten Python module (pybind11, for /usr/bin/python3 and Blender)" ON)
 option(MOLTEN_BLENDER_TESTS "Test the Blender add-on headless (needs the blender package)" ON)
-# --- end python/blender ---
 option(MOLTEN_WITH_OPENVDB "Surface meshes and VDB caches over OpenVDB (libopenvdb-dev)" ON)
 option(MOLTEN_LIBFUZZER "Also build the libFuzzer scene-parser target (clang only; scripts/fuzz.sh)" OFF)
 
@@ -71,9 +70,8 @@ molten_layer(molten_io SOURCES ${IO_SOURCES} DEPS molten_core nlohmann_json::nlo
 file(GLOB SCENE_SOURCES CONFIGURE_DEPENDS src/scene/*.cpp)
 molten_layer(molten_scene SOURCES ${SCENE_SOURCES} DEPS molten_models molten_io nlohmann_json::nlohmann_json
              PRIVATE_DEPS fmt::fmt PNG::PNG)  # PNG: 16-bit height maps
-# --- thermal: where the material presets live (overridable at run time by $MOLTEN_MATERIALS_DIR) ---
+# thermal: where the material presets live (overridable at run time by $MOLTEN_MATERIALS_DIR)
 target_compile_definitions(molten_scene PRIVATE MOLTEN_MATERIALS_DIR="${PROJECT_SOURCE_DIR}/materials")
-# --- end thermal ---
 
 # The runtime of a scene: Simulation, emitters, checkpoints (scene/ parses and validates).
 file(GLOB SIM_SOURCES CONFIGURE_DEPENDS src/sim/*.cpp)
@@ -82,7 +80,7 @@ molten_layer(molten_sim SOURCES ${SIM_SOURCES} DEPS molten_scene PRIVATE_DEPS fm
 file(GLOB RENDER_SOURCES CONFIGURE_DEPENDS src/render/*.cpp)
 molten_layer(molten_render SOURCES ${RENDER_SOURCES} DEPS molten_io PRIVATE_DEPS PNG::PNG fmt::fmt)
 
-# --- OpenVDB: surface meshes and VDB point caches, confined to src/vdb (docs/meshing.md) ---
+# OpenVDB: surface meshes and VDB point caches, confined to src/vdb (docs/meshing.md)
 if(MOLTEN_WITH_OPENVDB)
   # Debian ships only a Find module, and OpenVDB needs Boost.Iostreams and zlib it does not pull in.
   list(APPEND CMAKE_MODULE_PATH "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB")
@@ -92,7 +90,6 @@ if(MOLTEN_WITH_OPENVDB)
 else()
   molten_layer(molten_vdb SOURCES src/vdb/vdb_disabled.cpp DEPS molten_io PRIVATE_DEPS fmt::fmt)
 endif()
-# --- end OpenVDB ---
 
 file(GLOB PIPELINE_SOURCES CONFIGURE_DEPENDS src/pipeline/*.cpp)
 molten_layer(molten_pipeline SOURCES ${PIPELINE_SOURCES}
@@ -109,9 +106,8 @@ endif()
 if(MOLTEN_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
-# --- python/blender (issue 8) ---
+# python/blender (issue 8)
 if(MOLTEN_WITH_PYTHON)
   add_subdirectory(python)
   add_subdirectory(blender)
 endif()
-# --- end python/blender ---

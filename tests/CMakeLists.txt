@@ -16,22 +16,20 @@ foreach(tier unit physics regression)
   endif()
 endforeach()
 
-# --- OpenVDB: surface meshes and VDB point caches (tests/vdb; the points test reads with OpenVDB) ---
+# OpenVDB: surface meshes and VDB point caches (tests/vdb; the points test reads with OpenVDB)
 if(MOLTEN_WITH_OPENVDB)
   add_executable(test_vdb vdb/test_mesh.cpp vdb/test_vdb_points.cpp vdb/test_render_surface.cpp)
   target_link_libraries(test_vdb PRIVATE molten_pipeline OpenVDB::openvdb GTest::gtest_main)
   target_compile_definitions(test_vdb PRIVATE MOLTEN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(test_vdb PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
 endif()
-# --- end OpenVDB ---
 
-# --- seed field C ABI (include/molten/field.h), compiled as C99 ---
+# seed field C ABI (include/molten/field.h), compiled as C99
 add_executable(test_field_c c/test_field_api.c)
 set_target_properties(test_field_c PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
 target_link_libraries(test_field_c PRIVATE molten_capi m)
 add_test(NAME field_c_api COMMAND test_field_c)
 set_tests_properties(field_c_api PROPERTIES LABELS unit)
-# --- end seed field C ABI ---
 
 # Whole-program checks through the CLI, with an independent (Python, stdlib) PLY reader.
 find_program(SYSTEM_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
@@ -47,7 +45,7 @@ set_tests_properties(regression.scenes_write_readable_caches regression.bad_inpu
                      regression.limits_and_cache_safety regression.main_job_lava_flow_meets_the_boulder_and_cools
                      PROPERTIES LABELS regression)
 
-# --- wedges (issue 20, docs/wedges.md): local runs and bad input; then a real single-node Slurm ---
+# wedges (issue 20, docs/wedges.md): local runs and bad input; then a real single-node Slurm
 add_test(NAME regression.wedge_local_runs_resumes_and_collects
          COMMAND ${SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/regression/check_wedge.py $<TARGET_FILE:molten> ${PROJECT_SOURCE_DIR})
 add_test(NAME regression.wedge_slurm_array_on_a_local_cluster
@@ -55,20 +53,18 @@ add_test(NAME regression.wedge_slurm_array_on_a_local_cluster
 set_tests_properties(regression.wedge_local_runs_resumes_and_collects regression.wedge_slurm_array_on_a_local_cluster
                      PROPERTIES LABELS regression TIMEOUT 120)
 set_tests_properties(regression.wedge_slurm_array_on_a_local_cluster PROPERTIES SKIP_RETURN_CODE 77)
-# --- end wedges ---
 
-# --- terrain: the volcano demo follows the DEM's steepest descent (issue 7) ---
+# terrain: the volcano demo follows the DEM's steepest descent (issue 7)
 add_test(NAME regression.volcano_flow_follows_steepest_descent
          COMMAND ${SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/regression/check_volcano_flow.py $<TARGET_FILE:molten> ${PROJECT_SOURCE_DIR})
 set_tests_properties(regression.volcano_flow_follows_steepest_descent PROPERTIES LABELS regression)
 
-# --- issue 15: the physical shot (SPH + thermal + yield down the DEM) at s = 0.03, about 90 s ---
+# issue 15: the physical shot (SPH + thermal + yield down the DEM) at s = 0.03, about 90 s
 add_test(NAME regression.volcano_lava_sph_crusts_and_stops
          COMMAND ${SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/regression/check_volcano_lava_sph.py $<TARGET_FILE:molten> ${PROJECT_SOURCE_DIR})
 set_tests_properties(regression.volcano_lava_sph_crusts_and_stops PROPERTIES LABELS regression)
-# --- end terrain ---
 
-# --- fuzzing (issue 17): the scene parser, the entry point of `molten validate` (docs/reliability.md) ---
+# fuzzing (issue 17): the scene parser, the entry point of `molten validate` (docs/reliability.md)
 # A deterministic mutation run (fixed seed and run count) from the shipped scenes, with values
 # nested up to 1e5 levels deep (the parser refuses beyond 64).
 add_executable(fuzz_scene_driver fuzz/fuzz_scene.cpp fuzz/mutation_driver.cpp)
@@ -91,4 +87,3 @@ if(MOLTEN_LIBFUZZER)
   target_link_libraries(fuzz_scene_libfuzzer PRIVATE molten_scene)
   target_link_options(fuzz_scene_libfuzzer PRIVATE -fsanitize=fuzzer)
 endif()
-# --- end fuzzing ---

@@ -167,7 +167,6 @@ int main(int argc, char** argv) {
   bool force = false, surface = false;
   render->add_flag("--force", force, "render every frame again, even those this job already rendered");
   render->add_flag("--surface", surface, "draw each frame's surface (OpenVDB level set, as molten mesh) instead of spheres (3D)");
-  // end render
 
   // mesh: surface meshes (and optionally VDB level sets) from a cache
   std::string meshOut, meshFrames;
@@ -182,7 +181,6 @@ int main(int argc, char** argv) {
   mesh->add_flag("--vdb", levelSets, "also write each frame's level set as surface_NNNN.vdb");
   mesh->add_option("--threads", threads, "worker threads (default: all cores)")->check(kNonNegative);
   mesh->add_flag("--force", force, "mesh every frame again, even those this job already meshed");
-  // end mesh
 
   // probe: the front of a release per frame, from a cache
   std::string probeAxis = "x", probeFrames;
@@ -196,7 +194,6 @@ int main(int argc, char** argv) {
   probe->add_option("--quantile", probeOptions.quantile, "use this quantile of the particles instead of the max, e.g. 0.99 (default 1)");
   probe->add_option("--frames", probeFrames, "frames A:B, A:, :B or A (default: all written)");
   probe->add_flag("--csv", probeCsv, "comma-separated output instead of an aligned table");
-  // end probe
 
   app.add_subcommand("keys", "print the reference of model keys (units, ranges, defaults)");
   molten_cli::WedgeCommand* wedge = molten_cli::addWedgeCommand(app);  // wedges (docs/wedges.md)
@@ -238,7 +235,7 @@ int main(int argc, char** argv) {
     fmt::print("{}", text.value());
     return 0;
   }
-  if (render->parsed()) {  // render handler
+  if (render->parsed()) {
     molten::RenderOptions options;
     options.cache = cache;
     options.threads = threads;
@@ -258,8 +255,8 @@ int main(int argc, char** argv) {
     if (!done->film.empty()) fmt::print("film: {}\n", done->film);
     if (!done->warning.empty()) fmt::print(stderr, "molten: warning: {}\n", done->warning);
     return 0;
-  }  // end render handler
-  if (mesh->parsed()) {  // mesh handler
+  }
+  if (mesh->parsed()) {
     molten::MeshOptions options;
     options.cache = cache;
     options.threads = threads;
@@ -276,15 +273,15 @@ int main(int argc, char** argv) {
                done->firstFrame, done->lastFrame, done->directory, done->secondsPerFrame, done->vertices,
                done->triangles, skippedNote(done->skipped));
     return 0;
-  }  // end mesh handler
-  if (probe->parsed()) {  // probe handler
+  }
+  if (probe->parsed()) {
     probeOptions.axis = int(probeAxis[0] - 'x');
     if (!probeFrames.empty()) probeOptions.frames = probeFrames;
     auto result = molten::probeCache(probeOptions);
     if (!result) return fail(result.error().message);
     fmt::print("{}", molten::formatProbe(result.value(), probeOptions, probeCsv));
     return 0;
-  }  // end probe handler
+  }
   fmt::print("{}", molten::sceneKeyReference());
   return 0;
 }
