@@ -69,9 +69,7 @@ int runCommand(const std::string& file, const std::vector<std::string>& sets,
                molten::RunOptions options) {
   auto scene = molten::loadScene(file, sets);
   if (!scene) return fail(scene.error().message);
-  auto warnings = molten::checkRun(scene.value(), options);
-  if (!warnings) return fail(warnings.error().message);
-  for (const std::string& w : warnings.value()) fmt::print(stderr, "molten: warning: {}\n", w);
+  options.warning = [](const std::string& w) { fmt::print(stderr, "molten: warning: {}\n", w); };
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
   options.stop = &gStop;

@@ -323,6 +323,8 @@ Result<RunSummary> runScene(const Scene& scene, const RunOptions& options, const
   const std::string dir = options.outputDirectory.value_or(scene.output.directory);
   auto warnings = checkRun(scene, options);
   if (!warnings) return warnings.error();
+  if (options.warning)
+    for (const std::string& w : warnings.value()) options.warning(w);
   const std::vector<std::string> earlier = options.resume ? std::vector<std::string>{} : cacheFiles(dir);
   if (!earlier.empty() && !options.overwrite)
     return Error{fmt::format("{}: the directory holds another cache{}; add --overwrite to replace it (its frames are "

@@ -23,6 +23,8 @@ struct RunOptions {
   bool strict = false;                         ///< warnings (checkRun) are errors
   std::vector<std::string> overrides;          ///< the --set assignments, recorded in the manifest
   const std::atomic<bool>* stop = nullptr;     ///< set asynchronously to stop after a frame
+  /// Told each of checkRun's warnings before the first frame (they are in RunSummary::warnings too).
+  std::function<void(const std::string&)> warning;
 };
 
 struct RunProgress {
