@@ -2,9 +2,11 @@
 // The declaration of a settings struct's keys: one FieldSpec row per key (name, unit, range,
 // default, meaning). The scene parser (io/strict_json.h), the key reference, the Python keyword
 // arguments and the models' own validation all read the same rows.
+#include <array>
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -12,6 +14,8 @@
 #include <vector>
 
 namespace molten {
+
+class ObjectReader;
 
 struct Range {
   double lo = -std::numeric_limits<double>::infinity();
@@ -34,18 +38,35 @@ struct ChoiceField {
   std::function<int(const S&)> get;
 };
 
+/// A key whose value has structure of its own (a list of keyframes, a size turned into half
+/// extents): the table declares it and documents it, `read` takes it apart. `type` names the
+/// JSON value in the reference ("list of {time, rate}").
+template <class S>
+struct StructuredField {
+  const char* type;
+  std::function<void(const ObjectReader&, const char* key, S&, int dimension)> read;
+};
+
+/// A vector key: one number per scene dimension (2 or 3), stored with three components.
+using VectorValue = std::array<double, 3>;
+
 /// One key of a settings struct: the table drives parsing, validation and docs.
 template <class S>
 struct FieldSpec {
   const char* key;
-  std::variant<double S::*, int S::*, bool S::*, ChoiceField<S>> target;
+  std::variant<double S::*, int S::*, bool S::*, ChoiceField<S>, VectorValue S::*, std::string S::*,
+               std::optional<double> S::*, StructuredField<S>>
+      target;
   const char* unit;
-  Range range;
+  Range range;  ///< numbers and every entry of a vector
   const char* doc;
   /// The default when the key is omitted and it derives from other keys, in words ("2 x
   /// particle_spacing"); the reference prints it instead of the struct's placeholder.
   const char* resolvedDefault = nullptr;
+  bool required = false;  ///< omitting it is an error ("required" in the reference)
 };
+
+inline constexpr bool kRequired = true;
 
 /// The first key whose value is not finite or outside its range ("" if none), with that range
 /// in words: what a model's own validation (a host API without a scene file) reports.

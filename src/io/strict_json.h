@@ -69,17 +69,29 @@ class ObjectReader {
   mutable std::set<std::string> used_;
 };
 
+/// Reads the table's keys that are present (and fails on a missing required one); a key that is
+/// absent keeps the value already in `settings`, so callers preset context-dependent defaults.
+/// Vector keys take `dimension` numbers.
 template <class S>
-void readFields(const ObjectReader& reader, S& settings, std::span<const FieldSpec<S>> table) {
+void readFields(const ObjectReader& reader, S& settings, std::span<const FieldSpec<S>> table, int dimension = 3) {
   for (const FieldSpec<S>& f : table) {
-    if (!reader.has(f.key)) continue;
+    if (!f.required && !reader.has(f.key)) continue;  // a required key's getter reports it missing
     if (auto* d = std::get_if<double S::*>(&f.target)) settings.*(*d) = reader.number(f.key, f.range);
     else if (auto* i = std::get_if<int S::*>(&f.target)) settings.*(*i) = reader.integer(f.key, f.range);
     else if (auto* b = std::get_if<bool S::*>(&f.target)) settings.*(*b) = reader.boolean(f.key, false);
-    else if (auto* c = std::get_if<ChoiceField<S>>(&f.target)) {
-      const std::string v = reader.choice(f.key, c->names);
+    else if (auto* o = std::get_if<std::optional<double> S::*>(&f.target)) settings.*(*o) = reader.number(f.key, f.range);
+    else if (auto* t = std::get_if<std::string S::*>(&f.target)) settings.*(*t) = reader.string(f.key);
+    else if (auto* v = std::get_if<VectorValue S::*>(&f.target)) {
+      settings.*(*v) = reader.vector(f.key, dimension);
+      for (int k = 0; k < dimension; ++k)
+        if (!f.range.contains((settings.*(*v))[k]))
+          reader.fail(f.key, "every entry must be " + describe(f.range));
+    } else if (auto* c = std::get_if<ChoiceField<S>>(&f.target)) {
+      const std::string value = reader.choice(f.key, c->names);
       for (std::size_t k = 0; k < c->names.size(); ++k)
-        if (c->names[k] == v) c->set(settings, int(k));
+        if (c->names[k] == value) c->set(settings, int(k));
+    } else if (auto* x = std::get_if<StructuredField<S>>(&f.target)) {
+      x->read(reader, f.key, settings, dimension);
     }
   }
 }
@@ -90,20 +102,31 @@ std::string describeFields(std::span<const FieldSpec<S>> table) {
   const S defaults{};
   std::string out = "| key | unit | range | default | meaning |\n|---|---|---|---|---|\n";
   for (const FieldSpec<S>& f : table) {
-    std::string def;
+    std::string def, range = describe(f.range);
     if (auto* d = std::get_if<double S::*>(&f.target)) def = nlohmann::json(defaults.*(*d)).dump();
     else if (auto* i = std::get_if<int S::*>(&f.target)) def = std::to_string(defaults.*(*i));
     else if (auto* b = std::get_if<bool S::*>(&f.target)) def = defaults.*(*b) ? "true" : "false";
-    else if (auto* c = std::get_if<ChoiceField<S>>(&f.target)) {
+    else if (std::holds_alternative<std::optional<double> S::*>(f.target)) def = "none";
+    else if (auto* t = std::get_if<std::string S::*>(&f.target)) {
+      def = nlohmann::json(defaults.*(*t)).dump();
+      range = "string";
+    } else if (auto* v = std::get_if<VectorValue S::*>(&f.target)) {
+      const VectorValue& d = defaults.*(*v);
+      def = d == VectorValue{} ? "zero" : nlohmann::json(d).dump();
+      range = "vector" + std::string(range == "any" ? "" : ", " + range);
+    } else if (auto* c = std::get_if<ChoiceField<S>>(&f.target)) {
       def = "\"" + c->names[c->get(defaults)] + "\"";
-      std::string names;
-      for (const auto& n : c->names) names += (names.empty() ? "" : ", ") + n;
-      out += "| `" + std::string(f.key) + "` | | " + names + " | " + def + " | " + f.doc + " |\n";
-      continue;
+      range.clear();
+      for (const auto& n : c->names) range += (range.empty() ? "" : ", ") + n;
+    } else if (auto* x = std::get_if<StructuredField<S>>(&f.target)) {
+      def = "none";
+      range = x->type;
     }
     if (f.resolvedDefault) def = f.resolvedDefault;
-    out += "| `" + std::string(f.key) + "` | " + f.unit + " | " + describe(f.range) + " | " + def +
-           " | " + f.doc + " |\n";
+    if (f.required) def = "required";
+    const bool choice = std::holds_alternative<ChoiceField<S>>(f.target);  // no unit column entry
+    out += "| `" + std::string(f.key) + "` |" + (choice ? "" : " " + std::string(f.unit)) + " | " + range + " | " +
+           def + " | " + f.doc + " |\n";
   }
   return out;
 }

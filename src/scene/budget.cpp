@@ -10,7 +10,7 @@
 #include <fmt/format.h>
 
 #include "scene/emitter_regions.h"
-#include "scene/vent_keys.h"
+#include "scene/vent.h"
 
 namespace molten {
 

@@ -6,12 +6,12 @@
 
 #include "io/strict_json.h"
 #include "scene/budget.h"
+#include "scene/collider_keys.h"
+#include "scene/emitter_keys.h"
 #include "scene/model_keys.h"
 #include "scene/seed_field_keys.h"
 #include "scene/sph_keys.h"
-#include "scene/terrain_keys.h"
 #include "scene/thermal_keys.h"
-#include "scene/vent_keys.h"
 
 namespace molten {
 namespace {
@@ -19,115 +19,11 @@ namespace {
 constexpr const char* kModelNames[] = {"clavet", "seed_field", "sph"};
 static_assert(std::size(kModelNames) == std::variant_size_v<ModelSettings>);
 
-Vec3d normalised(const ObjectReader& r, const std::string& key, Vec3d v, int dim) {
-  double len = 0.0;
-  for (int k = 0; k < dim; ++k) len += v[k] * v[k];
-  len = std::sqrt(len);
-  if (len < 1e-12) r.fail(key, "must not be the zero vector");
-  for (double& c : v) c /= len;
-  return v;
-}
-
 void parseTime(const ObjectReader& r, TimeSettings& t) {
   t.fps = r.number("fps", t.fps, kPositive);
   t.frames = r.integer("frames", Range{1, 1e7});
   t.substeps = r.integer("substeps", t.substeps, Range{1, 100000});
   r.finish();
-}
-
-EmitterDesc parseEmitter(const ObjectReader& r, const Scene& scene, std::size_t index) {
-  EmitterDesc e;
-  const int dim = scene.dimension;
-  e.name = r.string("name", fmt::format("emitter{}", index));
-  const std::string type = r.choice("type", {"box", "sphere", "cylinder", "nozzle", "vent"});
-  e.spacing = r.number("spacing", scene.particleSpacing, kPositive);
-  e.velocity = r.vector("velocity", dim, Vec3d{});
-  e.jitter = r.number("jitter", 0.0, Range{0.0, 0.5});
-  e.seed = unsigned(r.integer("seed", 1, Range{0, 2e9}));
-  if (r.has("temperature")) {  // thermal: emission temperature; without a thermal section it only
-    e.temperature = r.number("temperature", kPositive);  // labels the particles (for rendering)
-  }
-  if (type == "box") {
-    e.kind = EmitterKind::Box;
-    e.min = r.vector("min", dim);
-    e.max = r.vector("max", dim);
-    for (int k = 0; k < dim; ++k)
-      if (!(e.max[k] > e.min[k])) r.fail("max", fmt::format("must exceed min on axis {}", k));
-  } else if (type == "sphere") {
-    e.kind = EmitterKind::Sphere;
-    e.center = r.vector("center", dim);
-    e.radius = r.number("radius", kPositive);
-  } else if (type == "cylinder") {  // in 2D: the rectangle that is the cylinder's section through its axis
-    e.kind = EmitterKind::Cylinder;
-    e.center = r.vector("base", dim);
-    Vec3d up{};
-    up[dim - 1] = 1.0;
-    e.axis = normalised(r, "axis", r.vector("axis", dim, up), dim);
-    e.radius = r.number("radius", kPositive);
-    e.height = r.number("height", kPositive);
-  } else if (type == "vent") {
-    readVent(r, dim, e);
-  } else {
-    e.kind = EmitterKind::Nozzle;
-    e.center = r.vector("center", dim);
-    e.radius = r.number("radius", kPositive);
-    e.direction = normalised(r, "direction", r.vector("direction", dim), dim);
-    e.speed = r.number("speed", kPositive);
-    const bool volume = r.has("flow_rate"), count = r.has("particle_rate");
-    if (volume == count) r.fail("flow_rate", "give exactly one of flow_rate (m^3/s) or particle_rate (1/s)");
-    if (volume) e.flowRate = r.number("flow_rate", kPositive);
-    else e.particleRate = r.number("particle_rate", kPositive);
-    e.start = r.number("start", 0.0, kNonNegative);
-    e.stop = r.number("stop", 1e30, kNonNegative);
-    if (e.stop <= e.start) r.fail("stop", "must be later than start");
-  }
-  r.finish();
-  return e;
-}
-
-ColliderDesc parseCollider(const ObjectReader& r, int dim, std::size_t index, bool thermal) {
-  ColliderDesc c;
-  c.name = r.string("name", fmt::format("collider{}", index));
-  const std::string type = r.choice("type", {"plane", "box", "sphere", "capsule", "mesh", "heightfield"});
-  c.friction = r.number("friction", 0.0, kUnit);
-  c.stickiness = r.number("stickiness", 0.0, kNonNegative);
-  c.stickDistance = r.number("stick_distance", 0.0, kNonNegative);
-  if (c.stickiness > 0.0 && c.stickDistance <= 0.0)
-    r.fail("stick_distance", "must be > 0 when stickiness is set");
-  c.velocity = r.vector("velocity", dim, Vec3d{});
-  if (r.has("temperature")) {  // thermal
-    if (!thermal) r.fail("temperature", "needs a \"thermal\" section in the scene");
-    c.temperature = r.number("temperature", kPositive);
-  }
-  if (type == "plane") {
-    c.shape = ColliderShape::Plane;
-    c.point = r.vector("point", dim);
-    c.normal = normalised(r, "normal", r.vector("normal", dim), dim);
-  } else if (type == "box") {
-    c.shape = ColliderShape::Box;
-    c.point = r.vector("center", dim);
-    const Vec3d size = r.vector("size", dim);
-    for (int k = 0; k < dim; ++k) {
-      if (!(size[k] > 0.0)) r.fail("size", "every entry must be > 0");
-      c.halfExtents[k] = 0.5 * size[k];
-    }
-    c.inside = r.boolean("inside", false);
-  } else if (type == "sphere") {
-    c.shape = ColliderShape::Sphere;
-    c.point = r.vector("center", dim);
-    c.radius = r.number("radius", kPositive);
-    c.inside = r.boolean("inside", false);
-  } else if (type == "mesh" || type == "heightfield") {
-    readSampledCollider(r, type, dim, c);
-  } else {
-    c.shape = ColliderShape::Capsule;
-    c.point = r.vector("a", dim);
-    c.pointB = r.vector("b", dim);
-    c.radius = r.number("radius", kPositive);
-  }
-  readColliderMotion(r, dim, c);
-  r.finish();
-  return c;
 }
 
 /// A kernel reaching more than kMaxRadiusSpacings lattice spacings has thousands of neighbours per
@@ -249,7 +145,7 @@ Result<Scene> parseScene(const nlohmann::json& root, const std::string& file) {
     if (scene.emitters.empty()) r.fail("emitters", "at least one emitter is needed");
     if (r.has("colliders"))
       for (const ObjectReader& c : r.objects("colliders")) scene.colliders.push_back(parseCollider(c, dim, scene.colliders.size(), scene.thermal.has_value()));
-    checkVentSurfaces(scene);  // vents sitting on a collider (scene/vent_keys.h)
+    checkVentSurfaces(scene);  // vents sitting on a collider
     if (r.has("domain")) {
       const ObjectReader d = r.object("domain");
       DomainDesc box{d.vector("min", dim), d.vector("max", dim)};
@@ -288,7 +184,7 @@ std::string sceneKeyReference() {
   return "## model (type \"clavet\")\n\n" + describeFields<ClavetSettings>(clavetKeys()) +
          "\n## model (type \"seed_field\")\n\n" + describeFields<SeedFieldSettings>(seedFieldKeys()) +
          "\n## model (type \"sph\")\n\n" + describeFields<SphSettings>(sphKeys()) +
-         "\n" + thermalKeyReference();
+         "\n" + thermalKeyReference() + "\n" + emitterKeyReference() + "\n" + colliderKeyReference();
 }
 
 }  // namespace molten

@@ -30,6 +30,7 @@ struct TimeSettings {
 
 enum class EmitterKind { Box, Sphere, Cylinder, Nozzle, Vent };
 
+/// One entry of "emitters" (keys: scene/emitter_keys.h).
 struct EmitterDesc {
   std::string name;
   EmitterKind kind = EmitterKind::Box;
@@ -41,13 +42,13 @@ struct EmitterDesc {
   Vec3d velocity{};              ///< initial velocity (fills), m/s
   double spacing = 0.0;          ///< lattice spacing, m (defaults to the scene's particle_spacing)
   double jitter = 0.0;           ///< lattice jitter as a fraction of spacing, [0, 0.5]
-  unsigned seed = 1;             ///< jitter seed
+  int seed = 1;                  ///< jitter seed, [0, 2e9]
   Vec3d direction{0, 0, -1};     ///< nozzle emission direction (normalised on load)
   double speed = 0.0;            ///< nozzle exit speed, m/s
   double flowRate = 0.0;         ///< nozzle volume rate, m^3/s (or 0 and particleRate)
   double particleRate = 0.0;     ///< nozzle particles per second
   double start = 0.0, stop = 1e30;  ///< nozzle active interval, s
-  // vents: scene/vent_keys.h, docs/colliders.md
+  // vents: scene/vent.h, docs/colliders.md
   double radiusB = 0.0;             ///< vent second semi-axis, m (radius is the first)
   Vec3d majorAxis{1, 0, 0};         ///< vent direction of the first semi-axis (made perpendicular)
   std::vector<std::array<double, 2>> rateKeys;  ///< vent (time s, effusion rate m^3/s), linear
@@ -57,13 +58,14 @@ struct EmitterDesc {
   std::optional<double> temperature;  ///< K, emission temperature (thermal scenes; default eruption)
 };
 
+/// One entry of "colliders" (keys: scene/collider_keys.h).
 struct ColliderDesc {
   std::string name;
   ColliderShape shape = ColliderShape::Plane;
   bool inside = false;
   Vec3d point{}, normal{}, halfExtents{}, pointB{}, velocity{};
   double radius = 0.0, friction = 0.0, stickiness = 0.0, stickDistance = 0.0;
-  // sampled shapes and animation: scene/terrain_keys.h, docs/colliders.md
+  // sampled shapes and animation: docs/colliders.md
   std::shared_ptr<const SdfGrid> mesh;          ///< type "mesh"
   std::shared_ptr<const HeightGrid> terrain;    ///< type "heightfield"
   std::vector<ColliderKey> keys;                ///< keyframed pose (empty: constant velocity)

@@ -9,7 +9,7 @@
 
 #include "core/attributes.h"
 #include "scene/emitter_regions.h"
-#include "scene/vent_keys.h"
+#include "scene/vent.h"
 
 namespace molten {
 namespace {

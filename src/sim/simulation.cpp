@@ -7,7 +7,7 @@
 #include <fmt/format.h>
 
 #include "core/parallel.h"
-#include "scene/vent_keys.h"
+#include "scene/vent.h"
 
 namespace molten {
 namespace {
@@ -67,7 +67,7 @@ Simulation<D>::Simulation(const Scene& scene)
       gravity_(fromComponents<D>(scene.gravity)) {
   if (thermal_) thermal_->attach(particles_);
   for (const ColliderDesc& c : scene_.colliders) colliders_.push_back(makeCollider<D>(c));
-  for (EmitterDesc& e : scene_.emitters) placeVentOnSurface<D>(e, colliders_);  // scene/vent_keys.h
+  for (EmitterDesc& e : scene_.emitters) placeVentOnSurface<D>(e, colliders_);  // scene/vent.h
   for (const EmitterDesc& e : scene_.emitters) emitters_.emplace_back(e, scene_.density, float(emitters_.size() + 1));
 }
 

@@ -7,7 +7,7 @@
 
 #include "io/strict_json.h"
 #include "scene/scene.h"
-#include "scene/terrain_keys.h"
+#include "scene/collider_keys.h"
 
 namespace molten {
 namespace {

@@ -13,7 +13,7 @@
 #include "sim/emitters.h"
 #include "sim/simulation.h"
 #include "scene/scene.h"
-#include "scene/vent_keys.h"
+#include "scene/vent.h"
 
 namespace molten {
 namespace {

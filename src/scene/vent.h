@@ -1,17 +1,12 @@
 #pragma once
 // Vents: circular or elliptic openings on a surface that effuse lava at a volume rate given over
 // time (m^3/s keyframes), with an exit speed (default rate / area, mass conservation across the
-// opening) and an optional temperature. Scene keys and the rate/shape helpers the emitter uses.
-#include <vector>
-
-#include "core/collider.h"
-#include "io/strict_json.h"
+// opening) and an optional temperature. The rate and shape of a vent's EmitterDesc, read by the
+// emitter (src/sim) and the particle budget; its keys are in scene/emitter_keys.h.
 #include "scene/scene.h"
 
 namespace molten {
 
-/// Reads the keys of an emitter of type "vent" (everything but the common emitter keys).
-void readVent(const ObjectReader& r, int dim, EmitterDesc& e);
 /// Effusion rate at time t, m^3/s (m^2/s in 2D): linear between keys, held beyond them, zero
 /// outside [start, stop).
 double ventRate(const EmitterDesc& e, double t);
@@ -19,8 +14,6 @@ double ventRate(const EmitterDesc& e, double t);
 double ventArea(const EmitterDesc& e, int dim);
 /// Exit speed at time t, m/s.
 double ventSpeed(const EmitterDesc& e, int dim, double t);
-/// Errors (SettingsError naming file and key) for a vent "surface" that names no collider.
-void checkVentSurfaces(const Scene& scene);
 /// True when the in-plane offset (s along the first semi-axis, w along the second) is inside.
 bool insideVentOutline(const EmitterDesc& e, double s, double w);
 
