@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "core/lattice.h"
 #include "core/parallel.h"
 #include "core/simd.h"
 #include "models/sph.h"

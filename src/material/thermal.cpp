@@ -4,6 +4,7 @@
 #include <cassert>
 #include <cmath>
 
+#include "core/lattice.h"
 #include "core/parallel.h"
 
 namespace molten {
@@ -58,8 +59,8 @@ void conductHeat(const ParticleSet<D>& p, const NeighborGrid<D>& grid, const Cub
 template <int D>
 void surfaceExposure(const ParticleSet<D>& p, std::span<const double> rho, double spacing,
                      const CubicSplineKernel<D>& W, std::vector<double>& exposure) {
-  const double full = latticeKernelSum(D, spacing, W.h, false);
-  const double half = latticeKernelSum(D, spacing, W.h, true);
+  const double full = latticeKernelSum(W, spacing);
+  const double half = latticeKernelSum(W, spacing, true);
   const double volume = std::pow(spacing, D);
   const auto m = p.masses();
   exposure.assign(p.size(), 0.0);
@@ -136,37 +137,18 @@ double thermalEnergy(const ParticleSet<D>& p, const MaterialSettings& m) {
   });
 }
 
-double latticeKernelSum(int dimension, double spacing, double h, bool halfSpace) {
-  const int reach = int(std::ceil(h / spacing)) + 1;
-  double sum = 0.0;
-  for (int a = -reach; a <= reach; ++a)
-    for (int b = -reach; b <= reach; ++b)
-      for (int c = (dimension == 3 ? -reach : 0); c <= (dimension == 3 ? reach : 0); ++c) {
-        if (halfSpace && (dimension == 3 ? c : b) > 0) continue;
-        const double r = spacing * std::sqrt(double(a * a + b * b + c * c));
-        sum += dimension == 2 ? CubicSplineKernel<2>{h}.W(r) : CubicSplineKernel<3>{h}.W(r);
-      }
-  return sum * std::pow(spacing, dimension);
-}
-
 namespace {
 template <int D>
 double latticeConductionFactorD(double spacing, double h) {
   const CubicSplineKernel<D> W{h};
-  const double S = latticeKernelSum(D, spacing, h, false), eta2 = 0.01 * h * h;
-  const int reach = int(std::ceil(h / spacing)) + 1;
+  const double S = latticeKernelSum(W, spacing), eta2 = 0.01 * h * h;
   double sum = 0.0;  // sum_j s^D 2 (T_i - T_j) F_ij for T = x^2 at x_i = 0; exact Laplacian 2
-  for (int a = -reach; a <= reach; ++a)
-    for (int b = -reach; b <= reach; ++b)
-      for (int c = (D == 3 ? -reach : 0); c <= (D == 3 ? reach : 0); ++c) {
-        Vec<D> x;
-        x[0] = a * spacing;
-        x[1] = b * spacing;
-        if constexpr (D == 3) x[2] = c * spacing;
-        const double r2 = squaredNorm(x);
-        if (r2 == 0.0) continue;
-        sum += 2.0 * (-x[0] * x[0]) * dot(-x, W.gradW(-x)) / (r2 + eta2);
-      }
+  forEachLatticeNode<D>(latticeReach(h, spacing), [&](int a, int b, int c) {
+    const Vec<D> x = latticeNode<D>(a, b, c, spacing);
+    const double r2 = squaredNorm(x);
+    if (r2 == 0.0) return;
+    sum += 2.0 * (-x[0] * x[0]) * dot(-x, W.gradW(-x)) / (r2 + eta2);
+  });
   return sum * std::pow(spacing, D) / (2.0 * S * S);
 }
 }  // namespace

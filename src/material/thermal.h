@@ -74,10 +74,6 @@ void applyHeat(ParticleSet<D>& p, const MaterialSettings& m, std::span<const dou
 template <int D>
 double thermalEnergy(const ParticleSet<D>& p, const MaterialSettings& m);
 
-/// Dimensionless lattice sum s^D sum_j W(|x_j|) over a square/cubic lattice of spacing s (self
-/// included): the full neighbourhood, or the half-space of a particle on a flat face.
-double latticeKernelSum(int dimension, double spacing, double h, bool halfSpace);
-
 /// What the conduction sum gives for kappa on the rest lattice, as a fraction of the true kappa
 /// (evaluated for T = x^2 with summation densities). With the cubic spline at h = 2 s it is 0.979
 /// in 2D: the eta^2 = 0.01 h^2 term and the kernel's second moment on a lattice. The error does not

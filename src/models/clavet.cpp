@@ -8,6 +8,7 @@
 
 #include "core/attributes.h"
 #include "core/kernels.h"
+#include "core/lattice.h"
 #include "core/parallel.h"
 
 namespace molten {
@@ -264,15 +265,15 @@ double latticeRestDensity(int dimension, double spacing, double radius) {
                                            : std::numbers::pi / 6.0 * ratio * ratio;
     return integral - 1.0;
   }
-  const int reach = int(std::ceil(ratio)) + 1;
   double rho = 0.0;
-  for (int a = -reach; a <= reach; ++a)
-    for (int b = -reach; b <= reach; ++b)
-      for (int c = (dimension == 3 ? -reach : 0); c <= (dimension == 3 ? reach : 0); ++c) {
-        if (a == 0 && b == 0 && c == 0) continue;
-        const double q = spacing * std::sqrt(double(a) * a + double(b) * b + double(c) * c) / radius;
-        if (q < 1.0) rho += clavetDensityWeight(q);
-      }
+  const auto add = [&](int a, int b, int c) {
+    if (a == 0 && b == 0 && c == 0) return;
+    const double q = spacing * std::sqrt(double(a) * a + double(b) * b + double(c) * c) / radius;
+    if (q < 1.0) rho += clavetDensityWeight(q);
+  };
+  const int reach = int(std::ceil(ratio)) + 1;
+  if (dimension == 3) forEachLatticeNode<3>(reach, add);
+  else forEachLatticeNode<2>(reach, add);
   return rho;
 }
 

@@ -5,6 +5,7 @@
 #include <limits>
 #include <utility>
 
+#include "core/lattice.h"
 #include "core/attributes.h"
 #include "core/byte_stream.h"
 #include "core/parallel.h"
@@ -44,33 +45,17 @@ double maxSpeedSquared(std::span<const Vec<D>> v, std::span<const Vec<D>> x) {
 
 }  // namespace
 
-template <int D>
-double latticeKernelSum(const CubicSplineKernel<D>& W, double spacing) {
-  const int reach = int(std::ceil(W.h / spacing)) + 1;
-  double sum = 0.0;
-  for (int a = -reach; a <= reach; ++a)
-    for (int b = -reach; b <= reach; ++b)
-      for (int c = (D == 3 ? -reach : 0); c <= (D == 3 ? reach : 0); ++c)
-        sum += W.W(spacing * std::sqrt(double(a * a + b * b + c * c)));
-  return sum * std::pow(spacing, D);
-}
-
 // Sum over lattice neighbours x_j = -x_ij of 2(d+2) V (v_ij . x_ij) / (r^2 + 0.01 h^2) gradW_ij.
 template <int D>
 double laplacianLatticeResponse(const CubicSplineKernel<D>& W, double spacing, const Vec<D>& t, const Vec<D>& n) {
   const double V = std::pow(spacing, D) / latticeKernelSum(W, spacing);
-  const int reach = int(std::ceil(W.h / spacing)) + 1;
   Vec<D> sum{};
-  for (int a = -reach; a <= reach; ++a)
-    for (int b = -reach; b <= reach; ++b)
-      for (int c = (D == 3 ? -reach : 0); c <= (D == 3 ? reach : 0); ++c) {
-        Vec<D> xj;
-        xj[0] = a * spacing; xj[1] = b * spacing;
-        if constexpr (D == 3) xj[2] = c * spacing;
-        const Vec<D> vij = t * (-0.5 * dot(n, xj) * dot(n, xj)), xij = -xj;
-        const double r2 = squaredNorm(xij);
-        sum += xij * (2.0 * (D + 2) * V * dot(vij, xij) / (r2 + 0.01 * W.h * W.h) * kernelDerivativeOverR(W, std::sqrt(r2)));
-      }
+  forEachLatticeNode<D>(latticeReach(W.h, spacing), [&](int a, int b, int c) {
+    const Vec<D> xj = latticeNode<D>(a, b, c, spacing);
+    const Vec<D> vij = t * (-0.5 * dot(n, xj) * dot(n, xj)), xij = -xj;
+    const double r2 = squaredNorm(xij);
+    sum += xij * (2.0 * (D + 2) * V * dot(vij, xij) / (r2 + 0.01 * W.h * W.h) * kernelDerivativeOverR(W, std::sqrt(r2)));
+  });
   return dot(sum, t);
 }
 
@@ -375,8 +360,6 @@ bool SphModel<D>::loadState(std::string_view bytes, std::size_t particles, std::
 
 template double laplacianLatticeResponse<2>(const CubicSplineKernel<2>&, double, const Vec<2>&, const Vec<2>&);
 template double laplacianLatticeResponse<3>(const CubicSplineKernel<3>&, double, const Vec<3>&, const Vec<3>&);
-template double latticeKernelSum<2>(const CubicSplineKernel<2>&, double);
-template double latticeKernelSum<3>(const CubicSplineKernel<3>&, double);
 template class SphModel<2>;
 template class SphModel<3>;
 

@@ -306,10 +306,6 @@ SolveResult solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, co
 template <int D>
 double laplacianLatticeResponse(const CubicSplineKernel<D>& W, double spacing, const Vec<D>& t, const Vec<D>& n);
 
-/// Lattice normalisation c = spacing^D sum_k W(|k| spacing) over the integer lattice.
-template <int D>
-double latticeKernelSum(const CubicSplineKernel<D>& W, double spacing);
-
 extern template class SphModel<2>;
 extern template class SphModel<3>;
 

@@ -5,6 +5,7 @@
 #include <limits>
 #include <vector>
 
+#include "core/lattice.h"
 #include "core/parallel.h"
 #include "models/sph.h"
 

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "core/collider.h"
+#include "core/lattice.h"
 #include "core/particles.h"
 #include "models/sph.h"
 
