@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "core/collider_motion.h"
@@ -181,6 +182,18 @@ void Collider<D>::advance(double dt) {
   motion.pose = next;
   motion.clock += dt;
   motion.moved = true;
+}
+
+/// The collision projection both solvers share (Clavet 2005 Sec. 6; SPH's leak guard): a point
+/// more than `tolerance` inside the body's surface offset by `margin` is moved onto that offset
+/// surface along the outward normal, which is returned; a point outside is left and nothing returned.
+template <int D>
+std::optional<Vec<D>> pushOut(const Collider<D>& body, Vec<D>& x, double margin, double tolerance = 0.0) {
+  const double d = body.distance(x) - margin;
+  if (d >= -tolerance) return std::nullopt;
+  const Vec<D> N = body.outwardNormal(x);
+  x -= N * d;
+  return N;
 }
 
 }  // namespace molten

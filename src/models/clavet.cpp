@@ -156,14 +156,12 @@ void resolveCollisions(ParticleSet<D>& p, std::span<const Collider<D>> colliders
     for (int pass = 0; pass < kProjectionPasses; ++pass) {
       bool inside = false;
       for (std::size_t b = 0; b < colliders.size(); ++b) {
-        const double d = colliders[b].distance(x[i]) - margin;
-        if (d >= 0.0) continue;
-        const Vec<D> N = colliders[b].outwardNormal(x[i]);
-        x[i] -= N * d;
+        const std::optional<Vec<D>> N = pushOut(colliders[b], x[i], margin);
+        if (!N) continue;
         inside = true;
         if (contacts < kMaxContacts) {
           contact[contacts] = b;
-          contactNormal[contacts++] = N;
+          contactNormal[contacts++] = *N;
         }
       }
       if (!inside) break;
@@ -240,11 +238,7 @@ StepReport ClavetModel<D>::step(ParticleSet<D>& particles, std::span<const Colli
   report.meanNeighbors = particles.empty() ? 0.0 : double(grid_.totalNeighbors()) / double(particles.size());
   const auto v = particles.velocities();
   const auto x = particles.positions();
-  // NaN compares false everywhere, so a non-finite particle is mapped to +inf explicitly.
-  const double top = parallelMax(particles.size(), 0.0, [&](std::size_t i) {
-    const double s2 = squaredNorm(v[i]);
-    return std::isfinite(s2) && isFinite(x[i]) ? s2 : std::numeric_limits<double>::infinity();
-  });
+  const double top = maxSpeedSquared<D>(v, x);
   // A particle that jumps more than 10 interaction radii in one step is a blow-up, not a flow.
   const bool finite = std::isfinite(top) && std::sqrt(top) * dt < 10.0 * s.radius;
   report.maxSpeed = std::sqrt(top);

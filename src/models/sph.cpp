@@ -24,23 +24,12 @@ void projectOutOfColliders(std::span<Vec<D>> x, std::span<Vec<D>> v, std::span<c
   if (colliders.empty()) return;
   parallelFor(0, x.size(), [&](std::size_t i) {
     for (const Collider<D>& c : colliders) {
-      const double d = c.distance(x[i]);
-      if (d >= -tolerance) continue;
-      const Vec<D> N = c.outwardNormal(x[i]);
-      x[i] -= N * d;
-      const double vn = dot(v[i] - c.velocity, N);
-      if (vn < 0.0) v[i] -= N * vn;
+      const std::optional<Vec<D>> N = pushOut(c, x[i], 0.0, tolerance);
+      if (!N) continue;
+      const double vn = dot(v[i] - c.velocity, *N);
+      if (vn < 0.0) v[i] -= *N * vn;
     }
   }, 1024);
-}
-
-template <int D>
-double maxSpeedSquared(std::span<const Vec<D>> v, std::span<const Vec<D>> x) {
-  // NaN compares false everywhere, so a non-finite particle is mapped to +inf explicitly.
-  return parallelMax(v.size(), 0.0, [&](std::size_t i) {
-    const double s2 = squaredNorm(v[i]);
-    return std::isfinite(s2) && isFinite(x[i]) ? s2 : std::numeric_limits<double>::infinity();
-  });
 }
 
 }  // namespace

@@ -1,6 +1,12 @@
 #pragma once
 // What a model step reports about its numerics (the third error channel: no logging in the math).
 #include <cstddef>
+#include <cmath>
+#include <limits>
+#include <span>
+
+#include "core/parallel.h"
+#include "core/vec.h"
 
 namespace molten {
 
@@ -22,5 +28,16 @@ struct StepReport {
   const char* failure = nullptr;   ///< set when a solve diverged: why (the run stops)
   bool finite = true;              ///< false: a NaN/Inf appeared or the step blew up; the run must stop
 };
+
+/// max_i |v_i|^2, or +inf when any velocity or position is not finite: NaN compares false
+/// everywhere, so a maximum alone would pass it over. What a step reports as maxSpeed and
+/// checks against its stability limit.
+template <int D>
+double maxSpeedSquared(std::span<const Vec<D>> v, std::span<const Vec<D>> x) {
+  return parallelMax(v.size(), 0.0, [&](std::size_t i) {
+    const double s2 = squaredNorm(v[i]);
+    return std::isfinite(s2) && isFinite(x[i]) ? s2 : std::numeric_limits<double>::infinity();
+  });
+}
 
 }  // namespace molten
