@@ -42,6 +42,17 @@ CLI::Validator atLeast(double lo, bool open) {
 }
 const CLI::Validator kPositive = atLeast(0.0, true), kNonNegative = atLeast(0.0, false);
 
+/// --checkpoint-every: "auto" (or 0, as in the scene key) or a whole number of frames.
+int checkpointInterval(const std::string& v) { return v == "auto" ? 0 : std::stoi(v); }
+const CLI::Validator kCheckpointInterval(
+    [](std::string& v) -> std::string {
+      const bool digits = !v.empty() && v.size() <= 9 && v.find_first_not_of("0123456789") == std::string::npos;
+      return v == "auto" || digits
+                 ? std::string()
+                 : fmt::format("must be auto or a whole number of frames (got {})", v);
+    },
+    "auto or N");
+
 int fail(const std::string& message) {
   fmt::print(stderr, "molten: error: {}\n", message);
   return 1;
@@ -130,6 +141,11 @@ int main(int argc, char** argv) {
   run->add_flag("--resume", resume, "continue an interrupted or diverged run from its last checkpoint");
   run->add_flag("--resume-changed", resumeChanged,
                 "like --resume, but allow a changed scene (e.g. more substeps after a divergence)");
+  std::string checkpointEvery;
+  run->add_option("--checkpoint-every", checkpointEvery,
+                  "a checkpoint every N frames (and always after the last), or auto (0): as often as keeps checkpoints "
+                  "within 2.5 % of the run (default: the scene's output.checkpoint_every, auto)")
+      ->check(kCheckpointInterval);
   bool overwrite = false, strict = false;
   double maxParticles = 0.0;
   run->add_flag("--overwrite", overwrite, "replace a cache already in the output directory (its frames are removed "
@@ -211,6 +227,7 @@ int main(int argc, char** argv) {
     options.resume = resume || resumeChanged;
     options.resumeChanged = resumeChanged;
     options.overrides = sets;
+    if (!checkpointEvery.empty()) options.checkpointEvery = checkpointInterval(checkpointEvery);
     return runCommand(file, sets, options);
   }
   if (validate->parsed()) {

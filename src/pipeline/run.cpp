@@ -17,6 +17,7 @@
 #include "io/ply.h"
 #include "pipeline/cache_directory.h"
 #include "pipeline/cache_frames.h"
+#include "pipeline/cache_writer.h"
 #include "pipeline/preview_hook.h"
 #include "scene/budget.h"
 #include "sim/simulation.h"
@@ -46,12 +47,6 @@ Status prepareDirectory(const std::string& dir) {
   return okStatus();
 }
 
-struct Manifest {
-  nlohmann::json json;
-  std::string path;
-  Status write() const { return writeFileAtomic(path, json.dump(2) + "\n"); }
-};
-
 constexpr const char* kCheckpoint = "checkpoint.bin";
 
 nlohmann::json newManifest(const Scene& scene, int dimension, int frames) {
@@ -72,7 +67,7 @@ nlohmann::json newManifest(const Scene& scene, int dimension, int frames) {
 /// Restores the simulation and manifest of an earlier run in dir; returns the frames it had.
 template <int D>
 Result<int> resumeRun(const Scene& scene, const RunOptions& options, const std::string& dir,
-                      Simulation<D>& sim, Manifest& manifest) {
+                      Simulation<D>& sim, ManifestFile& manifest) {
   try {
     manifest.json = readJsonFile(manifest.path);
   } catch (const SettingsError& e) {
@@ -108,37 +103,36 @@ Result<int> resumeRun(const Scene& scene, const RunOptions& options, const std::
   return done;
 }
 
-/// Writes frame f (PLY, preview, manifest entry, checkpoint). The checkpoint goes last, so it never
-/// runs ahead of the frames or the manifest: a kill at any instant leaves a manifest that lists only
-/// frames on disk, and a resume that truncates the manifest to the checkpoint's frame.
-template <int D>
-Status writeFrame(const Simulation<D>& sim, const FrameReport& report, const FlowReport& flow, int f, double wall,
-                  const std::string& dir, const std::string& format, PreviewSession* preview,
-                  Manifest& manifest) {
-  ParticleFrame frame = frameFromParticles(sim.particles());
-  frame.comments.push_back(fmt::format("frame {}", f));
-  frame.comments.push_back(fmt::format("time {}", sim.time()));
-  const std::string file = cacheFrameFileName(f, format);  // frame_NNNN.ply or .vdb
-  if (Status s = writeCacheFrame((fs::path(dir) / file).string(), frame, format); !s) return s;
-  if (preview)
-    if (Status s = preview->addFrame(f, frame); !s) return s;
-  manifest.json["frames"].push_back(frameReportJson(report));
-  auto& entry = manifest.json["frames"].back();
+/// Frame f's manifest entry (the writer adds its file name).
+nlohmann::json frameEntry(const FrameReport& report, const FlowReport& flow, int f, double time, double wall,
+                          bool thermal) {
+  nlohmann::json entry = frameReportJson(report);
   entry["frame"] = f;
-  entry["file"] = file;
-  entry["time"] = sim.time();
+  entry["time"] = time;
   entry["wall_s"] = wall;
   entry["front_m"] = flow.front;
   entry["emitted_volume_m3"] = flow.emittedVolume;
   entry["requested_volume_m3"] = flow.requestedVolume;
-  if (sim.scene().thermal) {
+  if (thermal) {
     entry["solid_fraction"] = flow.solidFraction;
     entry["mean_temperature_k"] = flow.meanTemperature;
   }
   if (!flow.shortfall.empty()) entry["emission_shortfall"] = flow.shortfall;
-  manifest.json["frames_written"] = f;
-  if (Status s = manifest.write(); !s) return s;
-  return writeFileAtomic((fs::path(dir) / kCheckpoint).string(), sim.saveCheckpoint());
+  return entry;
+}
+
+/// What the writer needs of frame f, copied so that the simulation can go on: the particles'
+/// columns and the entry; the checkpoint bytes are added by the caller when one is due.
+template <int D>
+FrameOutput captureFrame(const Simulation<D>& sim, const FrameReport& report, const FlowReport& flow, int f,
+                         double wall) {
+  FrameOutput out;
+  out.frame = f;
+  out.particles = frameFromParticles(sim.particles());
+  out.particles.comments.push_back(fmt::format("frame {}", f));
+  out.particles.comments.push_back(fmt::format("time {}", sim.time()));
+  out.entry = frameEntry(report, flow, f, sim.time(), wall, sim.scene().thermal.has_value());
+  return out;
 }
 
 /// Run-level figures of the models that report solver numerics (SPH): worst and mean density errors,
@@ -203,6 +197,47 @@ std::string resumeHint(const Scene& scene, const std::string& dir) {
   return fmt::format("molten run {} -o {} --resume", scene.file, dir);
 }
 
+std::string divergedMessage(const Scene& scene, const std::string& dir, const std::string& why, int f, int first,
+                            int checkpoint) {
+  const std::string advice = divergenceAdvice(why);
+  if (f == first)
+    return fmt::format("the simulation diverged ({}) during frame {}; no new frame was written. {} and run again.",
+                       why, f, advice);
+  if (checkpoint < 1)
+    return fmt::format("the simulation diverged ({}) during frame {}; frames 1..{} in {} are intact but none has a "
+                       "checkpoint yet. {} and run again.", why, f, f - 1, dir, advice);
+  return fmt::format("the simulation diverged ({}) during frame {}; frames 1..{} in {} are intact. {}, then continue "
+                     "from frame {} (the last checkpoint) with `{} --resume-changed`, or run again.",
+                     why, f, f - 1, dir, advice, checkpoint, resumeHint(scene, dir));
+}
+
+/// A failed write (disk full, a directory in the way) stops the run; what is on disk stays usable.
+Error writeFailed(const Scene& scene, const std::string& dir, const Error& error, const CacheWriter& writer) {
+  const int written = writer.framesWritten(), checkpoint = writer.checkpointFrame();
+  const std::string kept = written > 0 ? fmt::format("frames 1..{} in {} are complete", written, dir)
+                                       : fmt::format("no frame was written to {}", dir);
+  const std::string next = checkpoint > 0 ? fmt::format("continue from frame {} with `{}`", checkpoint,
+                                                        resumeHint(scene, dir))
+                                          : std::string("run again (no checkpoint yet)");
+  return Error{fmt::format("{}; the run stopped: {}. Fix the cause, then {}.", error.message, kept, next)};
+}
+
+/// Seconds the run's thread gave to output (copying frames and checkpoints, waiting for the
+/// writer), against the writer thread's own.
+struct OutputClock {
+  double capture = 0.0, checkpoint = 0.0, wait = 0.0;
+  void waited(Clock::time_point from) { wait += seconds(from, Clock::now()); }
+};
+
+nlohmann::json timingsJson(double wall, long steps, const OutputClock& run, const CacheWriterTimes& writer) {
+  return {{"wall_s", wall}, {"steps", steps}, {"steps_per_s", steps / std::max(wall, 1e-9)},
+          {"output_s", run.capture + run.checkpoint + run.wait},
+          {"output", {{"frame_copy_s", run.capture}, {"checkpoint_copy_s", run.checkpoint},
+                      {"writer_wait_s", run.wait}, {"writer_frames_s", writer.frames},
+                      {"writer_previews_s", writer.previews}, {"writer_manifests_s", writer.manifests},
+                      {"writer_checkpoints_s", writer.checkpoints}, {"checkpoints", writer.checkpointCount}}}};
+}
+
 template <int D>
 Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, const ProgressSink& progress,
                                 const std::vector<std::string>& earlier) {
@@ -210,7 +245,7 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
   const int frames = options.frames.value_or(scene.time.frames);
   const auto started = Clock::now();
   Simulation<D> sim(scene);
-  Manifest manifest{newManifest(scene, D, frames), (fs::path(dir) / "manifest.json").string()};
+  ManifestFile manifest{newManifest(scene, D, frames), (fs::path(dir) / "manifest.json").string()};
   int first = 1;
   if (options.resume) {
     auto done = resumeRun(scene, options, dir, sim, manifest);
@@ -231,43 +266,66 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
 
   RunSummary summary;
   summary.directory = dir;
-  summary.framesWritten = first - 1;
   const long stepsBefore = sim.steps();
   summary.steps = stepsBefore;
+  const int every = options.checkpointEvery.value_or(scene.output.checkpointEvery);
+  CheckpointSchedule schedule(every);
+  OutputClock io;
+  // The manifest and the preview belong to the writer until finish().
+  CacheWriter writer(dir, scene.output.format, preview.get(), manifest, first - 1);
+  bool checkpointInFlight = false;
+  std::pair<int, std::string> diverged{0, ""};  // the frame and why
+  auto mark = Clock::now();
   for (int f = first; f <= frames; ++f) {
     const auto frameStart = Clock::now();
     const FrameReport report = sim.advanceFrame();
+    const double wall = seconds(frameStart, Clock::now());
     if (!report.finite) {
       summary.status = "diverged";
-      const std::string why = report.failure ? report.failure : "non-finite values";
-      const std::string advice = divergenceAdvice(why);
-      summary.message =
-          f == first
-              ? fmt::format("the simulation diverged ({}) during frame {}; no new frame was written. {} and run "
-                            "again.", why, f, advice)
-              : fmt::format("the simulation diverged ({}) during frame {}; frames 1..{} in {} are intact. "
-                            "{}, then continue from frame {} with `{} --resume-changed`, or run again.",
-                            why, f, f - 1, dir, advice, f - 1, resumeHint(scene, dir));
+      diverged = {f, report.failure ? report.failure : "non-finite values"};
       break;
     }
     const FlowReport flow = sim.flowReport();
-    if (Status s = writeFrame(sim, report, flow, f, seconds(frameStart, Clock::now()), dir, scene.output.format,
-                              preview.get(), manifest); !s)
-      return s.error();
-    summary.framesWritten = f;
     summary.steps = sim.steps();
     if (progress)
       progress(progressAt(f, first, frames, sim.steps() - stepsBefore, started, report, flow, scene.thermal.has_value()));
-    if (options.stop && options.stop->load() && f < frames) {
+    const bool stopping = options.stop && options.stop->load() && f < frames;
+    auto t = Clock::now();
+    const Status idle = writer.waitIdle();  // frame f-1 is on disk: only one frame's copies at a time
+    io.waited(t);
+    if (!idle) return writeFailed(scene, dir, idle.error(), writer);
+    if (checkpointInFlight) schedule.written(writer.times().lastCheckpoint);
+    t = Clock::now();
+    FrameOutput out = captureFrame(sim, report, flow, f, wall);
+    io.capture += seconds(t, Clock::now());
+    schedule.ran(seconds(mark, Clock::now()));
+    mark = Clock::now();
+    checkpointInFlight = schedule.due(f, f == frames || stopping);
+    if (checkpointInFlight) {
+      t = Clock::now();
+      out.checkpoint = sim.saveCheckpoint();
+      io.checkpoint += seconds(t, Clock::now());
+      schedule.checkpointed(seconds(t, Clock::now()));
+    }
+    writer.submit(std::move(out));
+    if (stopping) {
       summary.status = "interrupted";
       summary.message = fmt::format("interrupted after frame {}; frames 1..{} in {} are complete. Continue with `{}`.",
                                     f, f, dir, resumeHint(scene, dir));
       break;
     }
   }
+  auto t = Clock::now();
+  if (Status s = writer.finish(); !s) return writeFailed(scene, dir, s.error(), writer);
+  io.waited(t);
+  summary.framesWritten = writer.framesWritten();
+  if (diverged.first > 0)
+    summary.message = divergedMessage(scene, dir, diverged.second, diverged.first, first, writer.checkpointFrame());
   if (summary.status.empty()) summary.status = "complete";
   summary.wallSeconds = seconds(started, Clock::now());
   summary.particles = sim.particles().size();
+  summary.checkpointFrame = writer.checkpointFrame();
+  summary.outputSeconds = io.capture + io.checkpoint + io.wait;
   if (preview && summary.framesWritten > 0) {
     auto film = preview->finish(scene.time.fps);
     if (!film) return film.error();
@@ -282,9 +340,10 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
   manifest.json["status"] = summary.status;
   if (!summary.message.empty()) manifest.json["message"] = summary.message;
   else manifest.json.erase("message");
+  manifest.json["checkpoint_frame"] = summary.checkpointFrame;
+  manifest.json["checkpoint_every"] = every > 0 ? nlohmann::json(every) : nlohmann::json("auto");
   writeSolverSummary(manifest.json);
-  manifest.json["timings"] = {{"wall_s", summary.wallSeconds}, {"steps", summary.steps - stepsBefore},
-                              {"steps_per_s", (summary.steps - stepsBefore) / std::max(summary.wallSeconds, 1e-9)}};
+  manifest.json["timings"] = timingsJson(summary.wallSeconds, summary.steps - stepsBefore, io, writer.times());
   if (Status s = manifest.write(); !s) return s.error();
   return summary;
 }

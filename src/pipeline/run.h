@@ -21,6 +21,7 @@ struct RunOptions {
   bool resumeChanged = false;                  ///< allow resuming with a changed scene (e.g. substeps)
   bool overwrite = false;                      ///< replace a cache already in the directory
   bool strict = false;                         ///< warnings (checkRun) are errors
+  std::optional<int> checkpointEvery;          ///< overrides output.checkpoint_every (0: auto)
   std::vector<std::string> overrides;          ///< the --set assignments, recorded in the manifest
   const std::atomic<bool>* stop = nullptr;     ///< set asynchronously to stop after a frame
   /// Told each of checkRun's warnings before the first frame (they are in RunSummary::warnings too).
@@ -48,9 +49,11 @@ struct RunProgress {
 struct RunSummary {
   std::string directory;
   int framesWritten = 0;
+  int checkpointFrame = 0;  ///< the frame `--resume` continues from (0: none)
   long steps = 0;
   std::size_t particles = 0;
   double wallSeconds = 0.0;
+  double outputSeconds = 0.0;  ///< of wallSeconds, the run's thread copying frames and waiting for the writer
   std::string status;  ///< "complete", "interrupted" or "diverged"
   std::string message; ///< for interrupted/diverged runs: what happened and how to continue
   std::string film;    ///< path of the preview film, if any

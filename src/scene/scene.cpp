@@ -6,6 +6,7 @@
 
 #include "io/strict_json.h"
 #include "scene/budget.h"
+#include "scene/output_keys.h"
 #include "scene/model_keys.h"
 #include "scene/seed_field_keys.h"
 #include "scene/sph_keys.h"
@@ -162,6 +163,7 @@ void parseOutput(const ObjectReader& r, OutputSettings& o) {
   o.directory = r.string("directory");
   if (o.directory.empty()) r.fail("directory", "must not be empty");
   o.format = r.choice("format", {"ply", "vdb"}, "ply");  // "vdb": VDB points (docs/meshing.md)
+  readFields<OutputSettings>(r, o, outputKeys());
   if (r.has("preview")) {
     o.previewJson = r.object("preview").json();
     o.preview = true;
@@ -288,7 +290,7 @@ std::string sceneKeyReference() {
   return "## model (type \"clavet\")\n\n" + describeFields<ClavetSettings>(clavetKeys()) +
          "\n## model (type \"seed_field\")\n\n" + describeFields<SeedFieldSettings>(seedFieldKeys()) +
          "\n## model (type \"sph\")\n\n" + describeFields<SphSettings>(sphKeys()) +
-         "\n" + thermalKeyReference();
+         "\n" + thermalKeyReference() + "\n## output\n\n" + describeFields<OutputSettings>(outputKeys());
 }
 
 }  // namespace molten

@@ -79,6 +79,7 @@ struct OutputSettings {
   std::string directory;              ///< where frames go (relative to the working directory)
   std::string format = "ply";        ///< "ply", or "vdb" (VDB points; needs OpenVDB, docs/meshing.md)
   bool preview = false;               ///< render a preview PNG per frame and a film at the end
+  int checkpointEvery = 0;            ///< frames between checkpoints, >= 0; 0: auto (scene/output_keys.h)
   nlohmann::json previewJson;         ///< the raw "preview" section, parsed by the render layer
 };
 
