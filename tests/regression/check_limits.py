@@ -3,7 +3,7 @@
 run alike), within a time limit, with no output directory; a run never mixes its frames with an
 earlier cache; a kill at any instant leaves a manifest and checkpoint a resume can continue.
 Usage: check_limits.py MOLTEN_BINARY SCENES_DIR"""
-import json, os, shutil, subprocess, sys, tempfile
+import json, os, shutil, struct, subprocess, sys, tempfile, time
 
 sys.path.insert(0, os.path.dirname(__file__))
 from plyread import read_ply
@@ -179,6 +179,35 @@ with tempfile.TemporaryDirectory() as tmp:
     report(run.returncode == 0 and listed == [1, 2, 3, 4, 5] and counts == [3072] * 5
            and manifest["frames"][2].get("recovered") is True,
            f"checkpoint ahead of the manifest: resume recovers frames from the files: {listed}", run.stderr.decode())
+
+    # SIGKILL after a frame that has no checkpoint (--checkpoint-every 3): the resume goes back to
+    # the last checkpoint, simulates the later frames again and rewrites them byte for byte.
+    fine = ["--threads", "1", "--set", "particle_spacing=0.035", "--checkpoint-every", "3"]
+    straight, killed = os.path.join(tmp, "straight9"), os.path.join(tmp, "killed9")
+    subprocess.run([molten, "run", goo, "-o", straight, "--frames", "9"] + fine, capture_output=True, check=True)
+    proc = subprocess.Popen([molten, "run", goo, "-o", killed, "--frames", "9"] + fine, stderr=subprocess.DEVNULL)
+    written, deadline = 0, time.time() + 120
+    while time.time() < deadline and proc.poll() is None:
+        try:
+            written = json.load(open(os.path.join(killed, "manifest.json"))).get("frames_written", 0)
+        except (OSError, ValueError):
+            written = 0
+        if written >= 4 and written % 3 != 0:
+            proc.kill()
+            break
+        time.sleep(0.01)
+    proc.wait()
+    manifest = json.load(open(os.path.join(killed, "manifest.json")))
+    written = manifest["frames_written"]
+    checkpoint = struct.unpack_from("<i", open(os.path.join(killed, "checkpoint.bin"), "rb").read(), 24)[0]
+    run = molten_run(["run", goo, "-o", killed, "--frames", "9", "--resume"] + fine, timeout=120)
+    same = run is not None and run.returncode == 0 and all(
+        open(os.path.join(killed, f"frame_{k:04d}.ply"), "rb").read() ==
+        open(os.path.join(straight, f"frame_{k:04d}.ply"), "rb").read() for k in range(1, 10))
+    hashes = [json.load(open(os.path.join(d, "manifest.json")))["state_hash"] for d in (killed, straight)]
+    report(proc.returncode == -9 and checkpoint % 3 == 0 and checkpoint < written and same and hashes[0] == hashes[1],
+           f"SIGKILL after frame {written} (checkpoint at {checkpoint}): the resume rewrites frames "
+           f"{checkpoint + 1}..9 byte for byte", f"exit {proc.returncode}, same {same}, hashes {hashes}")
 
 print(f"{results['passed']} passed, {results['failed']} failed")
 sys.exit(1 if results["failed"] else 0)
