@@ -26,14 +26,24 @@ std::uint32_t checksum(std::string_view bytes) {
 
 template <int D>
 std::string Simulation<D>::saveCheckpoint() const {
+  std::string model;  // solver state a model carries between steps (SPH: boundary, warm starts)
+  std::visit([&](const auto& m) {
+    if constexpr (requires { m.saveState(); }) model = m.saveState();
+  }, model_);
+  const ParticleSet<D>& p = particles_;
+  // One allocation: the run's thread copies the state while the writer waits, so no regrowth.
+  std::size_t bytes = 256 + model.size() + p.size() * (3 * sizeof(Vec<D>) + sizeof(double) + sizeof(float) + 4) +
+                      p.springs().key.size() * (sizeof(std::uint64_t) + sizeof(double)) +
+                      emitters_.size() * sizeof(typename Emitter<D>::State) + colliders_.size() * 2 * sizeof(Vec<D>);
+  for (const Attribute& a : p.attributes()) bytes += 64 + a.name.size() + a.values.size() * sizeof(float);
   ByteWriter w;
+  w.out.reserve(bytes);
   w.out.append(kMagic, sizeof(kMagic));
   w.pod(kVersion);
   w.pod<std::uint32_t>(D);
   w.pod(time_);
   w.pod<std::int32_t>(frame_);
   w.pod<std::int64_t>(steps_);
-  const ParticleSet<D>& p = particles_;
   w.array(p.positions());
   w.array(p.velocities());
   w.array(p.previousPositions());
@@ -56,10 +66,6 @@ std::string Simulation<D>::saveCheckpoint() const {
     w.pod(c.point);
     w.pod(c.pointB);
   }
-  std::string model;  // solver state a model carries between steps (SPH: boundary, warm starts)
-  std::visit([&](const auto& m) {
-    if constexpr (requires { m.saveState(); }) model = m.saveState();
-  }, model_);
   w.text(model);
   w.pod(checksum(w.out));
   return std::move(w.out);
