@@ -23,6 +23,7 @@ py::dict summaryDict(const RunSummary& s) {
   d["wall_s"] = s.wallSeconds;
   d["status"] = s.status;
   d["message"] = s.message;
+  d["checkpoint_frame"] = s.checkpointFrame;
   d["film"] = s.film;
   d["warnings"] = s.warnings;
   return d;
@@ -47,8 +48,9 @@ py::dict progressDict(const RunProgress& p) {
 /// Runs with the GIL released; the progress callback (if any) gets the GIL back for each frame
 /// and stops the run after that frame by returning False. Its exceptions are re-raised at the end.
 py::dict runScenePy(const Scene& scene, const std::string& outputDir, std::optional<int> frames, int threads,
-                    const py::object& progress, bool overwrite) {
+                    const py::object& progress, bool overwrite, std::optional<int> checkpointEvery) {
   if (frames && *frames < 1) throw MoltenError("Scene.run: frames must be >= 1");
+  if (checkpointEvery && *checkpointEvery < 0) throw MoltenError("Scene.run: checkpoint_every must be >= 0 (0: auto)");
   if (threads < 0) throw MoltenError("Scene.run: threads must be >= 0");
   std::atomic<bool> stop{false};
   std::optional<py::error_already_set> callbackError;
@@ -57,6 +59,7 @@ py::dict runScenePy(const Scene& scene, const std::string& outputDir, std::optio
   options.frames = frames;
   options.threads = threads;
   options.overwrite = overwrite;
+  options.checkpointEvery = checkpointEvery;
   options.stop = &stop;
   ProgressSink sink;
   if (!progress.is_none())
@@ -106,10 +109,11 @@ void bindScene(py::module_& m) {
       .def_property_readonly("json", [](const Scene& s) { return s.source.dump(); },
                              "the scene as JSON text, overrides applied")
       .def("run", &runScenePy, py::arg("output_dir"), py::arg("frames") = py::none(), py::arg("threads") = 0,
-           py::arg("progress") = py::none(), py::arg("overwrite") = false,
+           py::arg("progress") = py::none(), py::arg("overwrite") = false, py::arg("checkpoint_every") = py::none(),
            "Runs the scene to output_dir like `molten run` and returns the summary as a dict.\n"
            "progress(dict) is called after each frame; returning False stops after that frame.\n"
-           "A directory holding another cache is refused unless overwrite=True (which replaces it whole).")
+           "A directory holding another cache is refused unless overwrite=True (which replaces it whole).\n"
+           "checkpoint_every overrides output.checkpoint_every (N frames, 0: auto).")
       .def("__repr__", [](const Scene& s) {
         return "<molten.Scene '" + s.name + "' " + std::to_string(s.dimension) + "D " + std::string(modelName(s.model)) + ">";
       });

@@ -1,5 +1,6 @@
 // Simulation checkpoints: the whole state in a small binary format (little-endian, versioned),
-// written after every frame so that an interrupted or diverged run can continue (`--resume`).
+// written after frames (output.checkpoint_every) so that an interrupted or diverged run can
+// continue (`--resume`).
 #include <cstring>
 #include <type_traits>
 

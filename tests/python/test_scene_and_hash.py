@@ -96,3 +96,14 @@ def test_probe_reads_the_front_of_a_release(scenes_dir, tmp_path):
         molten.probe(str(out), axis="w")
     with pytest.raises(molten.Error, match="no such cache directory"):
         molten.probe(str(tmp_path / "nowhere"))
+
+
+def test_checkpoint_every_and_the_stopped_frame(scenes_dir, tmp_path):
+    scene = molten.load_scene(os.path.join(scenes_dir, "lava_blob_incline.json"))
+    summary = scene.run(str(tmp_path / "every"), frames=5, checkpoint_every=2, progress=lambda p: p["frame"] < 3)
+    assert summary["status"] == "interrupted" and summary["frames_written"] == 3
+    assert summary["checkpoint_frame"] == 3  # a stopped frame always gets one
+    manifest = json.loads((tmp_path / "every" / "manifest.json").read_text())
+    assert manifest["checkpoint_every"] == 2 and manifest["checkpoint_frame"] == 3
+    with pytest.raises(molten.Error, match="checkpoint_every"):
+        scene.run(str(tmp_path / "bad"), frames=1, checkpoint_every=-1)
