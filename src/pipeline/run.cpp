@@ -227,6 +227,43 @@ Error writeFailed(const Scene& scene, const std::string& dir, const Error& error
 struct OutputClock {
   double capture = 0.0, checkpoint = 0.0, wait = 0.0;
   void waited(Clock::time_point from) { wait += seconds(from, Clock::now()); }
+  double total() const { return capture + checkpoint + wait; }
+};
+
+/// The run's side of the writer: waits until the previous frame is on disk, copies this one (and
+/// the checkpoint, when the schedule says so), hands it over.
+struct OutputLane {
+  OutputLane(CacheWriter& w, int every) : writer(w), schedule(every) {}
+  CacheWriter& writer;
+  CheckpointSchedule schedule;
+  OutputClock clock;
+  bool checkpointInFlight = false;
+  Clock::time_point mark = Clock::now();  // the last call
+
+  template <int D>
+  Status queue(const Simulation<D>& sim, const FrameReport& report, const FlowReport& flow, int f, double wall,
+               bool last) {
+    auto t = Clock::now();
+    const Status idle = writer.waitIdle();
+    clock.waited(t);
+    if (!idle) return idle;
+    if (checkpointInFlight) schedule.written(writer.times().lastCheckpoint);
+    t = Clock::now();
+    FrameOutput out = captureFrame(sim, report, flow, f, wall);
+    clock.capture += seconds(t, Clock::now());
+    schedule.ran(seconds(mark, Clock::now()));
+    mark = Clock::now();
+    checkpointInFlight = schedule.due(f, last);
+    if (checkpointInFlight) {
+      t = Clock::now();
+      out.checkpoint = sim.saveCheckpoint();
+      const double copy = seconds(t, Clock::now());
+      clock.checkpoint += copy;
+      schedule.checkpointed(copy);
+    }
+    writer.submit(std::move(out));
+    return okStatus();
+  }
 };
 
 nlohmann::json timingsJson(double wall, long steps, const OutputClock& run, const CacheWriterTimes& writer) {
@@ -269,13 +306,10 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
   const long stepsBefore = sim.steps();
   summary.steps = stepsBefore;
   const int every = options.checkpointEvery.value_or(scene.output.checkpointEvery);
-  CheckpointSchedule schedule(every);
-  OutputClock io;
   // The manifest and the preview belong to the writer until finish().
   CacheWriter writer(dir, scene.output.format, preview.get(), manifest, first - 1);
-  bool checkpointInFlight = false;
+  OutputLane output(writer, every);
   std::pair<int, std::string> diverged{0, ""};  // the frame and why
-  auto mark = Clock::now();
   for (int f = first; f <= frames; ++f) {
     const auto frameStart = Clock::now();
     const FrameReport report = sim.advanceFrame();
@@ -290,24 +324,8 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
     if (progress)
       progress(progressAt(f, first, frames, sim.steps() - stepsBefore, started, report, flow, scene.thermal.has_value()));
     const bool stopping = options.stop && options.stop->load() && f < frames;
-    auto t = Clock::now();
-    const Status idle = writer.waitIdle();  // frame f-1 is on disk: only one frame's copies at a time
-    io.waited(t);
-    if (!idle) return writeFailed(scene, dir, idle.error(), writer);
-    if (checkpointInFlight) schedule.written(writer.times().lastCheckpoint);
-    t = Clock::now();
-    FrameOutput out = captureFrame(sim, report, flow, f, wall);
-    io.capture += seconds(t, Clock::now());
-    schedule.ran(seconds(mark, Clock::now()));
-    mark = Clock::now();
-    checkpointInFlight = schedule.due(f, f == frames || stopping);
-    if (checkpointInFlight) {
-      t = Clock::now();
-      out.checkpoint = sim.saveCheckpoint();
-      io.checkpoint += seconds(t, Clock::now());
-      schedule.checkpointed(seconds(t, Clock::now()));
-    }
-    writer.submit(std::move(out));
+    if (Status s = output.queue(sim, report, flow, f, wall, f == frames || stopping); !s)
+      return writeFailed(scene, dir, s.error(), writer);
     if (stopping) {
       summary.status = "interrupted";
       summary.message = fmt::format("interrupted after frame {}; frames 1..{} in {} are complete. Continue with `{}`.",
@@ -315,9 +333,9 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
       break;
     }
   }
-  auto t = Clock::now();
+  const auto drain = Clock::now();
   if (Status s = writer.finish(); !s) return writeFailed(scene, dir, s.error(), writer);
-  io.waited(t);
+  output.clock.waited(drain);
   summary.framesWritten = writer.framesWritten();
   if (diverged.first > 0)
     summary.message = divergedMessage(scene, dir, diverged.second, diverged.first, first, writer.checkpointFrame());
@@ -325,7 +343,7 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
   summary.wallSeconds = seconds(started, Clock::now());
   summary.particles = sim.particles().size();
   summary.checkpointFrame = writer.checkpointFrame();
-  summary.outputSeconds = io.capture + io.checkpoint + io.wait;
+  summary.outputSeconds = output.clock.total();
   if (preview && summary.framesWritten > 0) {
     auto film = preview->finish(scene.time.fps);
     if (!film) return film.error();
@@ -343,7 +361,7 @@ Result<RunSummary> runDimension(const Scene& scene, const RunOptions& options, c
   manifest.json["checkpoint_frame"] = summary.checkpointFrame;
   manifest.json["checkpoint_every"] = every > 0 ? nlohmann::json(every) : nlohmann::json("auto");
   writeSolverSummary(manifest.json);
-  manifest.json["timings"] = timingsJson(summary.wallSeconds, summary.steps - stepsBefore, io, writer.times());
+  manifest.json["timings"] = timingsJson(summary.wallSeconds, summary.steps - stepsBefore, output.clock, writer.times());
   if (Status s = manifest.write(); !s) return s.error();
   return summary;
 }
@@ -418,6 +436,15 @@ Result<std::string> describeCache(const std::string& directory) {
                        v.value("viscosity_iterations_per_sub_step", 0.0), 100.0 * v.value("worst_max_density_error", 0.0),
                        v.value("worst_max_density_error_frame", 0), 100.0 * v.value("worst_mean_density_error", 0.0));
   }
+  if (m.contains("timings") && m["timings"].contains("output_s")) {
+    const auto& t = m["timings"];
+    out += fmt::format("  output: {:.2f} s on the run's thread ({:.1f} % of the run), {} checkpoints\n",
+                       t.value("output_s", 0.0), 100.0 * t.value("output_s", 0.0) / std::max(t.value("wall_s", 0.0), 1e-9),
+                       t["output"].value("checkpoints", 0));
+  }
+  if (m.contains("checkpoint_frame"))
+    out += fmt::format("  checkpoint: frame {} (every {}; --resume continues from it)\n", m.value("checkpoint_frame", 0),
+                       m["checkpoint_every"].is_number() ? std::to_string(m.value("checkpoint_every", 0)) : "auto");
   const int last = m.value("frames_written", 0);
   const std::string format = m.value("format", std::string("ply"));
   out += fmt::format("  format: {}\n", format);

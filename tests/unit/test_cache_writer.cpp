@@ -145,6 +145,9 @@ TEST(CheckpointEvery, AnInterruptCheckpointsTheLastFrameAndResumesBitExact) {
   EXPECT_EQ(s->framesWritten, 4);
   EXPECT_EQ(checkpointFrame(stopped), 4);
   EXPECT_EQ(readJsonFile((stopped / "manifest.json").string())["checkpoint_frame"], 4);
+  auto info = describeCache(stopped.string());
+  ASSERT_TRUE(info.ok());
+  EXPECT_NE(info->find("checkpoint: frame 4 (every 3;"), std::string::npos) << info.value();
   ASSERT_TRUE(run(scene, {stopped, 7, 3, true}).ok());
   for (int f = 1; f <= 7; ++f)
     EXPECT_EQ(bytes(stopped / frameFileName(f)), bytes(straight / frameFileName(f))) << "frame " << f;
