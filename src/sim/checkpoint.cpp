@@ -139,7 +139,11 @@ Status Simulation<D>::loadCheckpoint(std::string_view bytes, const std::string& 
     }
     StateBefore3 old;
     if (!r.pod(old)) return bad("truncated emitters");
-    s = {old.filled, old.owed, old.emitted, old.layerCounter, double(old.emitted)};
+    s.filled = old.filled;
+    s.owed = old.owed;
+    s.emitted = old.emitted;
+    s.layerCounter = old.layerCounter;
+    s.requested = double(old.emitted);
   }
   if (!r.pod(colliders) || colliders != colliders_.size()) return bad("colliders differ from the scene");
   std::vector<std::pair<Vec<D>, Vec<D>>> placed(colliders);

@@ -38,14 +38,27 @@ class Emitter {
   double particleRate(double time = 0.0) const;
 
   /// What a checkpoint must keep to continue emitting exactly.
+  /// Written to checkpoints as raw bytes: the padding is spelled out and zeroed, so the same
+  /// state gives the same checkpoint bytes (the layout is the one of checkpoint version 3).
   struct State {
     bool filled = false;
+    std::uint8_t padding0[7] = {};
     double owed = 0.0;
     std::uint64_t emitted = 0;
     std::uint32_t layerCounter = 0;
+    std::uint32_t padding1 = 0;
     double requested = 0.0;  ///< particles asked for (checkpoint version 3)
   };
-  State state() const { return {filled_, owed_, emitted_, layerCounter_, requested_}; }
+  static_assert(sizeof(State) == 40, "checkpoint layout");
+  State state() const {
+    State s;
+    s.filled = filled_;
+    s.owed = owed_;
+    s.emitted = emitted_;
+    s.layerCounter = layerCounter_;
+    s.requested = requested_;
+    return s;
+  }
   void restore(const State& s) {
     filled_ = s.filled;
     owed_ = s.owed;
