@@ -94,11 +94,17 @@ nlohmann::json manifestJson(const CacheInfo& info) {
 }
 
 /// The scene that wrote the cache, as the manifest keeps it ("scene", after --set overrides), its
-/// files found relative to "scene_file" as the run saw it.
+/// files found relative to the scene's directory as the run saw it ("scene_directory", absolute;
+/// older caches: "scene_file", relative to the working directory).
 Result<Scene> cachedScene(const CacheInfo& info, const nlohmann::json& manifest) {
   if (!manifest.contains("scene") || !manifest.contains("scene_file"))
     return Error{fmt::format("{} names no scene", info.manifest)};
-  return parseScene(manifest["scene"], manifest.value("scene_file", std::string()));
+  std::string file = manifest.value("scene_file", std::string());
+  const std::string directory = manifest.value("scene_directory", std::string());
+  std::error_code ec;
+  if (!directory.empty() && fs::is_directory(directory, ec))
+    file = (fs::path(directory) / fs::path(file).filename()).string();
+  return parseScene(manifest["scene"], file);
 }
 
 nlohmann::json boundsJson(const Bounds& b) {

@@ -53,6 +53,10 @@ nlohmann::json newManifest(const Scene& scene, int dimension, int frames) {
   nlohmann::json m = nlohmann::json::object();
   m["molten_version"] = MOLTEN_VERSION;
   m["scene_file"] = scene.file;
+  // Where the scene's data files (DEMs, meshes) are found from any working directory (molten render).
+  std::error_code ec;
+  const fs::path directory = fs::absolute(fs::path(scene.file).parent_path(), ec);
+  if (!ec) m["scene_directory"] = directory.lexically_normal().string();
   m["scene"] = scene.source;
   m["dimension"] = dimension;
   m["fps"] = scene.time.fps;

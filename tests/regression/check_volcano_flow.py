@@ -24,7 +24,10 @@ def check(ok, what):
 
 with tempfile.TemporaryDirectory() as tmp:
     cache = os.path.join(tmp, "cache")
-    run = subprocess.run([molten, "run", scene, "-o", cache, "--threads", "2"], capture_output=True, text=True, timeout=300)
+    # The scene by a path relative to the source tree, the render from elsewhere: the cached scene's
+    # DEM and boulder must still be found (the manifest's scene_directory).
+    run = subprocess.run([molten, "run", os.path.relpath(scene, source), "-o", cache, "--threads", "2"],
+                         capture_output=True, text=True, timeout=300, cwd=source)
     check(run.returncode == 0, f"demo runs (exit {run.returncode}) {run.stderr.strip()[-200:]}")
     m = measure(cache, dem_path)
     check(m["mean_cos"] > 0.9, f"flow follows the steepest descent: mean cos {m['mean_cos']:.3f} > 0.9")
@@ -38,8 +41,10 @@ with tempfile.TemporaryDirectory() as tmp:
     past = sum(x > 2.4 for x in cols["x"])
     check(past > 50, f"{past} particles got past the boulder (x > 2.4 m)")
     still = subprocess.run([molten, "render", cache, "-o", os.path.join(tmp, "png"), "--frames", "144"],
-                           capture_output=True, text=True, timeout=120)
+                           capture_output=True, text=True, timeout=120, cwd=tmp)
     png = os.path.join(tmp, "png", "frame_0144.png")
     check(still.returncode == 0 and os.path.getsize(png) > 1000, "preview still renders")
+    said = still.stdout + still.stderr
+    check("colliders not drawn" not in said, f"rendered from another directory, the terrain is drawn: {said.strip()[-200:]}")
 print(f"{'FAILED' if failed else 'passed'}: {m}")
 sys.exit(1 if failed else 0)
