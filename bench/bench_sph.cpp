@@ -21,6 +21,7 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include <sys/resource.h>
 
 #include "core/parallel.h"
 #include "sim/simulation.h"
@@ -105,6 +106,69 @@ BENCHMARK(damBreak)
 BENCHMARK(damBreak)
     ->ArgNames({"spacing_0.1mm", "threads", "splishsplash", "log10_mu", "jacobi", "thermal"})
     ->Args({125, 2, 0, 3, 0, 0})->Args({125, 2, 0, 3, 1, 0})->Args({125, 2, 1, 3, 0, 0})->Args({125, 2, 2, 3, 0, 0})
+    ->Unit(benchmark::kSecond)->Iterations(3)->UseRealTime();
+
+// The dam break matched to SPlisHSPlasH (scenes/benchmarks/sph_dam_break_matched.json) at `side`^3
+// particles (39: the scene's 59,319; 22: 10,648; 46: 97,336; 100: 1,000,000; the spacing is
+// 0.975 m / side), 1/200 s frames (one 0.005 s sub-step each at the scene's cap) after one frame
+// of release. Counters: seconds and nanoseconds per particle-step, iterations per sub-step, the
+// model's bytes per particle by structure (SphModel::memory) and the process's peak RSS.
+void matched(benchmark::State& state) {
+  const int side = int(state.range(0));
+  molten::ThreadLimit limit(int(state.range(1)));
+  const std::string path = std::string(MOLTEN_SOURCE_DIR) + "/scenes/benchmarks/sph_dam_break_matched.json";
+  auto scene = molten::loadScene(path, {"particle_spacing=" + std::to_string(0.975 / side), "time.fps=200"});
+  if (!scene) {
+    state.SkipWithError(scene.error().message.c_str());
+    return;
+  }
+  molten::Simulation<3> sim(scene.value());
+  sim.advanceFrame();
+  long subSteps = 0, pressure = 0, divergence = 0, viscosity = 0;
+  for (auto _ : state) {
+    const molten::FrameReport r = sim.advanceFrame();
+    if (!r.finite) {
+      state.SkipWithError(r.failure ? r.failure : "non-finite");
+      return;
+    }
+    subSteps += r.subSteps;
+    pressure += r.pressureIterations;
+    divergence += r.divergenceIterations;
+    viscosity += r.viscosityIterations;
+  }
+  const double n = double(sim.particles().size());
+  state.counters["particles"] = n;
+  state.counters["s_per_sub_step"] =
+      benchmark::Counter(double(subSteps), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_particle_step"] =
+      benchmark::Counter(n * double(subSteps) * 1e-9, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["pressure_its"] = double(pressure) / double(subSteps);
+  state.counters["divergence_its"] = double(divergence) / double(subSteps);
+  state.counters["cg_its"] = double(viscosity) / double(subSteps);
+  // A model of its own on a copy of the state, for its byte counts.
+  molten::ParticleSet<3> particles = sim.particles();
+  molten::SphModel<3> model(std::get<molten::SphSettings>(scene.value().model));
+  const molten::Vec<3> g{{0.0, 0.0, -9.81}};
+  model.step(particles, sim.colliders(), g, 0.005);
+  const molten::SphMemory m = model.memory();
+  state.counters["B_pairs"] = double(m.pairs) / n;
+  state.counters["B_pair_scratch"] = double(m.pairScratch) / n;
+  state.counters["B_scratch"] = double(m.scratch) / n;
+  state.counters["B_builder"] = double(m.builder) / n;
+  state.counters["B_boundary"] = double(m.boundary) / n;
+  state.counters["B_warm"] = double(m.warm) / n;
+  state.counters["B_model"] = double(m.total()) / n;
+  state.counters["boundary_samples"] = double(model.boundary().x.size());
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  state.counters["peak_rss_MB"] = double(usage.ru_maxrss) / 1024.0;
+}
+
+// One size per process run for a clean peak RSS (--benchmark_filter=matched/side:100/), 3 frames
+// (sub-steps) each.
+BENCHMARK(matched)
+    ->ArgNames({"side", "threads"})
+    ->Args({22, 2})->Args({39, 1})->Args({39, 2})->Args({46, 2})->Args({100, 2})
     ->Unit(benchmark::kSecond)->Iterations(3)->UseRealTime();
 
 }  // namespace

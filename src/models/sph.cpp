@@ -156,12 +156,16 @@ template <int D>
 const SphBoundary<D>& SphModel<D>::densitiesAndFactors(const ParticleSet<D>& p, std::size_t molten,
                                                        std::span<const Collider<D>> colliders, StepReport& report) {
   const SphBoundary<D>& walls = gatherWalls(p, molten, colliders);
-  builder_.build(p.positions().first(molten), walls.x, periodicBoxOf<D>(settings_), kernel_, pairs_);
   scratch_.latticeSum = latticeSum_;
   scratch_.laplacianCalibration = laplacianCalibration_;
   scratch_.volume.resize(molten);
   const auto m = p.masses();
   for (std::size_t i = 0; i < molten; ++i) scratch_.volume[i] = m[i] / (settings_.restDensity * latticeSum_);
+  // The fluid's then the walls' volumes, for the pair build's density sums.
+  std::vector<double>& volumes = scratch_.pointVolume;
+  volumes.assign(scratch_.volume.begin(), scratch_.volume.end());
+  volumes.insert(volumes.end(), walls.volume.begin(), walls.volume.end());
+  builder_.build(p.positions().first(molten), walls.x, periodicBoxOf<D>(settings_), kernel_, pairs_, volumes);
   computeDensities(pairs_, walls, kernel_, scratch_);
   recordDensityError(report);
   return walls;
@@ -328,11 +332,37 @@ StepReport SphModel<D>::step(ParticleSet<D>& particles, std::span<const Collider
       warm_.viscousChange[i] = Vec<D>{};
     }
   report.particles = particles.size();
-  report.meanNeighbors = molten == 0 ? 0.0 : double(pairs_.j.size()) / double(molten);
+  report.meanNeighbors = molten == 0 ? 0.0 : double(pairs_.size()) / double(molten);
   const double top = maxSpeedSquared<D>(particles.velocities(), particles.positions());
   report.maxSpeed = std::sqrt(top);
   report.finite = std::isfinite(top) && report.failure == nullptr;
   return report;
+}
+
+namespace {
+template <class... V>
+std::size_t bytesOf(const V&... v) {
+  return (std::size_t(0) + ... + (v.capacity() * sizeof(typename V::value_type)));
+}
+}  // namespace
+
+template <int D>
+SphMemory SphModel<D>::memory() const {
+  SphMemory m;
+  const SphScratch<D>& s = scratch_;
+  m.pairs = bytesOf(pairs_.offset, pairs_.fluidEnd, pairs_.pair, pairs_.dWr);
+  m.pairScratch = bytesOf(s.viscousWeight);
+  m.scratch = bytesOf(s.density, s.volume, s.pointVolume, s.pressureDenominator, s.paddedVelocity, s.boundaryGradient,
+                      s.boundaryRate, s.kappa, s.kappaSum, s.pressureSum, s.blockError, s.boundaryVelocity,
+                      s.viscosity, s.diagonalBlock, s.blockInverse, s.rhs, s.residual, s.direction, s.product,
+                      s.vStar);
+  // The grid: a neighbour per pair, and per point its cell, sorted slot and list start, chunk, count.
+  m.builder = bytesOf(builder_.points, builder_.source) + builder_.grid.totalNeighbors() * sizeof(std::uint32_t) +
+              builder_.points.size() * 5 * sizeof(std::uint32_t);
+  m.boundary = bytesOf(boundary_.x, boundary_.volume, boundary_.collider, boundary_.depth, boundary_.areaScale) +
+               bytesOf(walls_.x, walls_.volume, walls_.collider, walls_.depth, walls_.areaScale);
+  m.warm = bytesOf(warm_.pressure, warm_.divergence, warm_.viscousChange);
+  return m;
 }
 
 template <int D>

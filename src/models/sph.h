@@ -99,19 +99,9 @@ struct SphScratch {
   double laplacianCalibration = 1.0; ///< of SphModel::laplacianCalibration()
   std::vector<double> density;       ///< rho_i / rho0
   std::vector<double> volume;        ///< V_i = m_i / (rho0 c): rest volume, lattice-corrected
+  std::vector<double> pointVolume;   ///< volume, then the walls' V_b (the pair build's input)
   std::vector<double> pressureDenominator;
-  /// per pair: j and V_j gradW_ij in single precision, side by side (the pressure iterations stream
-  /// this one array; their tolerance is 1e-4 and more, far above float rounding)
-  struct PressurePair {
-    std::array<float, D> g;  // first: the AVX2 sweep loads g and j as one 16-byte vector
-    std::uint32_t j;
-  };
-  std::vector<PressurePair> pressurePairs;
-  /// The velocities during the AVX2 Gauss-Seidel sweeps (3D): 4 doubles a particle, w = 0.
-  struct alignas(32) PaddedVelocity {
-    double c[4];
-  };
-  std::vector<PaddedVelocity> paddedVelocity;
+  std::vector<double> paddedVelocity;    ///< the AVX2 sweeps' velocity copy (their layout: sph_pressure.cpp)
   std::vector<Vec<D>> boundaryGradient;  ///< per particle: sum over wall pairs of V_b gradW_ib
   std::vector<double> boundaryRate;      ///< per particle: sum over wall pairs of V_b gradW_ib . v_b
   std::vector<double> kappa, kappaSum;
@@ -119,10 +109,22 @@ struct SphScratch {
   std::vector<double> blockError;    ///< per cell block of one colour: the Gauss-Seidel sweep's error sum
   std::vector<Vec<D>> boundaryVelocity;
   std::vector<double> viscosity;     ///< effective mu_i, Pa s
-  std::vector<Vec<D>> viscousVector; ///< per fluid pair: sqrt(dt g_ij) x_ij
-  std::vector<double> diagonalBlock; ///< D x D diagonal block of M + dt L per particle
-  std::vector<double> blockInverse;  ///< its inverse (the preconditioner)
-  std::vector<Vec<D>> rhs, residual, direction, product, preconditioned, vStar;
+  std::vector<float> viscousWeight;  ///< per fluid pair: dt g_ij (Weiler's pair weight times dt)
+  std::vector<double> diagonalBlock; ///< D x D diagonal block of M + dt L per particle, symmetric: D(D+1)/2 entries
+  std::vector<float> blockInverse;   ///< its inverse (the preconditioner), the same packing
+  std::vector<Vec<D>> rhs, residual, direction, product, vStar;
+};
+
+/// Bytes the model holds, by structure (vector capacities; the pair builder's grid: its neighbour
+/// lists and per-point arrays, estimated from their sizes).
+struct SphMemory {
+  std::size_t pairs = 0;     ///< SphPairs: x_ij, j, W'(r)/r per pair, CSR offsets
+  std::size_t pairScratch = 0;  ///< per-pair scratch (the viscosity weights)
+  std::size_t scratch = 0;   ///< per-particle scratch of the solves
+  std::size_t builder = 0;   ///< the pair builder: points, sources, grid
+  std::size_t boundary = 0;  ///< boundary samples (and the walls' copy with frozen particles)
+  std::size_t warm = 0;      ///< warm starts
+  std::size_t total() const { return pairs + pairScratch + scratch + builder + boundary + warm; }
 };
 
 /// Solver state carried from one sub-step to the next (warm starts), valid while the particle
@@ -214,6 +216,7 @@ class SphModel {
   /// 1 / (response of Weiler's Laplacian to a unit quadratic shear on the rest lattice, averaged
   /// over an axis-aligned and a diagonal shear direction); see docs/sph.md.
   double laplacianCalibration() const { return laplacianCalibration_; }
+  SphMemory memory() const;
 
  private:
   double cflTimeStep(const ParticleSet<D>& particles, const Vec<D>& gravity, double remaining) const;

@@ -1,5 +1,6 @@
 #include "models/sph_pairs.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/parallel.h"
@@ -49,31 +50,64 @@ void PairBuilder<D>::withImages(std::span<const Vec<D>> a, std::span<const Vec<D
   }
 }
 
+namespace {
+/// The boundary samples within h of the fluid's bounding box (the others meet no fluid particle):
+/// a tank sampled whole holds several times the fluid's particles, most of them far from it.
+template <int D>
+void nearBoundary(std::span<const Vec<D>> fluid, std::span<const Vec<D>> boundary, double h,
+                  std::vector<std::uint32_t>& near) {
+  near.clear();
+  Vec<D> lo, hi;
+  for (int k = 0; k < D; ++k) { lo[k] = 1e300; hi[k] = -1e300; }
+  for (const Vec<D>& x : fluid)
+    for (int k = 0; k < D; ++k) { lo[k] = std::min(lo[k], x[k]); hi[k] = std::max(hi[k], x[k]); }
+  for (std::uint32_t b = 0; b < boundary.size(); ++b) {
+    bool inside = true;
+    for (int k = 0; k < D && inside; ++k) inside = boundary[b][k] > lo[k] - h && boundary[b][k] < hi[k] + h;
+    if (inside) near.push_back(b);
+  }
+}
+}  // namespace
+
 template <int D>
 void PairBuilder<D>::build(std::span<const Vec<D>> fluid, std::span<const Vec<D>> boundary,
-                           const PeriodicBox<D>& box, const CubicSplineKernel<D>& W, SphPairs<D>& out) {
+                           const PeriodicBox<D>& box, const CubicSplineKernel<D>& W, SphPairs<D>& out,
+                           std::span<const double> volume) {
   const double h = W.h;
-  withImages(fluid, boundary, box, h);
-  grid.build(points, h, fluid.size());  // lists for the fluid particles only
   const std::uint32_t n = std::uint32_t(fluid.size());
+  if (box.any()) {
+    withImages(fluid, boundary, box, h);
+  } else {
+    // source[m] = n + b names boundary sample b, as withImages does for the whole set.
+    nearBoundary<D>(fluid, boundary, h, near_);
+    points.assign(fluid.begin(), fluid.end());
+    source.resize(n + near_.size());
+    for (std::uint32_t k = 0; k < n; ++k) source[k] = k;
+    for (std::size_t q = 0; q < near_.size(); ++q) {
+      points.push_back(boundary[near_[q]]);
+      source[n + q] = n + near_[q];
+    }
+  }
+  grid.build(points, h, fluid.size());  // lists for the fluid particles only
   out.fluidCount = n;
   out.offset.assign(n + 1, 0);
   for (std::uint32_t i = 0; i < n; ++i) out.offset[i + 1] = out.offset[i] + std::uint32_t(grid.neighbors(i).size());
   const std::size_t total = out.offset[n];
-  out.j.resize(total);
-  out.xij.resize(total);
-  out.W.resize(total);
+  out.pair.resize(total);
   out.dWr.resize(total);
   out.fluidEnd.resize(n);
+  const bool density = volume.size() == fluid.size() + boundary.size();
+  out.density.resize(density ? n : 0);
   parallelFor(0, n, [&](std::size_t i) {
     std::uint32_t k = out.offset[i];
+    double sum = density ? volume[i] * W.W(0.0) : 0.0;
     auto put = [&](std::uint32_t m) {
+      SphPair<D>& q = out.pair[k];
       const Vec<D> x = points[i] - points[m];
-      const double r = norm(x);
-      out.j[k] = source[m];
-      out.xij[k] = x;
-      out.W[k] = W.W(r);
-      out.dWr[k] = kernelDerivativeOverR(W, r);
+      for (int c = 0; c < D; ++c) q.x[c] = float(x[c]);
+      q.j = source[m];
+      out.dWr[k] = float(kernelDerivativeOverR(W, norm(q.xij())));
+      if (density) sum += volume[source[m]] * W.W(norm(x));
       ++k;
     };
     // Fluid neighbours (and their periodic images) first: the solver iterations run over these only.
@@ -82,6 +116,7 @@ void PairBuilder<D>::build(std::span<const Vec<D>> fluid, std::span<const Vec<D>
     out.fluidEnd[i] = k;
     for (std::uint32_t m : grid.neighbors(std::uint32_t(i)))
       if (source[m] >= n) put(m);
+    if (density) out.density[i] = sum;
   }, 512);
 }
 

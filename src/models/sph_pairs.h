@@ -1,6 +1,8 @@
 #pragma once
 // Pair lists of the SPH model: for every fluid particle, its fluid and boundary neighbours within
-// the kernel support, with periodic images, x_ij, W_ij and W'(r)/r (so gradW_ij = dWr * x_ij).
+// the kernel support, with periodic images, x_ij and W'(r)/r (so gradW_ij = dWr * x_ij), both in
+// single precision: a pair is 20 bytes, and the solves stream them many times a sub-step (their
+// tolerances, 1e-4 relative and more, lie far above float rounding; W_ij is recomputed from |x_ij|).
 #include <array>
 #include <cstdint>
 #include <span>
@@ -22,15 +24,33 @@ struct PeriodicBox {
   void wrap(Vec<D>& x) const;
 };
 
+/// One pair: x_i - x_j (periodic image of j) and j side by side, 16 bytes (the AVX2 sweeps load
+/// both as one vector). j < fluidCount: a fluid particle; else boundary sample j - fluidCount.
+template <int D>
+struct SphPair {
+  std::array<float, D> x;
+  std::uint32_t j;
+  Vec<D> xij() const {
+    Vec<D> out;
+    for (int c = 0; c < D; ++c) out[c] = double(x[c]);
+    return out;
+  }
+};
+
 template <int D>
 struct SphPairs {
   std::uint32_t fluidCount = 0;
   std::vector<std::uint32_t> offset;  ///< CSR over fluid particles
   std::vector<std::uint32_t> fluidEnd;  ///< per particle: its fluid neighbours are [offset, fluidEnd)
-  std::vector<std::uint32_t> j;       ///< < fluidCount: fluid particle; else boundary j - fluidCount
-  std::vector<Vec<D>> xij;            ///< x_i - x_j (periodic image of j)
-  std::vector<double> W, dWr;         ///< W(r) and W'(r) / r
-  bool isBoundary(std::uint32_t k) const { return j[k] >= fluidCount; }
+  std::vector<SphPair<D>> pair;
+  std::vector<float> dWr;             ///< W'(r) / r, of the float x_ij
+  /// per fluid particle: sum_j V_j W_ij with its own term, from the double positions (where the
+  /// build had volumes; else empty). Float x_ij would leave ~1e-8 of noise in it, and the pressure
+  /// solves answer that noise with velocities of ~1e-8 h / dt.
+  std::vector<double> density;
+  std::uint32_t j(std::uint32_t k) const { return pair[k].j; }
+  std::size_t size() const { return pair.size(); }
+  bool isBoundary(std::uint32_t k) const { return pair[k].j >= fluidCount; }
   std::uint32_t begin(std::uint32_t i) const { return offset[i]; }
   std::uint32_t end(std::uint32_t i) const { return offset[i + 1]; }
   std::uint32_t fluidEndOf(std::uint32_t i) const { return fluidEnd[i]; }
@@ -44,10 +64,15 @@ struct PairBuilder {
   std::vector<std::uint32_t> source;
 
   /// Lists every pair i (fluid) - j (fluid or boundary) with |x_ij| < h, fluid neighbours first.
+  /// Boundary samples farther than h outside the fluid's bounding box stay out of the grid.
+  /// `volume` (fluid particles, then boundary samples; may be empty) gives SphPairs::density.
   void build(std::span<const Vec<D>> fluid, std::span<const Vec<D>> boundary, const PeriodicBox<D>& box,
-             const CubicSplineKernel<D>& W, SphPairs<D>& out);
+             const CubicSplineKernel<D>& W, SphPairs<D>& out, std::span<const double> volume = {});
   /// Points plus their periodic images within h of the box faces; source[k] = original index.
   void withImages(std::span<const Vec<D>> a, std::span<const Vec<D>> b, const PeriodicBox<D>& box, double h);
+
+ private:
+  std::vector<std::uint32_t> near_;  ///< the boundary samples in points (non-periodic builds)
 };
 
 /// W'(r)/r of the cubic spline (support h): gradW(x_ij) = dWr * x_ij, zero at r = 0 and r >= h.

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #if defined(__x86_64__) && defined(__GNUC__)
 #include <immintrin.h>
 #elif defined(__SSE2__)
@@ -21,24 +22,23 @@ namespace {
 template <int D>
 double neighbourVolume(const SphPairs<D>& pairs, const SphBoundary<D>& boundary, const SphScratch<D>& s,
                        std::uint32_t k) {
-  const std::uint32_t j = pairs.j[k];
+  const std::uint32_t j = pairs.j(k);
   return pairs.isBoundary(k) ? boundary.volume[j - pairs.fluidCount] : s.volume[j];
 }
 
+/// V_j gradW_ij of a fluid pair (V_j W'(r)/r x_ij).
 template <int D>
-double dotF(const std::array<float, D>& a, const Vec<D>& b) {
-  double s = 0.0;
-  for (int k = 0; k < D; ++k) s += double(a[k]) * b[k];
-  return s;
+Vec<D> pairGradient(const SphPairs<D>& pairs, const SphScratch<D>& s, std::uint32_t k) {
+  return pairs.pair[k].xij() * (s.volume[pairs.j(k)] * double(pairs.dWr[k]));
 }
 
 /// Drho_i/Dt / rho0 = sum_j V_j (v_i - v_j) . gradW_ij (BK17 eq. 9), boundary v_j = the collider's:
-/// the fluid pairs with the stored V_j gradW_ij, the boundary pairs folded into G_i . v_i - c_i.
+/// the fluid pairs from the pair list, the boundary pairs folded into G_i . v_i - c_i.
 template <int D>
 double densityRate(const SphPairs<D>& pairs, const SphScratch<D>& s, std::span<const Vec<D>> v, std::uint32_t i) {
   double rate = dot(v[i], s.boundaryGradient[i]) - s.boundaryRate[i];
   for (std::uint32_t k = pairs.begin(i); k < pairs.fluidEndOf(i); ++k)
-    rate += dotF<D>(s.pressurePairs[k].g, v[i] - v[s.pressurePairs[k].j]);
+    rate += dot(pairGradient<D>(pairs, s, k), v[i] - v[pairs.j(k)]);
   return rate;
 }
 
@@ -49,11 +49,8 @@ void applyPressure(const SphPairs<D>& pairs, const SphScratch<D>& s, std::span<c
                    std::span<Vec<D>> v, double dt) {
   parallelFor(0, pairs.fluidCount, [&](std::size_t i) {
     Vec<D> dv = s.boundaryGradient[i] * kappa[i];
-    for (std::uint32_t k = pairs.begin(std::uint32_t(i)); k < pairs.fluidEndOf(std::uint32_t(i)); ++k) {
-      const auto& q = s.pressurePairs[k];
-      const double f = kappa[i] + kappa[q.j];
-      for (int c = 0; c < D; ++c) dv[c] += double(q.g[c]) * f;
-    }
+    for (std::uint32_t k = pairs.begin(std::uint32_t(i)); k < pairs.fluidEndOf(std::uint32_t(i)); ++k)
+      dv += pairGradient<D>(pairs, s, k) * (kappa[i] + kappa[pairs.j(k)]);
     v[i] -= dv * dt;
   }, 512);
 }
@@ -61,34 +58,33 @@ void applyPressure(const SphPairs<D>& pairs, const SphScratch<D>& s, std::span<c
 }  // namespace
 
 // BK17 eq. 6 and the factor alpha_i (eq. 11) in volume form: denominator
-// |sum_j V_j gradW_ij|^2 + sum_{fluid j} V_i V_j |gradW_ij|^2. Also stores V_j gradW_ij per pair and,
-// per particle, the boundary sums G_i = sum_b V_b gradW_ib and c_i = sum_b V_b gradW_ib . v_b.
+// |sum_j V_j gradW_ij|^2 + sum_{fluid j} V_i V_j |gradW_ij|^2. Also stores, per particle, the
+// boundary sums G_i = sum_b V_b gradW_ib and c_i = sum_b V_b gradW_ib . v_b.
 template <int D>
 void computeDensities(const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
                       const CubicSplineKernel<D>& W, SphScratch<D>& s) {
   const std::size_t n = pairs.fluidCount;
   s.density.resize(n);
   s.pressureDenominator.resize(n);
-  s.pressurePairs.resize(pairs.j.size());
   s.boundaryGradient.resize(n);
   s.boundaryRate.resize(n);
   s.pressureSum.resize(n);
   const bool movingWalls = s.boundaryVelocity.size() == boundary.x.size();
   parallelFor(0, n, [&](std::size_t i) {
-    double rho = s.volume[i] * W.W(0.0), self = 0.0, wallRate = 0.0;
+    const bool exact = pairs.density.size() == n;
+    double rho = exact ? pairs.density[i] : s.volume[i] * W.W(0.0), self = 0.0, wallRate = 0.0;
     Vec<D> sum{}, wall{};
     for (std::uint32_t k = pairs.begin(std::uint32_t(i)); k < pairs.end(std::uint32_t(i)); ++k) {
-      const double V = neighbourVolume(pairs, boundary, s, k);
-      rho += V * pairs.W[k];
-      const Vec<D> g = pairs.xij[k] * (V * pairs.dWr[k]);
-      s.pressurePairs[k].j = pairs.j[k];
-      for (int c = 0; c < D; ++c) s.pressurePairs[k].g[c] = float(g[c]);
+      const double V = neighbourVolume(pairs, boundary, s, k), dWr = pairs.dWr[k];
+      const Vec<D> x = pairs.pair[k].xij();
+      if (!exact) rho += V * W.W(norm(x));
+      const Vec<D> g = x * (V * dWr);
       sum += g;
       if (!pairs.isBoundary(k)) {
-        self += s.volume[i] * V * pairs.dWr[k] * pairs.dWr[k] * squaredNorm(pairs.xij[k]);
+        self += s.volume[i] * V * dWr * dWr * squaredNorm(x);
       } else {
         wall += g;
-        if (movingWalls) wallRate += dot(g, s.boundaryVelocity[pairs.j[k] - pairs.fluidCount]);
+        if (movingWalls) wallRate += dot(g, s.boundaryVelocity[pairs.j(k) - pairs.fluidCount]);
       }
     }
     s.density[i] = rho;
@@ -215,19 +211,21 @@ namespace {
 /// densityRate for D = 3 with each velocity read as the sweep writes it (x and y in one 16-byte
 /// access, z in an 8-byte one): a read of the two halves of a 16-byte store separately cannot be
 /// forwarded from the store buffer, and every rate read follows the previous particle's writes.
+/// The sweeps run on equal rest volumes V, so V multiplies the sum once.
 inline double sweepRate(const SphPairs<3>& pairs, const SphScratch<3>& s, std::span<const Vec<3>> v, std::uint32_t i) {
   const __m128d vi01 = _mm_loadu_pd(v[i].c), vi2 = _mm_load_sd(v[i].c + 2);
   __m128d acc01 = _mm_setzero_pd(), acc2 = _mm_setzero_pd();
   for (std::uint32_t k = pairs.begin(i); k < pairs.fluidEndOf(i); ++k) {
-    const auto& q = s.pressurePairs[k];
+    const SphPair<3>& q = pairs.pair[k];
     const Vec<3>& vj = v[q.j];
-    const __m128d g01 = _mm_cvtps_pd(_mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(&q.g[0]))));
-    const __m128d g2 = _mm_cvtss_sd(_mm_setzero_pd(), _mm_load_ss(&q.g[2]));
-    acc01 = _mm_add_pd(acc01, _mm_mul_pd(g01, _mm_sub_pd(vi01, _mm_loadu_pd(vj.c))));
-    acc2 = _mm_add_sd(acc2, _mm_mul_sd(g2, _mm_sub_sd(vi2, _mm_load_sd(vj.c + 2))));
+    const __m128d w = _mm_set1_pd(double(pairs.dWr[k]));
+    const __m128d x01 = _mm_mul_pd(w, _mm_cvtps_pd(_mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(&q.x[0])))));
+    const __m128d x2 = _mm_mul_sd(w, _mm_cvtss_sd(_mm_setzero_pd(), _mm_load_ss(&q.x[2])));
+    acc01 = _mm_add_pd(acc01, _mm_mul_pd(x01, _mm_sub_pd(vi01, _mm_loadu_pd(vj.c))));
+    acc2 = _mm_add_sd(acc2, _mm_mul_sd(x2, _mm_sub_sd(vi2, _mm_load_sd(vj.c + 2))));
   }
   const __m128d sum = _mm_add_sd(_mm_add_sd(acc01, _mm_unpackhi_pd(acc01, acc01)), acc2);
-  return _mm_cvtsd_f64(sum) + dot(v[i], s.boundaryGradient[i]) - s.boundaryRate[i];
+  return s.volume[i] * _mm_cvtsd_f64(sum) + dot(v[i], s.boundaryGradient[i]) - s.boundaryRate[i];
 }
 #endif
 
@@ -263,44 +261,57 @@ double relaxParticle(bool divergence, const SphPairs<D>& pairs, SphScratch<D>& s
   if (delta == 0.0) return e;
   const double scale = dt * delta;
   v[i] -= s.pressureSum[i] * scale;
+  const double pairScale = scale * s.volume[i];  // equal volumes: g_ji = -g_ij = -V W'(r)/r x_ij
 #if defined(__SSE2__)
   if constexpr (D == 3) {  // the same access widths as sweepRate's reads
-    const __m128d f = _mm_set1_pd(scale);
     for (std::uint32_t k = pairs.begin(i); k < pairs.fluidEndOf(i); ++k) {
-      const auto& q = s.pressurePairs[k];
+      const SphPair<3>& q = pairs.pair[k];
       double* vj = v[q.j].c;
-      const __m128d g01 = _mm_cvtps_pd(_mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(&q.g[0]))));
-      const __m128d g2 = _mm_cvtss_sd(_mm_setzero_pd(), _mm_load_ss(&q.g[2]));
-      _mm_storeu_pd(vj, _mm_add_pd(_mm_loadu_pd(vj), _mm_mul_pd(f, g01)));
-      _mm_store_sd(vj + 2, _mm_add_sd(_mm_load_sd(vj + 2), _mm_mul_sd(f, g2)));
+      const __m128d f = _mm_set1_pd(pairScale * double(pairs.dWr[k]));
+      const __m128d x01 = _mm_cvtps_pd(_mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(&q.x[0]))));
+      const __m128d x2 = _mm_cvtss_sd(_mm_setzero_pd(), _mm_load_ss(&q.x[2]));
+      _mm_storeu_pd(vj, _mm_add_pd(_mm_loadu_pd(vj), _mm_mul_pd(f, x01)));
+      _mm_store_sd(vj + 2, _mm_add_sd(_mm_load_sd(vj + 2), _mm_mul_sd(f, x2)));
     }
     return e;
   }
 #endif
   for (std::uint32_t k = pairs.begin(i); k < pairs.fluidEndOf(i); ++k) {
-    const auto& q = s.pressurePairs[k];
-    for (int c = 0; c < D; ++c) v[q.j][c] += scale * double(q.g[c]);
+    const SphPair<D>& q = pairs.pair[k];
+    const double f = pairScale * double(pairs.dWr[k]);
+    for (int c = 0; c < D; ++c) v[q.j][c] += f * double(q.x[c]);
   }
   return e;
 }
 
+/// The velocities during the AVX2 sweeps (3D): 4 doubles a particle, w = 0, 32-byte aligned in
+/// SphScratch::paddedVelocity.
+struct alignas(32) PaddedVelocity {
+  double c[4];
+};
+
+PaddedVelocity* paddedVelocities(SphScratch<3>& s, std::size_t n) {
+  s.paddedVelocity.resize(4 * n + 4);
+  const auto address = reinterpret_cast<std::uintptr_t>(s.paddedVelocity.data());
+  return reinterpret_cast<PaddedVelocity*>((address + 31) & ~std::uintptr_t(31));
+}
+
 #if defined(__x86_64__) && defined(__GNUC__)
 #define MOLTEN_AVX2_SWEEP 1
-/// A pair's V_j gradW_ij as 4 doubles, w = 0 (the 128-bit load takes j along in the fourth lane).
-__attribute__((target("avx2,fma"), always_inline)) inline __m256d pairGradientAvx2(const SphScratch<3>::PressurePair& q) {
-  return _mm256_cvtps_pd(_mm_blend_ps(_mm_loadu_ps(q.g.data()), _mm_setzero_ps(), 0b1000));
+/// A pair's x_ij as 4 doubles, w = 0 (the 128-bit load takes j along in the fourth lane).
+__attribute__((target("avx2,fma"), always_inline)) inline __m256d pairVectorAvx2(const SphPair<3>& q) {
+  return _mm256_cvtps_pd(_mm_blend_ps(_mm_loadu_ps(q.x.data()), _mm_setzero_ps(), 0b1000));
 }
 
 /// The 3D PSOR step of relaxParticle for a block's particles with AVX2 + FMA: a velocity is one
-/// 256-bit vector (SphScratch::PaddedVelocity, w = 0), a pair's V_j gradW_ij one 128-bit load
-/// (g, then j in the fourth lane, which is masked to zero). Returns the sum of e_i met.
+/// 256-bit vector (PaddedVelocity, w = 0), a pair's x_ij one 128-bit load (x, then j in the fourth
+/// lane, which is masked to zero), scaled by its W'(r)/r. Returns the sum of e_i met.
 __attribute__((target("avx2,fma"))) double relaxBlockAvx2(bool divergence, const SphPairs<3>& pairs,
-                                                            SphScratch<3>& s, double dt, double omega,
-                                                            std::span<const std::uint32_t> particles) {
-  static_assert(sizeof(SphScratch<3>::PressurePair) == 16 && offsetof(SphScratch<3>::PressurePair, g) == 0);
-  using Padded = SphScratch<3>::PaddedVelocity;
-  Padded* v = s.paddedVelocity.data();
-  const auto* pp = s.pressurePairs.data();
+                                                            SphScratch<3>& s, PaddedVelocity* v, double dt,
+                                                            double omega, std::span<const std::uint32_t> particles) {
+  static_assert(sizeof(SphPair<3>) == 16 && offsetof(SphPair<3>, x) == 0);
+  const SphPair<3>* pp = pairs.pair.data();
+  const float* dWr = pairs.dWr.data();
   const std::uint32_t n = pairs.fluidCount;
   const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
   double total = 0.0;
@@ -309,11 +320,14 @@ __attribute__((target("avx2,fma"))) double relaxBlockAvx2(bool divergence, const
     const std::uint32_t begin = pairs.offset[i], end = pairs.fluidEnd[i];
     const __m256d vi = _mm256_load_pd(v[i].c);
     __m256d sum = _mm256_setzero_pd();
-    for (std::uint32_t k = begin; k < end; ++k)
-      sum = _mm256_fmadd_pd(pairGradientAvx2(pp[k]), _mm256_sub_pd(vi, _mm256_load_pd(v[pp[k].j].c)), sum);
+    for (std::uint32_t k = begin; k < end; ++k) {
+      const __m256d dv = _mm256_mul_pd(_mm256_set1_pd(double(dWr[k])), _mm256_sub_pd(vi, _mm256_load_pd(v[pp[k].j].c)));
+      sum = _mm256_fmadd_pd(pairVectorAvx2(pp[k]), dv, sum);
+    }
     const __m128d half = _mm_add_pd(_mm256_castpd256_pd128(sum), _mm256_extractf128_pd(sum, 1));
     const Vec<3>& G = s.boundaryGradient[i];
-    const double rate = _mm_cvtsd_f64(_mm_add_sd(half, _mm_unpackhi_pd(half, half))) +
+    const double V = s.volume[i];
+    const double rate = V * _mm_cvtsd_f64(_mm_add_sd(half, _mm_unpackhi_pd(half, half))) +
                         (v[i].c[0] * G[0] + v[i].c[1] * G[1] + v[i].c[2] * G[2]) - s.boundaryRate[i];
     const double r = signedResidual(divergence, s.density[i], rate, dt);
     total += std::max(r, 0.0);
@@ -321,9 +335,11 @@ __attribute__((target("avx2,fma"))) double relaxBlockAvx2(bool divergence, const
     if (delta == 0.0) continue;
     const __m256d f = _mm256_set1_pd(dt * delta);
     _mm256_store_pd(v[i].c, _mm256_fnmadd_pd(_mm256_maskload_pd(s.pressureSum[i].c, xyz), f, vi));
+    const double pairScale = dt * delta * V;
     for (std::uint32_t k = begin; k < end; ++k) {
       double* vj = v[pp[k].j].c;
-      _mm256_store_pd(vj, _mm256_fmadd_pd(f, pairGradientAvx2(pp[k]), _mm256_load_pd(vj)));
+      _mm256_store_pd(vj, _mm256_fmadd_pd(_mm256_set1_pd(pairScale * double(dWr[k])), pairVectorAvx2(pp[k]),
+                                          _mm256_load_pd(vj)));
     }
   }
   return total;
@@ -367,12 +383,13 @@ SolveResult solvePressureGS(const SphPairs<D>& pairs, const NeighborGrid<D>& gri
     return acc;
   };
   bool wide = false;
+  PaddedVelocity* padded = nullptr;
 #if defined(MOLTEN_AVX2_SWEEP)
   if constexpr (D == 3) {
     wide = simd::avx2();
     if (wide) {
-      s.paddedVelocity.resize(n);
-      parallelFor(0, n, [&](std::size_t i) { s.paddedVelocity[i] = {{v[i][0], v[i][1], v[i][2], 0.0}}; }, 4096);
+      padded = paddedVelocities(s, n);
+      parallelFor(0, n, [&](std::size_t i) { padded[i] = {{v[i][0], v[i][1], v[i][2], 0.0}}; }, 4096);
     }
   }
 #endif
@@ -381,7 +398,7 @@ SolveResult solvePressureGS(const SphPairs<D>& pairs, const NeighborGrid<D>& gri
     if constexpr (D == 3)
       if (wide)
         return relaxSweep<D>(grid, periodic, s, [&](std::span<const std::uint32_t> particles) {
-          return relaxBlockAvx2(divergence, pairs, s, dt, relaxation, particles);
+          return relaxBlockAvx2(divergence, pairs, s, padded, dt, relaxation, particles);
         });
 #endif
     return relaxSweep<D>(grid, periodic, s, scalarBlock);
@@ -395,7 +412,7 @@ SolveResult solvePressureGS(const SphPairs<D>& pairs, const NeighborGrid<D>& gri
   }
   if (wide)
     parallelFor(0, n, [&](std::size_t i) {
-      for (int c = 0; c < D; ++c) v[i][c] = s.paddedVelocity[i].c[c];
+      for (int c = 0; c < D; ++c) v[i][c] = padded[i].c[c];
     }, 4096);
   storeWarmStart<D>(divergence, dt, s, solve.warm);
   return {it, error};

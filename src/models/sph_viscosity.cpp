@@ -43,11 +43,22 @@ bool invertBlockChecked(const double* a, double* out) {
   return std::abs(invertBlock<D>(a, out)) > 1e-3 * std::pow(scale, D);
 }
 
+/// Entries of a symmetric D x D block as stored: the diagonal, then the upper triangle row by row.
 template <int D>
-Vec<D> applyBlock(const double* m, const Vec<D>& x) {
+inline constexpr int kPacked = D * (D + 1) / 2;
+
+template <int D>
+constexpr int packedIndex(int r, int c) {
+  if (r == c) return r;
+  if (r > c) return packedIndex<D>(c, r);
+  return D == 2 ? 2 : (r == 0 ? 2 + c : 5);  // 3D: xy 3, xz 4, yz 5
+}
+
+template <int D, class T>
+Vec<D> applyBlock(const T* m, const Vec<D>& x) {
   Vec<D> y{};
   for (int r = 0; r < D; ++r)
-    for (int c = 0; c < D; ++c) y[r] += m[r * D + c] * x[c];
+    for (int c = 0; c < D; ++c) y[r] += double(m[packedIndex<D>(r, c)]) * x[c];
   return y;
 }
 
@@ -60,9 +71,10 @@ inline double morrisFactor(double fluidDistance, double wallDepth) {
   return 1.0 + (fluidDistance > 0.0 ? std::min(wallDepth / fluidDistance, kBetaMax) : kBetaMax);
 }
 
-/// The CG pair vectors a_ij = sqrt(dt g_ij) x_ij, the right-hand side M v* + dt sum_b g_ib x_ib (x_ib . v_b) and the inverse
-/// diagonal blocks m_i I + dt sum_j g_ij x_ij x_ij^T. Wall pairs use mu_b = friction mu_i (frozen
-/// particles: mu_i, at rest).
+/// The CG pair weights w_ij = dt g_ij (single precision; the diagonal block sums the same rounded
+/// weights, so the fluid pairs still exchange equal and opposite forces), the right-hand side
+/// M v* + dt sum_b g_ib x_ib (x_ib . v_b) and the diagonal blocks m_i I + dt sum_j g_ij x_ij x_ij^T
+/// with their inverses. Wall pairs use mu_b = friction mu_i (frozen particles: mu_i, at rest).
 template <int D>
 void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
                        std::span<const Collider<D>> colliders, SphScratch<D>& s, double h, double dt,
@@ -71,9 +83,9 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
   const auto m = p.masses();
   const auto xi = p.positions();
   const double eps = 0.01 * h * h, factor = 2.0 * (D + 2) * s.laplacianCalibration;
-  s.viscousVector.resize(pairs.j.size());
-  s.diagonalBlock.resize(n * D * D);
-  s.blockInverse.resize(n * D * D);
+  s.viscousWeight.resize(pairs.size());
+  s.diagonalBlock.resize(n * kPacked<D>);
+  s.blockInverse.resize(n * kPacked<D>);
   s.rhs.resize(n);
   // Wall depths are kept by sampleBoundary (SphBoundary::depth); the fluid particle's distance is
   // taken once per collider (not per pair). A periodic image of a wall particle has its original's depth.
@@ -84,9 +96,9 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
     std::uint32_t distanceOf = ~std::uint32_t(0);  // the collider whose distance to x_i is cached
     double distance = 0.0;
     for (std::uint32_t k = pairs.begin(std::uint32_t(i)); k < pairs.end(std::uint32_t(i)); ++k) {
-      const std::uint32_t j = pairs.j[k];
-      const Vec<D>& x = pairs.xij[k];
-      const double kernel = -pairs.dWr[k] / (squaredNorm(x) + eps);
+      const std::uint32_t j = pairs.j(k);
+      const Vec<D> x = pairs.pair[k].xij();
+      const double kernel = -double(pairs.dWr[k]) / (squaredNorm(x) + eps);
       double g;
       if (pairs.isBoundary(k) && boundary.frozen(j - pairs.fluidCount)) {
         // A prescribed particle is a fluid neighbour held at its velocity (no slip, on the fluid's lattice).
@@ -107,27 +119,36 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
         const double mu = 0.5 * (s.viscosity[i] + s.viscosity[j]);  // pair average
         g = factor * mu * Vi * (s.volume[j] / s.density[j]) * kernel;
       }
-      if (!pairs.isBoundary(k)) s.viscousVector[k] = x * std::sqrt(dt * g);
+      double w = dt * g;
+      if (!pairs.isBoundary(k)) {
+        s.viscousWeight[k] = float(w);
+        w = double(s.viscousWeight[k]);
+      }
       for (int r = 0; r < D; ++r)
-        for (int c = 0; c < D; ++c) block[r * D + c] += dt * g * x[r] * x[c];
+        for (int c = 0; c < D; ++c) block[r * D + c] += w * x[r] * x[c];
     }
     for (int r = 0; r < D; ++r) block[r * D + r] += m[i];
-    std::copy(block, block + D * D, &s.diagonalBlock[i * D * D]);
-    invertBlock<D>(block, &s.blockInverse[i * D * D]);
+    double inverse[D * D];
+    invertBlock<D>(block, inverse);
+    for (int r = 0; r < D; ++r)
+      for (int c = r; c < D; ++c) {
+        s.diagonalBlock[i * kPacked<D> + packedIndex<D>(r, c)] = block[r * D + c];
+        s.blockInverse[i * kPacked<D> + packedIndex<D>(r, c)] = float(inverse[r * D + c]);
+      }
     s.rhs[i] = rhs;
   }, 512);
 }
 
-/// y = (M + dt L) x over fluid particles (boundary velocities live in the right-hand side): with
-/// a_ij = sqrt(dt g_ij) x_ij, y_i = A_ii x_i - sum_{fluid j} a_ij (a_ij . x_j), A_ii the diagonal
-/// block (wall pairs only add to it). Returns sum_i x_i . y_i (the CG step's d . A d).
+/// y = (M + dt L) x over fluid particles (boundary velocities live in the right-hand side):
+/// y_i = A_ii x_i - sum_{fluid j} w_ij x_ij (x_ij . x_j), A_ii the diagonal block (wall pairs only
+/// add to it). Returns sum_i x_i . y_i (the CG step's d . A d).
 template <int D>
 double multiply(const SphPairs<D>& pairs, const SphScratch<D>& s, std::span<const Vec<D>> x, std::span<Vec<D>> y) {
   return parallelSum<double>(pairs.fluidCount, 0.0, [&](std::size_t i) {
-    Vec<D> sum = applyBlock<D>(&s.diagonalBlock[i * D * D], x[i]);
+    Vec<D> sum = applyBlock<D>(&s.diagonalBlock[i * kPacked<D>], x[i]);
     for (std::uint32_t k = pairs.begin(std::uint32_t(i)); k < pairs.fluidEndOf(std::uint32_t(i)); ++k) {
-      const Vec<D>& a = s.viscousVector[k];
-      sum -= a * dot(a, x[pairs.j[k]]);
+      const Vec<D> a = pairs.pair[k].xij();
+      sum -= a * (double(s.viscousWeight[k]) * dot(a, x[pairs.j(k)]));
     }
     y[i] = sum;
     return dot(x[i], sum);
@@ -166,16 +187,17 @@ double strainRate(const SphPairs<D>& pairs, const SphBoundary<D>& boundary, std:
   std::uint32_t distanceOf = ~std::uint32_t(0);
   double distance = 0.0;
   for (std::uint32_t k = pairs.begin(i); k < pairs.end(i); ++k) {
-    const std::uint32_t j = pairs.j[k];
+    const std::uint32_t j = pairs.j(k);
     const bool wall = pairs.isBoundary(k);
-    const double w = (wall ? s.volume[i] : s.volume[j] / s.density[j]) * pairs.dWr[k];
+    const double w = (wall ? s.volume[i] : s.volume[j] / s.density[j]) * double(pairs.dWr[k]);
+    const Vec<D> xij = pairs.pair[k].xij();
     const Vec<D> dv = (wall ? wallVelocityDifference<D>(boundary, colliders, s, j - pairs.fluidCount, x[i], v[i],
                                                         distanceOf, distance)
                             : v[j] - v[i]) * w;
     for (int r = 0; r < D; ++r)
       for (int c = 0; c < D; ++c) {
-        grad[r][c] += dv[r] * pairs.xij[k][c];
-        moment[r * D + c] -= w * pairs.xij[k][r] * pairs.xij[k][c];
+        grad[r][c] += dv[r] * xij[c];
+        moment[r * D + c] -= w * xij[r] * xij[c];
       }
   }
   // Kernel-gradient correction (Bonet & Lok 1999): grad v B^-1, B = sum_j V_j x_ji gradW_ij^T, exact
@@ -236,32 +258,33 @@ SolveResult solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, co
     s.vStar.assign(v.begin(), v.end());
     parallelFor(0, n, [&](std::size_t i) { v[i] += warm[i]; }, 4096);
   }
-  s.residual.resize(n); s.direction.resize(n); s.product.resize(n); s.preconditioned.resize(n);
-  auto& r = s.residual; auto& d = s.direction; auto& q = s.product; auto& z = s.preconditioned;
+  s.residual.resize(n); s.direction.resize(n); s.product.resize(n);
+  auto& r = s.residual; auto& d = s.direction; auto& q = s.product;
+  // z = P r is not kept: the direction update recomputes it (the packed float inverse is as many
+  // bytes as z).
+  auto preconditioned = [&](std::size_t i) { return applyBlock<D>(&s.blockInverse[i * kPacked<D>], r[i]); };
   multiply<D>(pairs, s, v, q);
   parallelFor(0, n, [&](std::size_t i) {
     r[i] = s.rhs[i] - q[i];
-    z[i] = applyBlock<D>(&s.blockInverse[i * D * D], r[i]);
-    d[i] = z[i];
+    d[i] = preconditioned(i);
   }, 4096);
   const double bNorm = std::sqrt(dotAll<D>(s.rhs, s.rhs));
-  double rz = dotAll<D>(r, z);
+  double rz = dotAll<D>(r, d);
   double residual = bNorm > 0.0 ? std::sqrt(dotAll<D>(r, r)) / bNorm : 0.0;
   int it = 0;
-  // Preconditioned CG; each iteration is three passes: q = A d (with d . q), the updates of v, r, z
-  // (with r . z and r . r), and the new direction.
+  // Preconditioned CG; each iteration is three passes: q = A d (with d . q), the updates of v and r
+  // (with r . z and r . r), and the new direction d = z + beta d.
   while (it < solve.maxIterations && residual > solve.tolerance && std::isfinite(residual)) {
     const double alpha = rz / multiply<D>(pairs, s, d, q);
     struct Dots { double rz = 0.0, rr = 0.0; };
     const Dots dots = parallelReduce(n, Dots{}, [&](std::size_t i) {
       v[i] += d[i] * alpha;
       r[i] -= q[i] * alpha;
-      z[i] = applyBlock<D>(&s.blockInverse[i * D * D], r[i]);
-      return Dots{dot(r[i], z[i]), dot(r[i], r[i])};
+      return Dots{dot(r[i], preconditioned(i)), dot(r[i], r[i])};
     }, [](const Dots& a, const Dots& b) { return Dots{a.rz + b.rz, a.rr + b.rr}; });
     const double beta = dots.rz / rz;
     rz = dots.rz;
-    parallelFor(0, n, [&](std::size_t i) { d[i] = z[i] + d[i] * beta; }, 4096);
+    parallelFor(0, n, [&](std::size_t i) { d[i] = preconditioned(i) + d[i] * beta; }, 4096);
     residual = std::sqrt(dots.rr) / bNorm;
     ++it;
   }

@@ -38,10 +38,10 @@ TEST(PinnedResults, EveryShippedModelReproducesItsStateHash) {
       {"seed_lava.json", {}, 10, 0x346bca3a7c317766ull},  // the seed field
       {"lava_cooling.json", {}, 10, 0x3f6530cd23a36f5aull},  // Clavet + thermal, 2D
       {"lava_flow.json", {}, 20, 0xaec99538d8ceb1a5ull},  // the main job
-      {"lava_dam_break_sph.json", {"particle_spacing=0.06"}, 4, 0x31252a6783227907ull},  // SPH, 3D
-      {"lava_release_2d.json", {}, 4, 0x57f26808b5b63db6ull},  // SPH, 2D
-      {"bingham_slump_2d.json", {}, 6, 0xb84d475e5bb4374dull},  // SPH with a yield stress
-      {"volcano_lava_sph.json", {"particle_spacing=0.03"}, 30, 0x98fe47cbc3f16ca4ull},  // SPH + thermal + vent + DEM
+      {"lava_dam_break_sph.json", {"particle_spacing=0.06"}, 4, 0xf554950cd4f57202ull},  // SPH, 3D
+      {"lava_release_2d.json", {}, 4, 0x8c87c23487db523cull},  // SPH, 2D
+      {"bingham_slump_2d.json", {}, 6, 0xfbe026caf047f966ull},  // SPH with a yield stress
+      {"volcano_lava_sph.json", {"particle_spacing=0.03"}, 30, 0x9b2218effc22fd33ull},  // SPH + thermal + vent + DEM
   };
   for (const Pin& pin : pins) {
     auto scene = loadScene(std::string(MOLTEN_SOURCE_DIR) + "/scenes/" + pin.scene, pin.sets);
