@@ -104,10 +104,11 @@ void PairBuilder<D>::build(std::span<const Vec<D>> fluid, std::span<const Vec<D>
     auto put = [&](std::uint32_t m) {
       SphPair<D>& q = out.pair[k];
       const Vec<D> x = points[i] - points[m];
+      const double r = norm(x);
       for (int c = 0; c < D; ++c) q.x[c] = float(x[c]);
       q.j = source[m];
-      out.dWr[k] = float(kernelDerivativeOverR(W, norm(q.xij())));
-      if (density) sum += volume[source[m]] * W.W(norm(x));
+      out.dWr[k] = float(kernelDerivativeOverR(W, r));
+      if (density) sum += volume[source[m]] * W.W(r);
       ++k;
     };
     // Fluid neighbours (and their periodic images) first: the solver iterations run over these only.

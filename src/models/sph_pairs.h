@@ -43,7 +43,7 @@ struct SphPairs {
   std::vector<std::uint32_t> offset;  ///< CSR over fluid particles
   std::vector<std::uint32_t> fluidEnd;  ///< per particle: its fluid neighbours are [offset, fluidEnd)
   std::vector<SphPair<D>> pair;
-  std::vector<float> dWr;             ///< W'(r) / r, of the float x_ij
+  std::vector<float> dWr;             ///< W'(r) / r
   /// per fluid particle: sum_j V_j W_ij with its own term, from the double positions (where the
   /// build had volumes; else empty). Float x_ij would leave ~1e-8 of noise in it, and the pressure
   /// solves answer that noise with velocities of ~1e-8 h / dt.
