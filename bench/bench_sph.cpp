@@ -109,8 +109,8 @@ BENCHMARK(damBreak)
     ->Unit(benchmark::kSecond)->Iterations(3)->UseRealTime();
 
 // The dam break matched to SPlisHSPlasH (scenes/benchmarks/sph_dam_break_matched.json) at `side`^3
-// particles (39: the scene's 59,319; 22: 10,648; 46: 97,336; 100: 1,000,000; the spacing is
-// 0.975 m / side), 1/200 s frames (one 0.005 s sub-step each at the scene's cap) after one frame
+// particles (39: the scene's 59,319; 22: 10,648; 100: 1,000,000; 46 fills 45^3 = 91,125, the
+// last layer falling just outside the block; the spacing is 0.975 m / side), 1/200 s frames (one 0.005 s sub-step each at the scene's cap) after one frame
 // of release. Counters: seconds and nanoseconds per particle-step, iterations per sub-step, the
 // model's bytes per particle by structure (SphModel::memory) and the process's peak RSS.
 void matched(benchmark::State& state) {

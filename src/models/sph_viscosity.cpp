@@ -10,13 +10,8 @@
 #include <algorithm>
 #include <cmath>
 
-#if defined(__x86_64__) && defined(__GNUC__)
-#include <immintrin.h>
-#endif
-
 #include "core/attributes.h"
 #include "core/parallel.h"
-#include "core/simd.h"
 #include "models/sph.h"
 
 namespace molten {
@@ -144,45 +139,11 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
   }, 512);
 }
 
-#if defined(__x86_64__) && defined(__GNUC__)
-#define MOLTEN_AVX2_PRODUCT 1
-/// Row i of multiply (3D) with AVX2 + FMA: a pair's x_ij one 128-bit load widened to 4 doubles (j
-/// in the fourth lane blended to zero), x_j one masked 256-bit load; the float-to-double
-/// conversions are what the scalar loop spends most on.
-__attribute__((target("avx2,fma"))) double multiplyRowAvx2(const SphPairs<3>& pairs, const SphScratch<3>& s,
-                                                             const Vec<3>* x, Vec<3>* y, std::uint32_t i) {
-  const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
-  const SphPair<3>* pp = pairs.pair.data();
-  const float* w = s.viscousWeight.data();
-  __m256d sum = _mm256_setzero_pd();
-  for (std::uint32_t k = pairs.offset[i]; k < pairs.fluidEnd[i]; ++k) {
-    const __m256d a = _mm256_cvtps_pd(_mm_blend_ps(_mm_loadu_ps(pp[k].x.data()), _mm_setzero_ps(), 0b1000));
-    const __m256d p = _mm256_mul_pd(a, _mm256_maskload_pd(x[pp[k].j].c, xyz));
-    const __m128d h = _mm_add_pd(_mm256_castpd256_pd128(p), _mm256_extractf128_pd(p, 1));
-    const double t = double(w[k]) * _mm_cvtsd_f64(_mm_add_sd(h, _mm_unpackhi_pd(h, h)));
-    sum = _mm256_fnmadd_pd(_mm256_set1_pd(t), a, sum);
-  }
-  alignas(32) double pairSum[4];
-  _mm256_store_pd(pairSum, sum);
-  Vec<3> row = applyBlock<3>(&s.diagonalBlock[i * kPacked<3>], x[i]);
-  for (int c = 0; c < 3; ++c) row[c] += pairSum[c];
-  y[i] = row;
-  return dot(x[i], row);
-}
-#endif
-
 /// y = (M + dt L) x over fluid particles (boundary velocities live in the right-hand side):
 /// y_i = A_ii x_i - sum_{fluid j} w_ij x_ij (x_ij . x_j), A_ii the diagonal block (wall pairs only
 /// add to it). Returns sum_i x_i . y_i (the CG step's d . A d).
 template <int D>
 double multiply(const SphPairs<D>& pairs, const SphScratch<D>& s, std::span<const Vec<D>> x, std::span<Vec<D>> y) {
-#if defined(MOLTEN_AVX2_PRODUCT)
-  if constexpr (D == 3)
-    if (simd::avx2())
-      return parallelSum<double>(pairs.fluidCount, 0.0, [&](std::size_t i) {
-        return multiplyRowAvx2(pairs, s, x.data(), y.data(), std::uint32_t(i));
-      });
-#endif
   return parallelSum<double>(pairs.fluidCount, 0.0, [&](std::size_t i) {
     Vec<D> sum = applyBlock<D>(&s.diagonalBlock[i * kPacked<D>], x[i]);
     for (std::uint32_t k = pairs.begin(std::uint32_t(i)); k < pairs.fluidEndOf(std::uint32_t(i)); ++k) {
