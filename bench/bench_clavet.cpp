@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <utility>
 
 #include "core/kernels.h"
 #include "core/parallel.h"
@@ -54,14 +55,16 @@ void BM_ClavetDamBreak(benchmark::State& state) {
   const Vec3 g{{0, 0, -9.81}};
   const double dt = 1.0 / 240.0;
   for (int k = 0; k < 3; ++k) model.step(d.particles, std::span<const Collider<3>>(&d.tank, 1), g, dt);
-  double neighbours = 0.0;
+  double neighbours = 0.0, builds = 0.0;
   for (auto _ : state) {
     const StepReport r = model.step(d.particles, std::span<const Collider<3>>(&d.tank, 1), g, dt);
     neighbours = r.meanNeighbors;
+    builds += r.neighborBuilds;
   }
   state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(d.particles.size()));
   state.counters["particles"] = double(d.particles.size());
   state.counters["neighbours"] = neighbours;
+  state.counters["builds_per_step"] = builds / double(state.iterations());
 }
 
 /// Roofline: the cheapest useful pass, summing one kernel over every neighbour of every particle
@@ -99,6 +102,58 @@ void BM_NeighbourGridBuild(benchmark::State& state) {
   state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(n));
 }
 
+/// One pass of the step, repeated on the dam break's state after a few steps (the profile of a
+/// step: each pass's time as a multiple of BM_NeighbourSweep in the same run).
+enum class Pass { ExternalForces, MovedCheck, Viscosity, Predict, ListBuild, Relaxation, Collisions, Velocities, Report };
+
+void BM_ClavetPass(benchmark::State& state) {
+  const std::size_t n = std::size_t(state.range(0));
+  ThreadLimit limit(int(state.range(1)));
+  const Pass pass = Pass(state.range(2));
+  DamBreak d = makeDamBreak(n);
+  ClavetModel<3> model(d.settings);
+  const Vec3 g{{0, 0, -9.81}};
+  const double dt = 1.0 / 240.0;
+  const std::span<const Collider<3>> tank(&d.tank, 1);
+  for (int k = 0; k < 3; ++k) model.step(d.particles, tank, g, dt);
+  const ClavetSettings& s = d.settings;
+  ParticleSet<3>& p = d.particles;
+  NeighborGrid<3> grid;
+  const double listRadius = s.radius * (1.0 + s.neighborSkin);
+  grid.build(p.positions(), listRadius, NeighborGrid<3>::kAllPoints, NeighborGrid<3>::ListOrder::HigherFirst);
+  std::vector<Vec3> builtAt(p.positions().begin(), p.positions().end());
+  for (auto _ : state) {
+    switch (pass) {
+      case Pass::ExternalForces: applyExternalForces<3>(p.velocities(), g, dt); break;
+      case Pass::MovedCheck: {
+        const auto x = std::as_const(p).positions();
+        benchmark::DoNotOptimize(parallelSum<double>(x.size(), 0.0, [&](std::size_t i) {
+          return squaredNorm(x[i] - builtAt[i]) > 1e-4 ? 1.0 : 0.0;
+        }));
+        break;
+      }
+      case Pass::Viscosity: applyViscosity(p, grid, s, dt); break;
+      case Pass::Predict: predictPositions(p, 0.0); break;
+      case Pass::ListBuild: grid.build(p.positions(), listRadius, NeighborGrid<3>::kAllPoints, NeighborGrid<3>::ListOrder::HigherFirst); break;
+      case Pass::Relaxation: doubleDensityRelaxation(p, grid, s, dt); break;
+      case Pass::Collisions: resolveCollisions<3>(p, tank, s.collisionMargin, dt); break;
+      case Pass::Velocities: velocitiesFromPositions(p, dt); break;
+      case Pass::Report: {
+        const auto v = std::as_const(p).velocities();
+        benchmark::DoNotOptimize(parallelMax(p.size(), 0.0, [&](std::size_t i) { return squaredNorm(v[i]); }));
+        break;
+      }
+    }
+  }
+  state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(n));
+}
+
+void passes(benchmark::internal::Benchmark* b) {
+  for (int threads : {1, 2})
+    for (int pass = 0; pass <= int(Pass::Report); ++pass) b->Args({100000, threads, pass});
+  b->ArgNames({"n", "threads", "pass"})->Unit(benchmark::kMillisecond)->UseRealTime();
+}
+
 void sizes(benchmark::internal::Benchmark* b) {
   for (int threads : {1, 2})
     for (int n : {10000, 100000, 1000000}) b->Args({n, threads});
@@ -110,6 +165,7 @@ void sizes(benchmark::internal::Benchmark* b) {
 BENCHMARK(BM_ClavetDamBreak)->Apply(sizes)->Iterations(10);
 BENCHMARK(BM_NeighbourSweep)->Apply(sizes);
 BENCHMARK(BM_NeighbourGridBuild)->Apply(sizes);
+BENCHMARK(BM_ClavetPass)->Apply(passes);
 
 }  // namespace
 }  // namespace molten

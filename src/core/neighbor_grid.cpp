@@ -5,11 +5,140 @@
 #include <limits>
 
 #include "core/parallel.h"
+#include "core/simd.h"
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#endif
 
 namespace molten {
 namespace {
 constexpr std::size_t kCellChunk = 64;  // cells per parallel work item of the list build
+
+/// d2[k] = |c_k - y|^2 over structure-of-arrays candidates (a loop the compiler vectorises).
+template <int D>
+inline void squaredDistances(const std::vector<double> (&cx)[D], const Vec<D>& y, std::size_t m,
+                             double* __restrict d2) {
+  const double* __restrict a = cx[0].data();
+  const double* __restrict b = cx[1].data();
+  if constexpr (D == 3) {
+    const double* __restrict c = cx[2].data();
+    for (std::size_t k = 0; k < m; ++k) {
+      const double e0 = a[k] - y[0], e1 = b[k] - y[1], e2 = c[k] - y[2];
+      d2[k] = e0 * e0 + e1 * e1 + e2 * e2;
+    }
+  } else {
+    for (std::size_t k = 0; k < m; ++k) {
+      const double e0 = a[k] - y[0], e1 = b[k] - y[1];
+      d2[k] = e0 * e0 + e1 * e1;
+    }
+  }
 }
+
+struct Accepted {
+  std::size_t above, below;  // entries written to higher and lower
+};
+
+/// The candidates closer than sqrt(r2) to point i at y, in candidate order: split, those above i
+/// to higher and those below to lower; otherwise all but i to higher. Branch-free compaction:
+/// every candidate is written, the cursor advanced past the accepted ones.
+template <int D>
+Accepted acceptCandidatesBaseline(const std::uint32_t* candidate, const std::vector<double> (&cx)[D], double* d2,
+                                  const Vec<D>& y, std::size_t m, double r2, std::uint32_t i, bool split,
+                                  std::uint32_t* higher, std::uint32_t* lower) {
+  squaredDistances(cx, y, m, d2);
+  std::size_t above = 0, below = 0;
+  if (split) {
+    for (std::size_t k = 0; k < m; ++k) {
+      const std::uint32_t j = candidate[k];
+      const std::size_t close = std::size_t(d2[k] < r2);
+      higher[above] = j;
+      lower[below] = j;
+      above += close & std::size_t(j > i);
+      below += close & std::size_t(j < i);
+    }
+  } else {
+    for (std::size_t k = 0; k < m; ++k) {
+      higher[above] = candidate[k];
+      above += std::size_t(d2[k] < r2) & std::size_t(candidate[k] != i);
+    }
+  }
+  return {above, below};
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define MOLTEN_AVX2_LISTS 1
+/// pshufb masks that move the lanes set in a 4-bit mask to the front, in order.
+struct CompressTable {
+  alignas(16) std::uint8_t shuffle[16][16];
+  constexpr CompressTable() : shuffle{} {
+    for (int mask = 0; mask < 16; ++mask) {
+      int out = 0;
+      for (int lane = 0; lane < 4; ++lane) {
+        if (!(mask & (1 << lane))) continue;
+        for (int byte = 0; byte < 4; ++byte) shuffle[mask][4 * out + byte] = std::uint8_t(4 * lane + byte);
+        ++out;
+      }
+    }
+  }
+};
+
+/// acceptCandidatesBaseline in 3D with AVX2, 4 candidates at a time: the same squared distances
+/// (no FMA, the same order of operations), so the same lists.
+__attribute__((target("avx2"))) Accepted acceptCandidatesAvx2(const std::uint32_t* candidate,
+                                                               const std::vector<double> (&cx)[3],
+                                                               const Vec<3>& y, std::size_t m, double r2,
+                                                               std::uint32_t i, bool split,
+                                                               std::uint32_t* higher, std::uint32_t* lower) {
+  static constexpr CompressTable table;
+  const double *a = cx[0].data(), *b = cx[1].data(), *c = cx[2].data();
+  const __m256d y0 = _mm256_set1_pd(y[0]), y1 = _mm256_set1_pd(y[1]), y2 = _mm256_set1_pd(y[2]);
+  const __m256d limit = _mm256_set1_pd(r2);
+  const __m128i sign = _mm_set1_epi32(int(0x80000000u));  // unsigned compares through signed ones
+  const __m128i self = _mm_xor_si128(_mm_set1_epi32(int(i)), sign);
+  std::size_t above = 0, below = 0, k = 0;
+  for (; k + 4 <= m; k += 4) {
+    const __m256d e0 = _mm256_sub_pd(_mm256_loadu_pd(a + k), y0);
+    const __m256d e1 = _mm256_sub_pd(_mm256_loadu_pd(b + k), y1);
+    const __m256d e2 = _mm256_sub_pd(_mm256_loadu_pd(c + k), y2);
+    const __m256d d2 = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(e0, e0), _mm256_mul_pd(e1, e1)), _mm256_mul_pd(e2, e2));
+    const int close = _mm256_movemask_pd(_mm256_cmp_pd(d2, limit, _CMP_LT_OQ));
+    const __m128i j = _mm_loadu_si128(reinterpret_cast<const __m128i*>(candidate + k));
+    const __m128i js = _mm_xor_si128(j, sign);
+    const int gt = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpgt_epi32(js, self)));
+    const int lt = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmplt_epi32(js, self)));
+    const int up = close & (split ? gt : (gt | lt)), down = split ? close & lt : 0;
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(higher + above),
+                     _mm_shuffle_epi8(j, _mm_load_si128(reinterpret_cast<const __m128i*>(table.shuffle[up]))));
+    above += std::size_t(__builtin_popcount(unsigned(up)));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(lower + below),
+                     _mm_shuffle_epi8(j, _mm_load_si128(reinterpret_cast<const __m128i*>(table.shuffle[down]))));
+    below += std::size_t(__builtin_popcount(unsigned(down)));
+  }
+  for (; k < m; ++k) {
+    const double e0 = a[k] - y[0], e1 = b[k] - y[1], e2 = c[k] - y[2];
+    const std::size_t close = std::size_t(e0 * e0 + e1 * e1 + e2 * e2 < r2);
+    const std::uint32_t j = candidate[k];
+    higher[above] = j;
+    lower[below] = j;
+    above += close & std::size_t(split ? j > i : j != i);
+    below += close & std::size_t(split && j < i);
+  }
+  return {above, below};
+}
+#endif
+
+template <int D>
+Accepted acceptCandidates(const std::uint32_t* candidate, const std::vector<double> (&cx)[D], double* d2,
+                          const Vec<D>& y, std::size_t m, double r2, std::uint32_t i, bool split,
+                          std::uint32_t* higher, std::uint32_t* lower) {
+#ifdef MOLTEN_AVX2_LISTS
+  if constexpr (D == 3)
+    if (simd::avx2()) return acceptCandidatesAvx2(candidate, cx, y, m, r2, i, split, higher, lower);
+#endif
+  return acceptCandidatesBaseline<D>(candidate, cx, d2, y, m, r2, i, split, higher, lower);
+}
+}  // namespace
 
 template <int D>
 int NeighborGrid<D>::cellCoord(double value, int axis) const {
@@ -21,15 +150,17 @@ int NeighborGrid<D>::cellCoord(double value, int axis) const {
 }
 
 template <int D>
-void NeighborGrid<D>::build(std::span<const Vec<D>> x, double radius, std::size_t listed) {
+void NeighborGrid<D>::build(std::span<const Vec<D>> x, double radius, std::size_t listed, ListOrder order) {
   radius_ = radius;
+  order_ = order;
   binParticles(x);
-  if (listed > 0) buildLists(x, std::min(listed, x.size()));
+  if (listed > 0) buildLists(x, std::min(listed, x.size()), order);
   else {
     chunkLists_.assign(1, {});
     listStart_.assign(x.size(), 0);
     listChunk_.assign(x.size(), 0);
     listCount_.assign(x.size(), 0);
+    listHigher_.clear();
     totalNeighbors_ = 0;
   }
 }
@@ -137,22 +268,25 @@ void NeighborGrid<D>::colourBlocks() {
 }
 
 template <int D>
-void NeighborGrid<D>::buildLists(std::span<const Vec<D>> x, std::size_t listed) {
+void NeighborGrid<D>::buildLists(std::span<const Vec<D>> x, std::size_t listed, ListOrder order) {
   // Per cell: gather the candidates of the 3^D surrounding cells once into contiguous arrays, then
   // test every particle of the cell against them (a tight loop the compiler vectorises). Lists stay
   // in per-chunk arrays (no second copy: at 1M particles the lists are the largest allocation).
   const std::size_t n = x.size();
   const double r2 = radius_ * radius_;
+  const bool split = order == ListOrder::HigherFirst;
   const std::size_t cells = occupied_.size();
   const std::size_t chunks = (cells + kCellChunk - 1) / kCellChunk;
   chunkLists_.resize(std::max<std::size_t>(chunks, 1));
   listStart_.assign(n, 0);
   listChunk_.assign(n, 0);
   listCount_.assign(n, 0);
+  if (split) listHigher_.assign(n, 0);
+  else listHigher_.clear();
   parallelFor(0, chunks, [&](std::size_t chunk) {
     std::vector<std::uint32_t>& out = chunkLists_[chunk];
     out.clear();
-    std::vector<std::uint32_t> candidate;
+    std::vector<std::uint32_t> candidate, higher, lower;
     std::vector<double> cx[D];
     std::vector<double> d2;
     const std::size_t end = std::min(cells, (chunk + 1) * kCellChunk);
@@ -163,47 +297,24 @@ void NeighborGrid<D>::buildLists(std::span<const Vec<D>> x, std::size_t listed) 
       gatherCandidates(x, cell, candidate, cx);
       const std::size_t m = candidate.size();
       d2.resize(m);
+      higher.resize(m + 4);  // the vector compaction stores 4 entries at a time
+      lower.resize(m + 4);
       for (std::uint32_t i : members) {
         if (i >= listed) break;
-        squaredDistances(cx, x[i], m, d2.data());
-        // Branch-free compaction: write every candidate, advance only past the accepted ones.
         const std::size_t start = out.size();
-        out.resize(start + m);
-        std::uint32_t* dst = out.data() + start;
-        std::size_t kept = 0;
-        for (std::size_t k = 0; k < m; ++k) {
-          dst[kept] = candidate[k];
-          kept += std::size_t(d2[k] < r2) & std::size_t(candidate[k] != i);
-        }
-        out.resize(start + kept);
+        const auto [above, below] = acceptCandidates<D>(candidate.data(), cx, d2.data(), x[i], m, r2, i, split,
+                                                        higher.data(), lower.data());
+        out.insert(out.end(), higher.begin(), higher.begin() + std::ptrdiff_t(above));
+        out.insert(out.end(), lower.begin(), lower.begin() + std::ptrdiff_t(below));
         listStart_[i] = std::uint32_t(start);
         listChunk_[i] = std::uint32_t(chunk);
-        listCount_[i] = std::uint32_t(kept);
+        listCount_[i] = std::uint32_t(above + below);
+        if (split) listHigher_[i] = std::uint32_t(above);
       }
     }
   }, 1);
   totalNeighbors_ = 0;
   for (std::size_t c = 0; c < chunks; ++c) totalNeighbors_ += chunkLists_[c].size();
-}
-
-/// d2[k] = |c_k - y|^2 over structure-of-arrays candidates (a loop the compiler vectorises).
-template <int D>
-inline void squaredDistances(const std::vector<double> (&cx)[D], const Vec<D>& y, std::size_t m,
-                             double* __restrict d2) {
-  const double* __restrict a = cx[0].data();
-  const double* __restrict b = cx[1].data();
-  if constexpr (D == 3) {
-    const double* __restrict c = cx[2].data();
-    for (std::size_t k = 0; k < m; ++k) {
-      const double e0 = a[k] - y[0], e1 = b[k] - y[1], e2 = c[k] - y[2];
-      d2[k] = e0 * e0 + e1 * e1 + e2 * e2;
-    }
-  } else {
-    for (std::size_t k = 0; k < m; ++k) {
-      const double e0 = a[k] - y[0], e1 = b[k] - y[1];
-      d2[k] = e0 * e0 + e1 * e1;
-    }
-  }
 }
 
 template <int D>

@@ -26,14 +26,24 @@ class NeighborGrid {
       D == 2 ? kBlockCells * kBlockCells : kBlockCells * kBlockCells * kBlockCells;  ///< kBlockCells^D
 
   static constexpr std::size_t kAllPoints = ~std::size_t(0);
+  /// Order of each list: the candidates' (cells of the 3^D stencil in turn, index order within a
+  /// cell), or the same with every j > i ahead of every j < i, so that a pairwise pass reads the
+  /// pairs (i, j > i) as a contiguous half list (neighborsAbove).
+  enum class ListOrder { Candidates, HigherFirst };
   /// Bins x into cells and builds, for the points i < listed, the lists of all j != i with
   /// |x_i - x_j| < radius (listed = 0: binning only; the other points have empty lists).
-  void build(std::span<const Vec<D>> x, double radius, std::size_t listed = kAllPoints);
+  void build(std::span<const Vec<D>> x, double radius, std::size_t listed = kAllPoints,
+             ListOrder order = ListOrder::Candidates);
 
   std::span<const std::uint32_t> neighbors(std::uint32_t i) const {
     return {chunkLists_[listChunk_[i]].data() + listStart_[i], listCount_[i]};
   }
+  /// The neighbours j > i, in list order (built with ListOrder::HigherFirst only).
+  std::span<const std::uint32_t> neighborsAbove(std::uint32_t i) const {
+    return {chunkLists_[listChunk_[i]].data() + listStart_[i], listHigher_[i]};
+  }
   std::size_t totalNeighbors() const { return totalNeighbors_; }
+  ListOrder listOrder() const { return order_; }
   /// Particle indices in cell order (the spatial-sort permutation, stable within a cell).
   std::span<const std::uint32_t> sortedOrder() const { return sorted_; }
   /// Blocks of one colour that hold particles.
@@ -58,7 +68,7 @@ class NeighborGrid {
  private:
   void binParticles(std::span<const Vec<D>> x);
   void colourBlocks();
-  void buildLists(std::span<const Vec<D>> x, std::size_t listed);
+  void buildLists(std::span<const Vec<D>> x, std::size_t listed, ListOrder order);
   int cellCoord(double value, int axis) const;
   std::uint32_t cellIndex(const int (&c)[D]) const;
   void cellCoords(std::uint32_t cell, int (&c)[D]) const;
@@ -66,6 +76,7 @@ class NeighborGrid {
                         std::vector<double> (&cx)[D]) const;
 
   double radius_ = 0.0, cellSize_ = 0.0;
+  ListOrder order_ = ListOrder::Candidates;
   Vec<D> origin_{};
   int dims_[D] = {};                       // cells per axis, whole blocks
   int blockDims_[D] = {};
@@ -79,6 +90,7 @@ class NeighborGrid {
   // particle i's list is listCount_[i] entries at listStart_[i] of chunk listChunk_[i].
   std::vector<std::vector<std::uint32_t>> chunkLists_;
   std::vector<std::uint32_t> listStart_, listChunk_, listCount_;
+  std::vector<std::uint32_t> listHigher_;  // HigherFirst: how many of a list's entries are j > i
   std::size_t totalNeighbors_ = 0;
 };
 

@@ -10,23 +10,29 @@
 #include "core/kernels.h"
 #include "core/parallel.h"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace molten {
 namespace {
 
 /// Visits every particle once, in place. Serial: index order (the paper). Parallel: one colour of
 /// cell blocks at a time; blocks of a colour share no neighbours, so their sweeps never touch the
-/// same particle and the result does not depend on the thread count.
-template <int D, class F>
+/// same particle and the result does not depend on the thread count. Each task owns one Scratch.
+template <class Scratch, int D, class F>
 void sweepInPlace(const NeighborGrid<D>& grid, ClavetExecution mode, std::size_t n, F&& visit) {
   if (mode == ClavetExecution::Serial) {
-    for (std::uint32_t i = 0; i < n; ++i) visit(i);
+    Scratch scratch{};
+    for (std::uint32_t i = 0; i < n; ++i) visit(i, scratch);
     return;
   }
   for (int colour = 0; colour < NeighborGrid<D>::kColours; ++colour) {
     const auto blocks = grid.blocksOfColour(colour);
     parallelFor(0, blocks.size(), [&](std::size_t b) {
+      Scratch scratch{};
       for (std::uint32_t cell : grid.cellsInBlock(blocks[b]))
-        for (std::uint32_t i : grid.particlesInCell(cell)) visit(i);
+        for (std::uint32_t i : grid.particlesInCell(cell)) visit(i, scratch);
     }, 1);
   }
 }
@@ -40,10 +46,78 @@ inline double share(double ma, double mb) { return mb / (ma + mb); }
 // pairCoefficient() in clavet.h).
 
 /// share() with solids as infinite mass: a solid particle takes no part of a pair correction.
-inline double pairShare(std::span<const double> m, std::span<const float> state, std::uint32_t a,
-                        std::uint32_t b) {
-  if (!state.empty() && (state[a] >= 0.5f) != (state[b] >= 0.5f)) return state[a] >= 0.5f ? 0.0 : 1.0;
-  return share(m[a], m[b]);
+/// With one mass for all particles share() is exactly 0.5 (m / (m + m) is exact in binary floating
+/// point), so the per-pair mass loads and division are skipped.
+struct PairShares {
+  std::span<const double> m;
+  std::span<const float> state;
+  bool equalMasses;
+  PairShares(std::span<const double> masses, std::span<const float> states)
+      : m(masses), state(states),
+        equalMasses(masses.empty() ||
+                    parallelReduce(masses.size(), true, [&](std::size_t i) { return masses[i] == masses[0]; },
+                                   [](bool a, bool b) { return a && b; })) {}
+  double operator()(std::uint32_t a, std::uint32_t b) const {
+    if (!state.empty() && (state[a] >= 0.5f) != (state[b] >= 0.5f)) return state[a] >= 0.5f ? 0.0 : 1.0;
+    return equalMasses ? 0.5 : share(m[a], m[b]);
+  }
+};
+
+/// A visit's neighbours within h, as arrays (per-task scratch of a sweep): the square roots and
+/// divisions of all its pairs then run two at a time, off the in-place update's critical path.
+struct CloseSet {
+  std::vector<std::uint32_t> j;
+  std::vector<double> r, q, len, inv;
+  void fit(std::size_t m) {
+    if (j.size() >= m) return;
+    j.resize(m);
+    for (auto* a : {&r, &q, &len, &inv}) a->resize(m);
+  }
+};
+
+// SSE2 square roots and divisions are correctly rounded, like the scalar ones: the same bits.
+/// r[k] = sqrt(r[k]) and q[k] = r[k] / h for k < n.
+inline void rootsAndRatios(double* __restrict r, double* __restrict q, std::size_t n, double h) {
+  std::size_t k = 0;
+#if defined(__SSE2__)
+  const __m128d hv = _mm_set1_pd(h);
+  for (; k + 2 <= n; k += 2) {
+    const __m128d root = _mm_sqrt_pd(_mm_loadu_pd(r + k));
+    _mm_storeu_pd(r + k, root);
+    _mm_storeu_pd(q + k, _mm_div_pd(root, hv));
+  }
+#endif
+  for (; k < n; ++k) {
+    r[k] = std::sqrt(r[k]);
+    q[k] = r[k] / h;
+  }
+}
+
+/// inv[k] = 1 / r[k] for k < n.
+inline void inverses(const double* __restrict r, double* __restrict inv, std::size_t n) {
+  std::size_t k = 0;
+#if defined(__SSE2__)
+  const __m128d one = _mm_set1_pd(1.0);
+  for (; k + 2 <= n; k += 2) _mm_storeu_pd(inv + k, _mm_div_pd(one, _mm_loadu_pd(r + k)));
+#endif
+  for (; k < n; ++k) inv[k] = 1.0 / r[k];
+}
+
+/// len[k] = sqrt(len[k]) and inv[k] = 1 / len[k] for k < n.
+inline void rootsAndInverses(double* __restrict len, double* __restrict inv, std::size_t n) {
+  std::size_t k = 0;
+#if defined(__SSE2__)
+  const __m128d one = _mm_set1_pd(1.0);
+  for (; k + 2 <= n; k += 2) {
+    const __m128d root = _mm_sqrt_pd(_mm_loadu_pd(len + k));
+    _mm_storeu_pd(len + k, root);
+    _mm_storeu_pd(inv + k, _mm_div_pd(one, root));
+  }
+#endif
+  for (; k < n; ++k) {
+    len[k] = std::sqrt(len[k]);
+    inv[k] = 1.0 / len[k];
+  }
 }
 
 }  // namespace
@@ -55,33 +129,52 @@ void applyExternalForces(std::span<Vec<D>> v, const Vec<D>& g, double dt) {
 }
 
 // Alg. 5: radial viscosity impulses I = dt (1-q)(sigma u + beta u^2) n for approaching pairs.
+// Each pair once, at its lower index: the half list j > i where the grid has one.
 template <int D>
 void applyViscosity(ParticleSet<D>& p, const NeighborGrid<D>& grid, const ClavetSettings& s, double dt) {
   const auto sigma = std::as_const(p).attribute("clavet_linear_viscosity");
   const auto beta = std::as_const(p).attribute("clavet_quadratic_viscosity");
   const auto state = std::as_const(p).attribute(kState);
   if (s.linearViscosity == 0.0 && s.quadraticViscosity == 0.0 && sigma.empty() && beta.empty()) return;
-  auto x = p.positions();
+  const auto x = std::as_const(p).positions();
   auto v = p.velocities();
-  const auto m = std::as_const(p).masses();
-  const double h = s.radius;
-  sweepInPlace(grid, s.execution, p.size(), [&](std::uint32_t i) {
-    for (std::uint32_t j : grid.neighbors(i)) {
-      if (j < i) continue;  // each pair once
-      const Vec<D> rij = x[j] - x[i];
-      const double r2 = squaredNorm(rij);
-      if (r2 >= h * h || r2 <= 0.0) continue;
-      const double r = std::sqrt(r2);
-      const Vec<D> n = rij / r;
-      const double u = dot(v[i] - v[j], n);
-      const double impulse = viscosityImpulse(u, r / h, pairCoefficient(sigma, s.linearViscosity, i, j),
-                                              pairCoefficient(beta, s.quadraticViscosity, i, j), dt);
+  const PairShares pairShare(std::as_const(p).masses(), state);
+  const double h = s.radius, h2 = h * h, linear = s.linearViscosity, quadratic = s.quadraticViscosity;
+  const bool halfLists = grid.listOrder() == NeighborGrid<D>::ListOrder::HigherFirst;
+  sweepInPlace<CloseSet>(grid, s.execution, p.size(), [&, h, h2, linear, quadratic, dt](std::uint32_t i, CloseSet& c) {
+    // Locals: the v_j stores could alias anything a reference reaches, so what the loops read
+    // lives in registers (v_i too: no j is i, so it is written back once at the end).
+    const Vec<D>* __restrict xs = x.data();
+    Vec<D>* __restrict vs = v.data();
+    const auto list = halfLists ? grid.neighborsAbove(i) : grid.neighbors(i);
+    c.fit(list.size());
+    std::uint32_t* __restrict J = c.j.data();
+    double *__restrict R = c.r.data(), *__restrict Q = c.q.data(), *__restrict inv = c.inv.data();
+    const Vec<D> xi = xs[i];
+    std::size_t count = 0;
+    for (std::uint32_t j : list) {  // branch-free: the pairs (j > i) closer than h, in list order
+      const double r2 = squaredNorm(xs[j] - xi);
+      J[count] = j;
+      R[count] = r2;
+      count += std::size_t(j > i) & std::size_t(!(r2 >= h2)) & std::size_t(!(r2 <= 0.0));
+    }
+    rootsAndRatios(R, Q, count, h);
+    inverses(R, inv, count);
+    Vec<D> vi = vs[i];
+    for (std::size_t k = 0; k < count; ++k) {
+      const std::uint32_t j = J[k];
+      const Vec<D> n = (xs[j] - xi) * inv[k];  // rij / r
+      const double u = dot(vi - vs[j], n);
+      if (u <= 0.0) continue;  // separating: no impulse (viscosityImpulse returns 0)
+      const double impulse = viscosityImpulse(u, Q[k], pairCoefficient(sigma, linear, i, j),
+                                              pairCoefficient(beta, quadratic, i, j), dt);
       if (impulse == 0.0) continue;
       const Vec<D> I = n * impulse;
-      const double wi = pairShare(m, state, i, j);
-      v[i] -= I * wi;
-      v[j] += I * (1.0 - wi);
+      const double wi = pairShare(i, j);
+      vi -= I * wi;
+      vs[j] += I * (1.0 - wi);
     }
+    vs[i] = vi;
   });
 }
 
@@ -103,36 +196,52 @@ void doubleDensityRelaxation(ParticleSet<D>& p, const NeighborGrid<D>& grid, con
                              double dt) {
   auto x = p.positions();
   const auto prev = p.previousPositions();
-  const auto m = std::as_const(p).masses();
-  const auto state = std::as_const(p).attribute(kState);
-  const double h = s.radius, dt2 = dt * dt;
-  sweepInPlace(grid, s.execution, p.size(), [&](std::uint32_t i) {
-    // q of each neighbour, kept for the displacement loop: within particle i's visit only x_j of
-    // the neighbour being displaced changes, so q_ij is the same in both loops of Alg. 2.
-    thread_local std::vector<std::pair<std::uint32_t, double>> close;
-    close.clear();
-    double rho = 0.0, rhoNear = 0.0;
-    for (std::uint32_t j : grid.neighbors(i)) {
-      const double r2 = squaredNorm(x[j] - x[i]);
-      if (r2 >= h * h || r2 <= 0.0) continue;
-      const double r = std::sqrt(r2);
-      const double q = r / h;
-      close.emplace_back(j, r);
-      rho += clavetDensityWeight(q);
-      rhoNear += clavetNearDensityWeight(q);
+  const PairShares pairShare(std::as_const(p).masses(), std::as_const(p).attribute(kState));
+  const double h = s.radius, h2 = h * h, dt2 = dt * dt, stiffness = s.stiffness, kNear = s.nearStiffness,
+               rho0 = s.restDensity;
+  sweepInPlace<CloseSet>(grid, s.execution, p.size(), [&, h, h2, dt2, stiffness, kNear, rho0](std::uint32_t i, CloseSet& c) {
+    // The close set is kept for the displacement loop: within particle i's visit only x_j of the
+    // neighbour being displaced changes, so q_ij is the same in both loops of Alg. 2.
+    const auto list = grid.neighbors(i);
+    c.fit(list.size());
+    // Locals, as in applyViscosity: the x_j stores would otherwise reload what references reach.
+    Vec<D>* __restrict xs = x.data();
+    const Vec<D>* __restrict prevs = prev.data();
+    std::uint32_t* __restrict J = c.j.data();
+    double *__restrict R = c.r.data(), *__restrict Q = c.q.data();
+    double *__restrict len = c.len.data(), *__restrict inv = c.inv.data();
+    const Vec<D> xi = xs[i];  // no j is i: x_i changes only at the end of the visit
+    std::size_t count = 0;
+    for (std::uint32_t j : list) {  // branch-free: the neighbours closer than h, in list order
+      const double r2 = squaredNorm(xs[j] - xi);
+      J[count] = j;
+      R[count] = r2;
+      count += std::size_t(!(r2 >= h2)) & std::size_t(!(r2 <= 0.0));
     }
-    const double P = s.stiffness * (rho - s.restDensity);
-    const double Pnear = s.nearStiffness * rhoNear;
+    rootsAndRatios(R, Q, count, h);
+    double rho = 0.0, rhoNear = 0.0;
+    for (std::size_t e = 0; e < count; ++e) {
+      rho += clavetDensityWeight(Q[e]);
+      rhoNear += clavetNearDensityWeight(Q[e]);
+    }
+    const double P = stiffness * (rho - rho0);
+    const double Pnear = kNear * rhoNear;
+    const Vec<D> prevI = prevs[i];
+    for (std::size_t e = 0; e < count; ++e) len[e] = squaredNorm(prevs[J[e]] - prevI);
+    rootsAndInverses(len, inv, count);
     Vec<D> dx{};
-    for (const auto& [j, r] : close) {
-      const double q = r / h;
-      const Vec<D> Dij = pairDirection(prev[i], prev[j], x[j] - x[i], r) *
-                         (dt2 * (P * (1.0 - q) + Pnear * (1.0 - q) * (1.0 - q)));
-      const double wi = pairShare(m, state, i, j);
-      x[j] += Dij * (1.0 - wi);
+    for (std::size_t e = 0; e < count; ++e) {
+      const std::uint32_t j = J[e];
+      const double q = Q[e];
+      // pairDirection with the roots and inverses precomputed: (prev_j - prev_i) / |...|, or the
+      // current line for coincident start positions.
+      const Vec<D> n = len[e] > 1e-9 * R[e] ? (prevs[j] - prevI) * inv[e] : (xs[j] - xi) / R[e];
+      const Vec<D> Dij = n * (dt2 * (P * (1.0 - q) + Pnear * (1.0 - q) * (1.0 - q)));
+      const double wi = pairShare(i, j);
+      xs[j] += Dij * (1.0 - wi);
       dx -= Dij * wi;
     }
-    x[i] += dx;
+    xs[i] = xi + dx;
   });
 }
 
@@ -209,7 +318,7 @@ void ClavetModel<D>::updateNeighbors(const ParticleSet<D>& particles) {
     stale = moved > 0.0;
   }
   if (!stale) return;
-  grid_.build(x, h + skin);
+  grid_.build(x, h + skin, NeighborGrid<D>::kAllPoints, NeighborGrid<D>::ListOrder::HigherFirst);
   builtAt_.assign(x.begin(), x.end());
   builtVersion_ = particles.layoutVersion();
   ++builds_;

@@ -33,11 +33,11 @@ TEST(PinnedResults, EveryShippedModelReproducesItsStateHash) {
   ThreadLimit threads(2);
   simd::allowAvx2(false);
   const std::vector<Pin> pins = {
-      {"goo_dam_break.json", {}, 10, 0xd50675ce178b1ef1ull},  // Clavet
-      {"lava_blob_incline.json", {}, 10, 0xebe5bc5b3e394170ull},  // Clavet with springs
+      {"goo_dam_break.json", {}, 10, 0x0966c9e7e54f3f85ull},  // Clavet
+      {"lava_blob_incline.json", {}, 10, 0x29d2d0918349b865ull},  // Clavet with springs
       {"seed_lava.json", {}, 10, 0x346bca3a7c317766ull},  // the seed field
-      {"lava_cooling.json", {}, 10, 0x3f6530cd23a36f5aull},  // Clavet + thermal, 2D
-      {"lava_flow.json", {}, 20, 0xaec99538d8ceb1a5ull},  // the main job
+      {"lava_cooling.json", {}, 10, 0xc72b863c46e1972full},  // Clavet + thermal, 2D
+      {"lava_flow.json", {}, 20, 0xe4118777f73ee6f8ull},  // the main job
       {"lava_dam_break_sph.json", {"particle_spacing=0.06"}, 4, 0x31252a6783227907ull},  // SPH, 3D
       {"lava_release_2d.json", {}, 4, 0x57f26808b5b63db6ull},  // SPH, 2D
       {"bingham_slump_2d.json", {}, 6, 0xb84d475e5bb4374dull},  // SPH with a yield stress
