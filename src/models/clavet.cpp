@@ -9,9 +9,10 @@
 #include "core/attributes.h"
 #include "core/kernels.h"
 #include "core/parallel.h"
+#include "core/simd.h"
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
 #endif
 
 namespace molten {
@@ -75,23 +76,48 @@ struct CloseSet {
   }
 };
 
-// SSE2 square roots and divisions are correctly rounded, like the scalar ones: the same bits.
-/// r[k] = sqrt(r[k]) and q[k] = r[k] / h for k < n.
-inline void rootsAndRatios(double* __restrict r, double* __restrict q, std::size_t n, double h) {
+// Vector square roots and divisions are correctly rounded, like the scalar ones: the same bits at
+// any width. Each helper has a baseline body (SSE2, two lanes) and an AVX one (four lanes) chosen
+// at run time (simd::avx2()).
+#if defined(__x86_64__) && defined(__GNUC__)
+#define MOLTEN_AVX_ROOTS 1
+/// r[k] = sqrt(r[k]) and a[k] = r[k] / h (h > 0), or a[k] = 1 / r[k] (h = 0), for k < n.
+__attribute__((target("avx2"))) std::size_t rootsAvx(double* __restrict r, double* __restrict a, std::size_t n,
+                                                     double h) {
+  const __m256d hv = _mm256_set1_pd(h), one = _mm256_set1_pd(1.0);
   std::size_t k = 0;
+  for (; k + 4 <= n; k += 4) {
+    const __m256d root = _mm256_sqrt_pd(_mm256_loadu_pd(r + k));
+    _mm256_storeu_pd(r + k, root);
+    _mm256_storeu_pd(a + k, h > 0.0 ? _mm256_div_pd(root, hv) : _mm256_div_pd(one, root));
+  }
+  return k;
+}
+#endif
+
+inline void roots(double* __restrict r, double* __restrict a, std::size_t n, double h) {
+  std::size_t k = 0;
+#ifdef MOLTEN_AVX_ROOTS
+  if (n >= 4 && simd::avx2()) k = rootsAvx(r, a, n, h);
+#endif
 #if defined(__SSE2__)
-  const __m128d hv = _mm_set1_pd(h);
+  const __m128d hv = _mm_set1_pd(h), one = _mm_set1_pd(1.0);
   for (; k + 2 <= n; k += 2) {
     const __m128d root = _mm_sqrt_pd(_mm_loadu_pd(r + k));
     _mm_storeu_pd(r + k, root);
-    _mm_storeu_pd(q + k, _mm_div_pd(root, hv));
+    _mm_storeu_pd(a + k, h > 0.0 ? _mm_div_pd(root, hv) : _mm_div_pd(one, root));
   }
 #endif
   for (; k < n; ++k) {
     r[k] = std::sqrt(r[k]);
-    q[k] = r[k] / h;
+    a[k] = h > 0.0 ? r[k] / h : 1.0 / r[k];
   }
 }
+
+/// r[k] = sqrt(r[k]) and q[k] = r[k] / h for k < n (h > 0).
+inline void rootsAndRatios(double* __restrict r, double* __restrict q, std::size_t n, double h) { roots(r, q, n, h); }
+/// len[k] = sqrt(len[k]) and inv[k] = 1 / len[k] for k < n.
+inline void rootsAndInverses(double* __restrict len, double* __restrict inv, std::size_t n) { roots(len, inv, n, 0.0); }
 
 /// inv[k] = 1 / r[k] for k < n.
 inline void inverses(const double* __restrict r, double* __restrict inv, std::size_t n) {
@@ -101,23 +127,6 @@ inline void inverses(const double* __restrict r, double* __restrict inv, std::si
   for (; k + 2 <= n; k += 2) _mm_storeu_pd(inv + k, _mm_div_pd(one, _mm_loadu_pd(r + k)));
 #endif
   for (; k < n; ++k) inv[k] = 1.0 / r[k];
-}
-
-/// len[k] = sqrt(len[k]) and inv[k] = 1 / len[k] for k < n.
-inline void rootsAndInverses(double* __restrict len, double* __restrict inv, std::size_t n) {
-  std::size_t k = 0;
-#if defined(__SSE2__)
-  const __m128d one = _mm_set1_pd(1.0);
-  for (; k + 2 <= n; k += 2) {
-    const __m128d root = _mm_sqrt_pd(_mm_loadu_pd(len + k));
-    _mm_storeu_pd(len + k, root);
-    _mm_storeu_pd(inv + k, _mm_div_pd(one, root));
-  }
-#endif
-  for (; k < n; ++k) {
-    len[k] = std::sqrt(len[k]);
-    inv[k] = 1.0 / len[k];
-  }
 }
 
 }  // namespace
