@@ -1,5 +1,6 @@
 // Clavet 2005 step throughput on the 3D goo dam break, and the neighbour-sweep roofline.
-// Reports particle-steps per second (items_per_second) at 10k, 100k and 1M particles, 1 and 2 threads.
+// Reports particle-steps per second (items_per_second) at 10k, 100k and 1M particles, 1 and 2 threads,
+// and 3M at 2 threads; BM_ClavetPass profiles the step pass by pass at 100k.
 //   ./build/bench/bench_clavet --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
@@ -157,6 +158,7 @@ void passes(benchmark::internal::Benchmark* b) {
 void sizes(benchmark::internal::Benchmark* b) {
   for (int threads : {1, 2})
     for (int n : {10000, 100000, 1000000}) b->Args({n, threads});
+  b->Args({3000000, 2});
   b->ArgNames({"n", "threads"})->Unit(benchmark::kMillisecond)->UseRealTime();
 }
 
