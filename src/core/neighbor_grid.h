@@ -9,6 +9,7 @@
 // Cells are numbered block by block and the origin sits on a lattice of block widths, so the
 // cell-sorted order keeps each block's particles contiguous, also for another grid of the same
 // cell size built on other points (the spatial sort against a model's grid).
+#include <cassert>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -40,6 +41,7 @@ class NeighborGrid {
   }
   /// The neighbours j > i, in list order (built with ListOrder::HigherFirst only).
   std::span<const std::uint32_t> neighborsAbove(std::uint32_t i) const {
+    assert(order_ == ListOrder::HigherFirst);
     return {chunkLists_[listChunk_[i]].data() + listStart_[i], listHigher_[i]};
   }
   std::size_t totalNeighbors() const { return totalNeighbors_; }

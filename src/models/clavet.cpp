@@ -161,7 +161,8 @@ void applyViscosity(ParticleSet<D>& p, const NeighborGrid<D>& grid, const Clavet
     double *__restrict R = c.r.data(), *__restrict Q = c.q.data(), *__restrict inv = c.inv.data();
     const Vec<D> xi = xs[i];
     std::size_t count = 0;
-    for (std::uint32_t j : list) {  // branch-free: the pairs (j > i) closer than h, in list order
+    // Branch-free (& where || would compile to a branch): the pairs (j > i) closer than h, in order.
+    for (std::uint32_t j : list) {
       const double r2 = squaredNorm(xs[j] - xi);
       J[count] = j;
       R[count] = r2;
@@ -221,7 +222,8 @@ void doubleDensityRelaxation(ParticleSet<D>& p, const NeighborGrid<D>& grid, con
     double *__restrict len = c.len.data(), *__restrict inv = c.inv.data();
     const Vec<D> xi = xs[i];  // no j is i: x_i changes only at the end of the visit
     std::size_t count = 0;
-    for (std::uint32_t j : list) {  // branch-free: the neighbours closer than h, in list order
+    // Branch-free (& where || would compile to a branch): the neighbours closer than h, in order.
+    for (std::uint32_t j : list) {
       const double r2 = squaredNorm(xs[j] - xi);
       J[count] = j;
       R[count] = r2;

@@ -50,6 +50,28 @@ TEST(NeighborGrid, CellBorderPoints2D) { expectBruteForce<2>(randomPoints<2>(250
 TEST(NeighborGrid, ListsForTheFirstPointsOnly3D) { expectBruteForce<3>(randomPoints<3>(3000, 1.0, 5, 0.0), 0.15, 1200); }
 TEST(NeighborGrid, ListsForTheFirstPointsOnly2D) { expectBruteForce<2>(randomPoints<2>(3000, 1.0, 6, 0.0), 0.08, 1200); }
 
+/// HigherFirst lists are the candidate-order lists stably partitioned into j > i, then j < i, and
+/// neighborsAbove is their first part (Clavet's viscosity reads pairs in the order it always did).
+template <int D>
+void expectHigherFirstIsAStablePartition(const std::vector<Vec<D>>& x, double h) {
+  NeighborGrid<D> plain, split;
+  plain.build(x, h);
+  split.build(x, h, NeighborGrid<D>::kAllPoints, NeighborGrid<D>::ListOrder::HigherFirst);
+  EXPECT_EQ(plain.totalNeighbors(), split.totalNeighbors());
+  for (std::uint32_t i = 0; i < x.size(); ++i) {
+    std::vector<std::uint32_t> expected(plain.neighbors(i).begin(), plain.neighbors(i).end());
+    std::stable_partition(expected.begin(), expected.end(), [i](std::uint32_t j) { return j > i; });
+    const auto got = split.neighbors(i);
+    ASSERT_EQ(std::vector<std::uint32_t>(got.begin(), got.end()), expected) << "particle " << i;
+    const auto above = split.neighborsAbove(i);
+    ASSERT_EQ(above.data(), got.data());
+    ASSERT_EQ(above.size(), std::size_t(std::count_if(got.begin(), got.end(), [i](std::uint32_t j) { return j > i; })));
+  }
+}
+
+TEST(NeighborGrid, HigherFirstIsAStablePartition3D) { expectHigherFirstIsAStablePartition<3>(randomPoints<3>(3000, 1.0, 7, 0.0), 0.15); }
+TEST(NeighborGrid, HigherFirstIsAStablePartition2D) { expectHigherFirstIsAStablePartition<2>(randomPoints<2>(3000, 1.0, 8, 0.025), 0.08); }
+
 TEST(NeighborGrid, SortedOrderIsAPermutationGroupedByCell) {
   auto x = randomPoints<3>(5000, 2.0, 5, 0.0);
   NeighborGrid<3> grid;
