@@ -28,6 +28,31 @@
 
 namespace {
 
+/// A run's solver figures summed over the timed frames.
+struct SolverTotals {
+  long subSteps = 0, pressure = 0, divergence = 0, viscosity = 0;
+  double simulated = 0.0;  ///< s
+};
+
+/// One frame per benchmark iteration; false (the benchmark skipped with the reason) when a frame
+/// is not finite.
+bool timeFrames(benchmark::State& state, molten::Simulation<3>& sim, SolverTotals& t) {
+  for (auto _ : state) {
+    const double t0 = sim.time();
+    const molten::FrameReport r = sim.advanceFrame();
+    if (!r.finite) {
+      state.SkipWithError(r.failure ? r.failure : "non-finite");
+      return false;
+    }
+    t.simulated += sim.time() - t0;
+    t.subSteps += r.subSteps;
+    t.pressure += r.pressureIterations;
+    t.divergence += r.divergenceIterations;
+    t.viscosity += r.viscosityIterations;
+  }
+  return true;
+}
+
 void damBreak(benchmark::State& state) {
   const double spacing = 1e-4 * double(state.range(0));
   molten::ThreadLimit limit(int(state.range(1)));
@@ -65,21 +90,10 @@ void damBreak(benchmark::State& state) {
   }
   molten::Simulation<3> sim(scene.value());
   sim.advanceFrame();  // the release: boundary sampling and the first, stiffest steps
-  double simulated = 0.0;
-  long subSteps = 0, pressure = 0, divergence = 0, viscosity = 0;
-  for (auto _ : state) {
-    const double t0 = sim.time();
-    const molten::FrameReport r = sim.advanceFrame();
-    if (!r.finite) {
-      state.SkipWithError(r.failure ? r.failure : "non-finite");
-      return;
-    }
-    simulated += sim.time() - t0;
-    subSteps += r.subSteps;
-    pressure += r.pressureIterations;
-    divergence += r.divergenceIterations;
-    viscosity += r.viscosityIterations;
-  }
+  SolverTotals t;
+  if (!timeFrames(state, sim, t)) return;
+  const long subSteps = t.subSteps, pressure = t.pressure, divergence = t.divergence, viscosity = t.viscosity;
+  const double simulated = t.simulated;
   const double n = double(sim.particles().size());
   state.counters["particles"] = n;
   if (state.range(5) >= 1) state.counters["solid_fraction"] = sim.thermalReport().solidFraction;
@@ -124,18 +138,9 @@ void matched(benchmark::State& state) {
   }
   molten::Simulation<3> sim(scene.value());
   sim.advanceFrame();
-  long subSteps = 0, pressure = 0, divergence = 0, viscosity = 0;
-  for (auto _ : state) {
-    const molten::FrameReport r = sim.advanceFrame();
-    if (!r.finite) {
-      state.SkipWithError(r.failure ? r.failure : "non-finite");
-      return;
-    }
-    subSteps += r.subSteps;
-    pressure += r.pressureIterations;
-    divergence += r.divergenceIterations;
-    viscosity += r.viscosityIterations;
-  }
+  SolverTotals t;
+  if (!timeFrames(state, sim, t)) return;
+  const long subSteps = t.subSteps, pressure = t.pressure, divergence = t.divergence, viscosity = t.viscosity;
   const double n = double(sim.particles().size());
   state.counters["particles"] = n;
   state.counters["s_per_sub_step"] =

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Output's share of a `molten run` (docs/performance_io.md): runs a scene with several binaries or
+"""Output's share of a `molten run` (docs/performance.md): runs a scene with several binaries or
 --checkpoint-every settings, alternated, and prints per run the wall time, the simulation time
 (the manifest's per-frame wall_s, which times Simulation::advanceFrame alone), the rest as the
 share of the run not spent simulating, and the checkpoints written.

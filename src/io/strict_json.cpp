@@ -127,6 +127,14 @@ std::array<double, 3> ObjectReader::vector(const std::string& key, int size,
   return has(key) ? vector(key, size) : fallback;
 }
 
+void normaliseVector(const ObjectReader& reader, const std::string& key, VectorValue& v, int dimension) {
+  double len = 0.0;
+  for (int k = 0; k < dimension; ++k) len += v[k] * v[k];
+  len = std::sqrt(len);
+  if (len < 1e-12) reader.fail(key, "must not be the zero vector");
+  for (double& c : v) c /= len;
+}
+
 ObjectReader ObjectReader::object(const std::string& key) const {
   const nlohmann::json& j = at(key);
   if (!j.is_object()) fail(key, "expected an object, got " + typeName(j));

@@ -69,6 +69,9 @@ class ObjectReader {
   mutable std::set<std::string> used_;
 };
 
+/// A direction read from `key` made unit length (the first `dimension` entries); the zero vector is an error.
+void normaliseVector(const ObjectReader& reader, const std::string& key, VectorValue& v, int dimension);
+
 /// Reads the table's keys that are present (and fails on a missing required one); a key that is
 /// absent keeps the value already in `settings`, so callers preset context-dependent defaults.
 /// Vector keys take `dimension` numbers.

@@ -83,7 +83,7 @@ template <int D> void velocitiesFromPositions(ParticleSet<D>& p, double dt);
 
 /// Unit direction of a pair position correction: the line of centres at the start of the step
 /// (x_prev). The paper uses the predicted positions; with those, L = Σ m x×v drifts by Σ m Δx×v
-/// per step (2-5 % over 1000 steps of a spinning blob). Along x_j,prev - x_i,prev it is conserved
+/// every step. Along x_j,prev - x_i,prev it is conserved
 /// exactly, because x_{n+1}×v_{n+1} = x_n×v_{n+1} for every particle. Falls back to the current
 /// line for coincident start positions.
 template <int D>

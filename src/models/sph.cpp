@@ -16,8 +16,8 @@ namespace {
 /// Keeps particles from leaking through a collider (a safety net behind the boundary particles,
 /// which do the physics): a particle more than `tolerance` behind a surface is put back onto it
 /// and its approaching normal velocity removed. Shallower crossings are left to the boundary
-/// pressure: projecting them made the 3D dam break's edge particles sit on the surface, half a
-/// spacing from the first wall layer, at 2-3 % compression (0.5-1.4 % without).
+/// pressure: projecting them pins edge particles on the surface, half a spacing from the first
+/// wall layer, where the boundary pressure then compresses them.
 template <int D>
 void projectOutOfColliders(std::span<Vec<D>> x, std::span<Vec<D>> v, std::span<const Collider<D>> colliders,
                            double tolerance) {

@@ -103,9 +103,8 @@ void computeDensities(const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
 // the divergence kappa removes a rate, so kappa dt is invariant.
 // WarmStartMode::Halved (these Jacobi iterations; SPlisHSPlasH): half of it, where the particle is
 // predicted compressed (zero elsewhere). The halving and the reset keep the sum from growing
-// without bound, as increments are never negative. 1.0 left pressure oscillations in the 3D dam
-// break (max compression 1.3 %, velocity noise half the mean speed); 0.5 stays within 0.1 % of
-// the cold-started result there.
+// without bound, as increments are never negative. All of it (1.0) makes the Jacobi pressures
+// oscillate from step to step; half stays close to the cold-started result (docs/sph.md).
 // WarmStartMode::Full (the Gauss-Seidel sweeps, which can lower the sum): all of it, everywhere.
 constexpr double kHalvedWarmStart = 0.5;
 namespace {

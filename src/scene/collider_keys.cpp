@@ -49,14 +49,6 @@ void readMotionKeys(const ObjectReader& r, const char* key, C& c, int dim) {
   if (c.keys.empty()) r.fail(key, "needs at least one key");
 }
 
-void normalise(const ObjectReader& r, const char* key, VectorValue& v, int dim) {
-  double len = 0.0;
-  for (int k = 0; k < dim; ++k) len += v[k] * v[k];
-  len = std::sqrt(len);
-  if (len < 1e-12) r.fail(key, "must not be the zero vector");
-  for (double& x : v) x /= len;
-}
-
 /// Mesh in scene coordinates: x_scene = scale x_file + offset.
 void placeMesh(TriangleMesh& mesh, double scale, const Vec3d& offset) {
   for (Vec3& v : mesh.vertices) v = v * scale + toVec3(offset);
@@ -224,7 +216,7 @@ ColliderDesc parseCollider(const ObjectReader& r, int dim, std::size_t index, bo
     else readHeightfieldCollider(r, c);
   } else {
     readFields(r, c, std::span<const FieldSpec<C>>(colliderShapeKeys(c.shape)), dim);
-    if (c.shape == ColliderShape::Plane) normalise(r, "normal", c.normal, dim);
+    if (c.shape == ColliderShape::Plane) normaliseVector(r, "normal", c.normal, dim);
   }
   c.pivot = defaultPivot(c);
   readFields(r, c, all(colliderMotionKeys()), dim);

@@ -12,15 +12,6 @@ using E = EmitterDesc;
 using Keys = std::vector<FieldSpec<E>>;
 constexpr const char* kTypeNames[] = {"box", "sphere", "cylinder", "nozzle", "vent"};
 
-/// A direction key made unit length; the zero vector is an error.
-void normalise(const ObjectReader& r, const char* key, VectorValue& v, int dim) {
-  double len = 0.0;
-  for (int k = 0; k < dim; ++k) len += v[k] * v[k];
-  len = std::sqrt(len);
-  if (len < 1e-12) r.fail(key, "must not be the zero vector");
-  for (double& c : v) c /= len;
-}
-
 /// Vent "rate": a constant effusion rate, the one key of a constant schedule.
 void readConstantRate(const ObjectReader& r, const char* key, E& e, int) {
   e.rateKeys = {{0.0, r.number(key, kPositive)}};
@@ -150,16 +141,16 @@ EmitterDesc parseEmitter(const ObjectReader& r, const Scene& scene, std::size_t 
         if (!(e.max[k] > e.min[k])) r.fail("max", fmt::format("must exceed min on axis {}", k));
       break;
     case EmitterKind::Cylinder:
-      normalise(r, "axis", e.axis, dim);
+      normaliseVector(r, "axis", e.axis, dim);
       break;
     case EmitterKind::Nozzle:
-      normalise(r, "direction", e.direction, dim);
+      normaliseVector(r, "direction", e.direction, dim);
       if (r.has("flow_rate") == r.has("particle_rate"))
         r.fail("flow_rate", "give exactly one of flow_rate (m^3/s) or particle_rate (1/s)");
       break;
     case EmitterKind::Vent:
       if (dim != 3 || !r.has("radius_b")) e.radiusB = e.radius;
-      if (!e.directionFromSurface) normalise(r, "direction", e.direction, dim);
+      if (!e.directionFromSurface) normaliseVector(r, "direction", e.direction, dim);
       e.speedFromRate = !r.has("speed");
       break;
     case EmitterKind::Sphere:
