@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <cstring>
 #include <fcntl.h>
+#include <fstream>
+#include <iterator>
 #include <unistd.h>
 
 #include <fmt/format.h>
@@ -41,6 +43,18 @@ Status writeFileAtomic(const std::string& path, std::string_view bytes) {
     return Error{fmt::format("{}: cannot finish write ({})", path, std::strerror(err))};
   }
   return okStatus();
+}
+
+Result<std::string> readFileBytes(const std::string& path, std::size_t maxBytes) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) return Error{fmt::format("{}: cannot open file for reading", path)};
+  const std::streamoff end = in.tellg();
+  if (end >= 0 && std::size_t(end) > maxBytes)
+    return Error{fmt::format("{}: {} bytes is larger than the limit of {} bytes", path, end, maxBytes)};
+  in.seekg(0);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) return Error{fmt::format("{}: read failed", path)};
+  return bytes;
 }
 
 }  // namespace molten

@@ -2,10 +2,10 @@
 
 #include <cmath>
 #include <algorithm>
-#include <fstream>
-#include <sstream>
 
 #include <fmt/format.h>
+
+#include "io/atomic_file.h"
 
 namespace molten {
 
@@ -238,16 +238,9 @@ nlohmann::json parseJsonText(const std::string& text, const std::string& origin)
 }
 
 nlohmann::json readJsonFile(const std::string& file) {
-  std::ifstream in(file, std::ios::binary | std::ios::ate);
-  if (!in) throw SettingsError(fmt::format("{}: cannot open file for reading", file));
-  const auto size = std::size_t(std::max<std::streamoff>(0, in.tellg()));
-  if (size > kMaxJsonBytes)
-    throw SettingsError(fmt::format("{}: {} bytes is larger than a settings file may be ({} MiB)", file, size,
-                                    kMaxJsonBytes >> 20));
-  in.seekg(0);
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return parseJsonText(buffer.str(), file);
+  auto text = readFileBytes(file, kMaxJsonBytes);
+  if (!text) throw SettingsError(text.error().message);
+  return parseJsonText(*text, file);
 }
 
 }  // namespace molten

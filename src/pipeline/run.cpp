@@ -2,8 +2,6 @@
 
 #include <chrono>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <limits>
 #include <system_error>
 
@@ -82,10 +80,11 @@ Result<int> resumeRun(const Scene& scene, const RunOptions& options, const std::
     return Error{fmt::format("--resume: the scene differs from the one that wrote {}; add --resume-changed to "
                              "continue with the new settings anyway", dir)};
   const std::string path = (fs::path(dir) / kCheckpoint).string();
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Error{fmt::format("{}: no checkpoint to resume from", path)};
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (Status s = sim.loadCheckpoint(bytes, path, !changed); !s) return s.error();
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return Error{fmt::format("{}: no checkpoint to resume from", path)};
+  auto bytes = readFileBytes(path);
+  if (!bytes) return bytes.error();
+  if (Status s = sim.loadCheckpoint(*bytes, path, !changed); !s) return s.error();
   const int done = sim.frame();
   auto& list = manifest.json["frames"];
   if (!list.is_array()) list = nlohmann::json::array();

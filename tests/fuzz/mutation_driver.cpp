@@ -28,7 +28,6 @@
 #include <filesystem>
 #include <fstream>
 #include <set>
-#include <sstream>
 #include <string>
 #include <string_view>
 #include <thread>
@@ -40,6 +39,7 @@
 #endif
 
 #include "fuzz_scene.h"
+#include "io/atomic_file.h"
 
 namespace {
 
@@ -326,10 +326,9 @@ std::string messageClass(const std::string& m) {
 }
 
 Bytes readFile(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream b;
-  b << in.rdbuf();
-  return b.str();
+  auto bytes = molten::readFileBytes(p.string());
+  if (!bytes) std::fprintf(stderr, "%s\n", bytes.error().message.c_str());
+  return bytes ? std::move(*bytes) : Bytes();
 }
 
 std::vector<std::filesystem::path> seedFiles(const std::vector<std::string>& args) {

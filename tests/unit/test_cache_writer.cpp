@@ -8,8 +8,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 
+#include "io/atomic_file.h"
 #include "io/strict_json.h"
 #include "pipeline/cache_writer.h"
 #include "pipeline/run.h"
@@ -18,10 +18,7 @@ namespace molten {
 namespace {
 namespace fs = std::filesystem;
 
-std::string bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+std::string bytes(const fs::path& p) { return readFileBytes(p.string()).value(); }
 
 /// The frame a checkpoint file holds (magic 8, version 4, dimension 4, time 8, then frame).
 int checkpointFrame(const fs::path& dir) {

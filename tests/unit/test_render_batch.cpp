@@ -6,8 +6,6 @@
 
 #include <chrono>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <random>
 #include <thread>
 
@@ -120,9 +118,7 @@ TEST(RenderBatch, RenderKeepsItsFramesUnlessForcedOrTheirCacheFrameChanged) {
 
   // A picture written by someone else (a run's preview in the same directory) is not this job's.
   const std::string png = (out / pngs[0]).string();
-  std::ifstream in(png, std::ios::binary);
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  ASSERT_TRUE(writeFileAtomic(png, bytes).ok());
+  ASSERT_TRUE(writeFileAtomic(png, readFileBytes(png).value()).ok());
   auto foreign = renderCache(o);
   ASSERT_TRUE(foreign.ok());
   EXPECT_EQ(foreign->rendered, 1);
@@ -172,10 +168,7 @@ TEST(RenderBatch, MeshKeepsItsFramesUnlessForced) {
   fs::remove_all(dir);
 }
 
-std::string fileBytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+std::string fileBytes(const fs::path& p) { return readFileBytes(p.string()).value(); }
 
 TEST(RenderBatch, RenderColoursEveryFrameWithTheCachesRange) {
   // Frame 1: ages 0, 5, 10; frame 2: 0, 5, 20. The age-5 particle is in view; the others stand

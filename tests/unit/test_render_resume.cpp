@@ -4,9 +4,8 @@
 #include <unistd.h>
 
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 
+#include "io/atomic_file.h"
 #include "io/ply.h"
 #include "pipeline/preview_hook.h"
 #include "pipeline/run.h"
@@ -16,10 +15,7 @@ namespace molten {
 namespace {
 namespace fs = std::filesystem;
 
-std::string bytes(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+std::string bytes(const fs::path& p) { return readFileBytes(p.string()).value(); }
 
 Scene lavaFlow() {
   auto scene = loadScene(std::string(MOLTEN_SOURCE_DIR) + "/scenes/lava_flow.json",

@@ -7,9 +7,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <numbers>
 
+#include "io/atomic_file.h"
 #include "io/mesh_ply.h"
 #include "pipeline/mesh_cache.h"
 #include "pipeline/run.h"
@@ -85,8 +85,7 @@ TEST(Mesh, PlyFileHasTheHeaderAndSizeOfItsElements) {
   const SurfaceMesh& mesh = ballMesh();
   const std::string path = (std::filesystem::temp_directory_path() / "molten_test_surface.ply").string();
   ASSERT_TRUE(writeMeshPly(path, mesh).ok());
-  std::ifstream in(path, std::ios::binary);
-  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  const std::string bytes = readFileBytes(path).value();
   const std::size_t end = bytes.find("end_header\n");
   ASSERT_NE(end, std::string::npos);
   const std::string header = bytes.substr(0, end);
