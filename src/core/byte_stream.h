@@ -3,28 +3,63 @@
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <span>
 #include <string>
 #include <string_view>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace molten {
 
+/// Appends to `out`, or, given a sink, hands the bytes to it in chunks of about kChunk (a
+/// checkpoint streamed to its file holds no copy of the state in memory). Call flush() at the end.
 class ByteWriter {
  public:
+  using Sink = std::function<void(std::string_view)>;
+  static constexpr std::size_t kChunk = std::size_t(1) << 20;
+  ByteWriter() = default;
+  explicit ByteWriter(Sink sink) : sink_(std::move(sink)) {}
   template <class T>
   void pod(const T& v) {
     static_assert(std::is_trivially_copyable_v<T>);
-    out.append(reinterpret_cast<const char*>(&v), sizeof(T));
+    put(reinterpret_cast<const char*>(&v), sizeof(T));
   }
   template <class T>
   void array(std::span<const T> v) {
     pod<std::uint64_t>(v.size());
-    out.append(reinterpret_cast<const char*>(v.data()), v.size_bytes());
+    put(reinterpret_cast<const char*>(v.data()), v.size_bytes());
   }
   void text(const std::string& s) { array<char>({s.data(), s.size()}); }
+  /// Hands what is buffered to the sink (without a sink, the bytes stay in out).
+  void flush() {
+    if (!sink_ || out.empty()) return;
+    sunk_ += out.size();
+    sink_(out);
+    out.clear();
+  }
+  /// Bytes written so far (to out and to the sink).
+  std::uint64_t size() const { return sunk_ + out.size(); }
   std::string out;
+
+ private:
+  void put(const char* data, std::size_t n) {
+    if (!sink_) {
+      out.append(data, n);
+      return;
+    }
+    if (n >= kChunk) {  // a large array goes to the sink as it lies in memory
+      flush();
+      sink_({data, n});
+      sunk_ += n;
+      return;
+    }
+    out.append(data, n);
+    if (out.size() >= kChunk) flush();
+  }
+  Sink sink_;
+  std::uint64_t sunk_ = 0;
 };
 
 class ByteReader {

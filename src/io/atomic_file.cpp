@@ -21,28 +21,47 @@ Status commitTemporary(const std::string& temporary, const std::string& path) {
   return Error{fmt::format("{}: cannot finish write ({})", path, std::strerror(err))};
 }
 
-Status writeFileAtomic(const std::string& path, std::string_view bytes) {
-  const std::string tmp = temporaryPath(path);
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return Error{fmt::format("{}: cannot write ({})", path, std::strerror(errno))};
+FileWriter::FileWriter(const std::string& file, std::string name) : name_(name.empty() ? file : std::move(name)) {
+  fd_ = ::open(file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd_ < 0) error_ = fmt::format("cannot write ({})", std::strerror(errno));
+}
+
+FileWriter::~FileWriter() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void FileWriter::write(std::string_view bytes) {
+  if (fd_ < 0 || !error_.empty()) return;
   std::size_t done = 0;
   while (done < bytes.size()) {
-    const ssize_t w = ::write(fd, bytes.data() + done, bytes.size() - done);
+    const ssize_t w = ::write(fd_, bytes.data() + done, bytes.size() - done);
     if (w < 0) {
       if (errno == EINTR) continue;
-      const int err = errno;
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      return Error{fmt::format("{}: write failed ({})", path, std::strerror(err))};
+      error_ = fmt::format("write failed ({})", std::strerror(errno));
+      return;
     }
     done += std::size_t(w);
   }
-  if (::close(fd) != 0 || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    return Error{fmt::format("{}: cannot finish write ({})", path, std::strerror(err))};
+}
+
+Status FileWriter::close() {
+  if (fd_ >= 0) {
+    if (::close(fd_) != 0 && error_.empty()) error_ = fmt::format("cannot finish write ({})", std::strerror(errno));
+    fd_ = -1;
   }
+  if (!error_.empty()) return Error{fmt::format("{}: {}", name_, error_)};
   return okStatus();
+}
+
+Status writeFileAtomic(const std::string& path, std::string_view bytes) {
+  const std::string tmp = temporaryPath(path);
+  FileWriter file(tmp, path);
+  file.write(bytes);
+  if (Status s = file.close(); !s) {
+    ::unlink(tmp.c_str());
+    return s;
+  }
+  return commitTemporary(tmp, path);
 }
 
 Result<std::string> readFileBytes(const std::string& path, std::size_t maxBytes) {

@@ -11,6 +11,24 @@ namespace molten {
 
 Status writeFileAtomic(const std::string& path, std::string_view bytes);
 
+/// A file written piece by piece (a checkpoint streamed from the state, under its temporaryPath).
+/// The first error is kept and reported by close(), under `name` (default: the file); later
+/// writes are skipped.
+class FileWriter {
+ public:
+  explicit FileWriter(const std::string& file, std::string name = {});
+  ~FileWriter();
+  FileWriter(const FileWriter&) = delete;
+  FileWriter& operator=(const FileWriter&) = delete;
+  void write(std::string_view bytes);
+  Status close();
+
+ private:
+  std::string name_;
+  int fd_ = -1;
+  std::string error_;
+};
+
 /// For writers that need a file name of their own (OpenVDB): write to temporaryPath(path), then
 /// commitTemporary moves it over path (or removes it and reports why).
 std::string temporaryPath(const std::string& path);

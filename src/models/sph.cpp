@@ -340,8 +340,7 @@ SphMemory SphModel<D>::memory() const {
 }
 
 template <int D>
-std::string SphModel<D>::saveState() const {
-  ByteWriter w;
+void SphModel<D>::saveState(ByteWriter& w) const {
   w.pod<std::uint8_t>(boundary_.sampled);
   w.array(std::span<const Vec<D>>(boundary_.x));
   w.array(std::span<const double>(boundary_.volume));
@@ -350,7 +349,6 @@ std::string SphModel<D>::saveState() const {
   w.array(std::span<const double>(warm_.divergence));
   w.array(std::span<const Vec<D>>(warm_.viscousChange));
   w.array(std::span<const double>(boundary_.depth));
-  return std::move(w.out);
 }
 
 template <int D>

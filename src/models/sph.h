@@ -24,6 +24,8 @@
 
 namespace molten {
 
+class ByteWriter;
+
 /// How the DFSPH pressure systems are relaxed: Gauss-Seidel/SOR sweeps or BK17's Jacobi iterations.
 enum class PressureSolver { GaussSeidel, Jacobi };
 
@@ -211,7 +213,8 @@ class SphModel {
   double latticeSum() const { return latticeSum_; }
   /// Solver state carried between steps (boundary particles, warm starts) for checkpoints; a
   /// resumed run continues bit for bit. loadState changes nothing and returns false on a mismatch.
-  std::string saveState() const;
+  /// saveState writes into w (a checkpoint streamed to its file: no copy of the state).
+  void saveState(ByteWriter& w) const;
   bool loadState(std::string_view bytes, std::size_t particles, std::uint64_t layoutVersion);
   /// 1 / (response of Weiler's Laplacian to a unit quadratic shear on the rest lattice, averaged
   /// over an axis-aligned and a diagonal shear direction); see docs/sph.md.

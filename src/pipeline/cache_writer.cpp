@@ -82,6 +82,8 @@ int CacheWriter::framesWritten() const {
   return framesWritten_;
 }
 
+std::string CacheWriter::checkpointPath() const { return (fs::path(directory_) / kCheckpoint).string(); }
+
 int CacheWriter::checkpointFrame() const {
   std::unique_lock lock(mutex_);
   return checkpointFrame_;
@@ -109,6 +111,10 @@ void CacheWriter::work() {
       s = write(frame);
     } catch (const std::exception& e) {  // allocation, JSON: the run stops like on a write error
       s = Error{fmt::format("frame {}: {}", frame.frame, e.what())};
+    }
+    if (!s && !frame.checkpoint.empty()) {  // a checkpoint never committed leaves no temporary file
+      std::error_code ec;
+      fs::remove(frame.checkpoint, ec);
     }
     frame = FrameOutput{};  // its copies are freed before the run's thread makes the next ones
     std::unique_lock lock(mutex_);
@@ -143,7 +149,7 @@ Status CacheWriter::write(FrameOutput& frame) {
   }
   if (frame.checkpoint.empty()) return okStatus();
   t = Clock::now();
-  if (Status s = writeFileAtomic((fs::path(directory_) / kCheckpoint).string(), frame.checkpoint); !s) return s;
+  if (Status s = commitTemporary(frame.checkpoint, checkpointPath()); !s) return s;
   std::unique_lock lock(mutex_);
   checkpointFrame_ = frame.frame;
   times_.lastCheckpoint = since(t);

@@ -32,7 +32,7 @@ struct FrameOutput {
   int frame = 0;
   ParticleFrame particles;   ///< the frame file's columns, and the preview's input
   nlohmann::json entry;      ///< its manifest entry (the writer adds "file")
-  std::string checkpoint;    ///< Simulation::saveCheckpoint() after the frame, or empty: none due
+  std::string checkpoint;    ///< a finished checkpoint under its temporary name, or empty: none due
 };
 
 /// Seconds the writer's thread spent, by output.
@@ -66,6 +66,10 @@ class CacheWriter {
   /// checkpoint the run resumed from, or 0). Read them after waitIdle or finish.
   int framesWritten() const;
   int checkpointFrame() const;
+  /// The run's checkpoint file. A due checkpoint is streamed to its temporaryPath on the run's
+  /// thread (FrameOutput::checkpoint); the writer renames it over this path once the frame's file
+  /// and manifest entry are on disk, so a checkpoint never covers a frame that is not written.
+  std::string checkpointPath() const;
   CacheWriterTimes times() const;
 
  private:

@@ -259,7 +259,12 @@ struct OutputLane {
     checkpointInFlight = schedule.due(f, last);
     if (checkpointInFlight) {
       t = Clock::now();
-      out.checkpoint = sim.saveCheckpoint();
+      out.checkpoint = temporaryPath(writer.checkpointPath());
+      if (Status s = sim.streamCheckpoint(out.checkpoint, writer.checkpointPath()); !s) {
+        std::error_code ec;
+        fs::remove(out.checkpoint, ec);
+        return s;
+      }
       const double copy = seconds(t, Clock::now());
       clock.checkpoint += copy;
       schedule.checkpointed(copy);

@@ -1,6 +1,7 @@
 // Simulation checkpoints: the whole state in a small binary format (little-endian, versioned),
 // written after frames (output.checkpoint_every) so that an interrupted or diverged run can
 // continue (`--resume`).
+#include <algorithm>
 #include <cstring>
 #include <type_traits>
 
@@ -9,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "core/byte_stream.h"
+#include "io/atomic_file.h"
 #include "sim/simulation.h"
 
 namespace molten {
@@ -19,26 +21,23 @@ constexpr std::uint32_t kVersion = 4;  // 2: model state (SPH boundary and warm 
                                        // 3: emitters keep the volume asked for;
                                        // 4: a CRC-32 of all preceding bytes closes the file
 
-std::uint32_t checksum(std::string_view bytes) {
-  return std::uint32_t(crc32(0L, reinterpret_cast<const Bytef*>(bytes.data()), uInt(bytes.size())));
+// zlib's crc32 takes a uInt length: longer spans go in pieces.
+std::uint32_t crc32Of(std::uint32_t crc, std::string_view bytes) {
+  constexpr std::size_t kPiece = std::size_t(1) << 30;
+  for (std::size_t at = 0; at < bytes.size(); at += kPiece) {
+    const std::size_t n = std::min(kPiece, bytes.size() - at);
+    crc = std::uint32_t(crc32(crc, reinterpret_cast<const Bytef*>(bytes.data() + at), uInt(n)));
+  }
+  return crc;
 }
+
+std::uint32_t checksum(std::string_view bytes) { return crc32Of(std::uint32_t(crc32(0L, Z_NULL, 0)), bytes); }
 
 }  // namespace
 
 template <int D>
-std::string Simulation<D>::saveCheckpoint() const {
-  std::string model;  // solver state a model carries between steps (SPH: boundary, warm starts)
-  std::visit([&](const auto& m) {
-    if constexpr (requires { m.saveState(); }) model = m.saveState();
-  }, model_);
+void Simulation<D>::writeCheckpoint(ByteWriter& w) const {
   const ParticleSet<D>& p = particles_;
-  // One allocation: the run's thread copies the state while the writer waits, so no regrowth.
-  std::size_t bytes = 256 + model.size() + p.size() * (3 * sizeof(Vec<D>) + sizeof(double) + sizeof(float) + 4) +
-                      p.springs().key.size() * (sizeof(std::uint64_t) + sizeof(double)) +
-                      emitters_.size() * sizeof(typename Emitter<D>::State) + colliders_.size() * 2 * sizeof(Vec<D>);
-  for (const Attribute& a : p.attributes()) bytes += 64 + a.name.size() + a.values.size() * sizeof(float);
-  ByteWriter w;
-  w.out.reserve(bytes);
   w.out.append(kMagic, sizeof(kMagic));
   w.pod(kVersion);
   w.pod<std::uint32_t>(D);
@@ -67,9 +66,48 @@ std::string Simulation<D>::saveCheckpoint() const {
     w.pod(c.point);
     w.pod(c.pointB);
   }
-  w.text(model);
+  // The solver state a model carries between steps (SPH: boundary, warm starts), one byte array:
+  // a model that writes into a ByteWriter is measured by a first pass that only counts.
+  std::visit([&](const auto& m) {
+    if constexpr (requires { m.saveState(w); }) {
+      ByteWriter count([](std::string_view) {});
+      m.saveState(count);
+      count.flush();
+      w.pod<std::uint64_t>(count.size());
+      m.saveState(w);
+    } else {
+      w.pod<std::uint64_t>(0);
+    }
+  }, model_);
+}
+
+template <int D>
+std::string Simulation<D>::saveCheckpoint() const {
+  const ParticleSet<D>& p = particles_;
+  // One allocation, no regrowth.
+  std::size_t bytes = 256 + p.size() * (3 * sizeof(Vec<D>) + sizeof(double) + sizeof(float) + 4) +
+                      p.springs().key.size() * (sizeof(std::uint64_t) + sizeof(double)) +
+                      emitters_.size() * sizeof(typename Emitter<D>::State) + colliders_.size() * 2 * sizeof(Vec<D>);
+  for (const Attribute& a : p.attributes()) bytes += 64 + a.name.size() + a.values.size() * sizeof(float);
+  ByteWriter w;
+  w.out.reserve(bytes);
+  writeCheckpoint(w);
   w.pod(checksum(w.out));
   return std::move(w.out);
+}
+
+template <int D>
+Status Simulation<D>::streamCheckpoint(const std::string& file, const std::string& name) const {
+  FileWriter out(file, name);
+  std::uint32_t crc = std::uint32_t(crc32(0L, Z_NULL, 0));
+  ByteWriter w([&](std::string_view bytes) {
+    crc = crc32Of(crc, bytes);
+    out.write(bytes);
+  });
+  writeCheckpoint(w);
+  w.flush();
+  out.write({reinterpret_cast<const char*>(&crc), sizeof(crc)});
+  return out.close();
 }
 
 template <int D>
@@ -175,8 +213,12 @@ Status Simulation<D>::loadCheckpoint(std::string_view bytes, const std::string& 
   return okStatus();
 }
 
+template void Simulation<2>::writeCheckpoint(ByteWriter&) const;
+template void Simulation<3>::writeCheckpoint(ByteWriter&) const;
 template std::string Simulation<2>::saveCheckpoint() const;
 template std::string Simulation<3>::saveCheckpoint() const;
+template Status Simulation<2>::streamCheckpoint(const std::string&, const std::string&) const;
+template Status Simulation<3>::streamCheckpoint(const std::string&, const std::string&) const;
 template Status Simulation<2>::loadCheckpoint(std::string_view, const std::string&, bool);
 template Status Simulation<3>::loadCheckpoint(std::string_view, const std::string&, bool);
 

@@ -20,6 +20,8 @@
 
 namespace molten {
 
+class ByteWriter;
+
 struct FrameReport {
   int frame = 0;              ///< the frame just completed (1-based)
   int steps = 0;
@@ -82,12 +84,16 @@ class Simulation {
   /// from it exactly. Implemented in checkpoint.cpp. modelState false drops the model's solver
   /// state (SPH boundary particles and warm starts are rebuilt: the scene may have changed).
   std::string saveCheckpoint() const;
+  /// The same bytes written to `file` as they are produced, holding no copy of the state in
+  /// memory; not atomic: the caller writes to a temporary name and commits it.
+  Status streamCheckpoint(const std::string& file, const std::string& name) const;
   Status loadCheckpoint(std::string_view bytes, const std::string& what, bool modelState = true);
 
  private:
   std::size_t removeOutsideDomain();
   void spatialSort();
   void checkFinite(StepReport& report);
+  void writeCheckpoint(ByteWriter& w) const;  // all but the closing CRC
 
   Scene scene_;
   ParticleSet<D> particles_;

@@ -1,7 +1,10 @@
 // Checkpoint byte streams (core/byte_stream.h): round trips, truncation, and empty arrays.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
+#include <span>
+#include <string_view>
 #include <string>
 #include <vector>
 
@@ -27,6 +30,35 @@ TEST(ByteStream, ValuesAndArraysRoundTrip) {
   EXPECT_EQ(y, x);
   EXPECT_EQ(std::string(text.begin(), text.end()), "lava");
   EXPECT_TRUE(r.done());
+}
+
+// A writer with a sink (a checkpoint streamed to its file) hands over the same bytes as one that
+// keeps them, in chunks: small values buffered, arrays of a chunk or more passed through whole.
+TEST(ByteStream, SinkReceivesTheSameBytesInChunks) {
+  std::vector<double> big(ByteWriter::kChunk / sizeof(double) + 3, 0.0);
+  for (std::size_t k = 0; k < big.size(); ++k) big[k] = double(k) * 0.5;
+  auto write = [&](ByteWriter& w) {
+    for (std::uint32_t k = 0; k < 100000; ++k) w.pod(k);  // 400 kB of small values
+    w.array<double>(big);
+    w.text("crust");
+    w.array<double>(std::span<const double>(big.data(), 1000));
+  };
+  ByteWriter memory;
+  write(memory);
+  std::string sunk;
+  std::size_t calls = 0, largest = 0;
+  ByteWriter streamed([&](std::string_view b) {
+    sunk.append(b);
+    ++calls;
+    largest = std::max(largest, b.size());
+  });
+  write(streamed);
+  EXPECT_EQ(streamed.size(), memory.out.size());
+  streamed.flush();
+  EXPECT_TRUE(streamed.out.empty());
+  EXPECT_TRUE(sunk == memory.out);
+  EXPECT_EQ(calls, 3u);  // the 400 kB before the big array, the array, the rest
+  EXPECT_EQ(largest, big.size() * sizeof(double));
 }
 
 // Every --resume read empty arrays (a model without springs, a scene without attributes) into

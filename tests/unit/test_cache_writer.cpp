@@ -13,6 +13,7 @@
 #include "io/strict_json.h"
 #include "pipeline/cache_writer.h"
 #include "pipeline/run.h"
+#include "sim/simulation.h"
 
 namespace molten {
 namespace {
@@ -67,6 +68,31 @@ std::vector<int> listedFrames(const fs::path& dir) {
   const nlohmann::json manifest = readJsonFile((dir / "manifest.json").string());
   for (const auto& e : manifest["frames"]) out.push_back(e["frame"].get<int>());
   return out;
+}
+
+// The run streams its checkpoints to the file (no copy of the state in memory): the file must hold
+// exactly the bytes of the in-memory checkpoint, for a model with solver state (SPH: boundary
+// samples and warm starts, written through a counting pass) and one without (Clavet, with springs).
+TEST(CheckpointStream, FileHoldsTheBytesOfTheInMemoryCheckpoint) {
+  TempDir t;
+  fs::create_directories(t.path);
+  auto sph = loadScene(std::string(MOLTEN_SOURCE_DIR) + "/scenes/lava_dam_break_sph.json", {"particle_spacing=0.08"});
+  ASSERT_TRUE(sph.ok()) << sph.error().message;
+  for (const Scene& scene : {sph.value(), goo()}) {
+    Simulation<3> sim(scene);
+    sim.advanceFrame();
+    const std::string file = (t.path / "streamed.bin").string();
+    ASSERT_TRUE(sim.streamCheckpoint(file, "streamed").ok());
+    const std::string memory = sim.saveCheckpoint();
+    EXPECT_GT(memory.size(), 1000u);
+    EXPECT_TRUE(bytes(file) == memory) << scene.name << ": " << bytes(file).size() << " bytes against " << memory.size();
+    Simulation<3> back(scene);
+    EXPECT_TRUE(back.loadCheckpoint(bytes(file), file).ok());
+    EXPECT_EQ(back.particles().size(), sim.particles().size());
+  }
+  auto bad = Simulation<3>(goo()).streamCheckpoint((t.path / "no_such_dir" / "c.bin").string(), "the checkpoint");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("the checkpoint: cannot write"), std::string::npos) << bad.error().message;
 }
 
 TEST(CheckpointSchedule, EveryNFramesAndAlwaysTheLast) {
