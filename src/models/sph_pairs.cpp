@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/buffers.h"
 #include "core/parallel.h"
 
 namespace molten {
@@ -93,8 +94,8 @@ void PairBuilder<D>::build(std::span<const Vec<D>> fluid, std::span<const Vec<D>
   out.offset.assign(n + 1, 0);
   for (std::uint32_t i = 0; i < n; ++i) out.offset[i + 1] = out.offset[i] + std::uint32_t(grid.neighbors(i).size());
   const std::size_t total = out.offset[n];
-  out.pair.resize(total);
-  out.dWr.resize(total);
+  resizeForOverwrite(out.pair, total);
+  resizeForOverwrite(out.dWr, total);
   out.fluidEnd.resize(n);
   const bool density = volume.size() == fluid.size() + boundary.size();
   out.density.resize(density ? n : 0);
