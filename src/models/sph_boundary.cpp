@@ -228,6 +228,11 @@ void sampleBoundary(std::span<const Collider<D>> colliders, std::span<const Vec<
     boundary.depth.resize(keep);
     boundary.areaScale.resize(keep);
   }
+  // The samples last the whole run: drop push_back's slack (up to half of each array).
+  boundary.x.shrink_to_fit();
+  boundary.collider.shrink_to_fit();
+  boundary.depth.shrink_to_fit();
+  boundary.areaScale.shrink_to_fit();
 }
 
 // Akinci 2012 eq. 4, capped (see below).
