@@ -11,6 +11,7 @@
 #include <cmath>
 
 #include "core/attributes.h"
+#include "core/buffers.h"
 #include "core/parallel.h"
 #include "models/sph.h"
 
@@ -83,7 +84,7 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
   const auto m = p.masses();
   const auto xi = p.positions();
   const double eps = 0.01 * h * h, factor = 2.0 * (D + 2) * s.laplacianCalibration;
-  s.viscousWeight.resize(pairs.size());
+  resizeForOverwrite(s.viscousWeight, pairs.size());
   s.diagonalBlock.resize(n * kPacked<D>);
   s.blockInverse.resize(n * kPacked<D>);
   s.rhs.resize(n);
