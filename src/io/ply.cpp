@@ -1,5 +1,7 @@
 #include "io/ply.h"
 
+#include <algorithm>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -37,27 +39,43 @@ ParticleFrame frameFromParticles(const ParticleSet<D>& particles) {
   return f;
 }
 
-std::string encodePly(const ParticleFrame& frame) {
+namespace {
+std::string plyHeader(const ParticleFrame& frame) {
   std::string out = "ply\nformat binary_little_endian 1.0\ncomment molten particle cache\n";
   for (const std::string& c : frame.comments) out += "comment " + c + "\n";
   out += fmt::format("element vertex {}\n", frame.count);
   for (const PlyColumn& c : frame.columns) out += fmt::format("property {} {}\n", c.integer ? "uint" : "float", c.name);
   out += "end_header\n";
-  const std::size_t header = out.size();
-  out.resize(header + frame.count * frame.columns.size() * 4);
-  char* p = out.data() + header;
-  for (std::size_t i = 0; i < frame.count; ++i)
-    for (const PlyColumn& c : frame.columns) {
-      // x86-64 and aarch64 are little-endian, as the format line says.
-      if (c.integer) std::memcpy(p, &c.ids[i], 4);
-      else std::memcpy(p, &c.values[i], 4);
-      p += 4;
-    }
   return out;
 }
+}  // namespace
 
+// The rows are interleaved from the frame's columns a block at a time, straight into the file: a
+// frame's encoding is never held whole beside its columns (36 MB at 1M particles).
 Status writePly(const std::string& path, const ParticleFrame& frame) {
-  return writeFileAtomic(path, encodePly(frame));
+  constexpr std::size_t kRows = 16384;
+  const std::string tmp = temporaryPath(path);
+  FileWriter file(tmp, path);
+  file.write(plyHeader(frame));
+  std::string block;
+  for (std::size_t from = 0; from < frame.count; from += kRows) {
+    const std::size_t rows = std::min(kRows, frame.count - from);
+    block.resize(rows * frame.columns.size() * 4);
+    char* p = block.data();
+    for (std::size_t i = from; i < from + rows; ++i)
+      for (const PlyColumn& c : frame.columns) {
+        // x86-64 and aarch64 are little-endian, as the format line says.
+        if (c.integer) std::memcpy(p, &c.ids[i], 4);
+        else std::memcpy(p, &c.values[i], 4);
+        p += 4;
+      }
+    file.write(block);
+  }
+  if (Status s = file.close(); !s) {
+    std::remove(tmp.c_str());
+    return s;
+  }
+  return commitTemporary(tmp, path);
 }
 
 Result<ParticleFrame> readPly(const std::string& path) {

@@ -29,7 +29,7 @@ struct ParticleFrame {
 template <int D>
 ParticleFrame frameFromParticles(const ParticleSet<D>& particles);
 
-std::string encodePly(const ParticleFrame& frame);
+/// Binary little-endian PLY, written atomically.
 Status writePly(const std::string& path, const ParticleFrame& frame);
 /// Reads binary little-endian PLY with float, double, uchar, int and uint properties.
 Result<ParticleFrame> readPly(const std::string& path);
