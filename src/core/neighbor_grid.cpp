@@ -126,6 +126,50 @@ __attribute__((target("avx2"))) Accepted acceptCandidatesAvx2(const std::uint32_
   }
   return {above, below};
 }
+
+#define MOLTEN_AVX512_LISTS 1
+bool cpuHasAvx512() {
+  static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
+  return has;
+}
+
+/// acceptCandidatesAvx2 8 candidates at a time, the tail in masked lanes, compressed with
+/// vpcompressd. The arithmetic takes explicit round-to-nearest operations: AVX-512 implies FMA,
+/// and a contracted multiply-add would round differently from the baseline's squared distances.
+__attribute__((target("avx512f,avx512vl"))) Accepted acceptCandidatesAvx512(const std::uint32_t* candidate,
+                                                                           const std::vector<double> (&cx)[3],
+                                                                           const Vec<3>& y, std::size_t m, double r2,
+                                                                           std::uint32_t i, bool split,
+                                                                           std::uint32_t* higher, std::uint32_t* lower) {
+  constexpr int kRound = _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC;
+  const double *a = cx[0].data(), *b = cx[1].data(), *c = cx[2].data();
+  const __m512d y0 = _mm512_set1_pd(y[0]), y1 = _mm512_set1_pd(y[1]), y2 = _mm512_set1_pd(y[2]);
+  const __m512d limit = _mm512_set1_pd(r2);
+  const __m256i self = _mm256_set1_epi32(int(i));
+  std::size_t above = 0, below = 0;
+  for (std::size_t k = 0; k < m; k += 8) {
+    const __mmask8 live = m - k >= 8 ? __mmask8(0xFF) : __mmask8((1u << (m - k)) - 1u);
+    const __m512d e0 = _mm512_sub_round_pd(_mm512_maskz_loadu_pd(live, a + k), y0, kRound);
+    const __m512d e1 = _mm512_sub_round_pd(_mm512_maskz_loadu_pd(live, b + k), y1, kRound);
+    const __m512d e2 = _mm512_sub_round_pd(_mm512_maskz_loadu_pd(live, c + k), y2, kRound);
+    const __m512d d2 = _mm512_add_round_pd(
+        _mm512_add_round_pd(_mm512_mul_round_pd(e0, e0, kRound), _mm512_mul_round_pd(e1, e1, kRound), kRound),
+        _mm512_mul_round_pd(e2, e2, kRound), kRound);
+    const __mmask8 close = _mm512_mask_cmp_pd_mask(live, d2, limit, _CMP_LT_OQ);
+    const __m256i j = _mm256_maskz_loadu_epi32(live, candidate + k);
+    const __mmask8 gt = _mm256_cmpgt_epu32_mask(j, self), lt = _mm256_cmplt_epu32_mask(j, self);
+    const __mmask8 up = close & (split ? gt : __mmask8(gt | lt));
+    // Compress in registers, then a plain store (a compressing store to memory is slow on some cores).
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(higher + above), _mm256_maskz_compress_epi32(up, j));
+    above += std::size_t(__builtin_popcount(unsigned(up)));
+    if (split) {
+      const __mmask8 down = close & lt;
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(lower + below), _mm256_maskz_compress_epi32(down, j));
+      below += std::size_t(__builtin_popcount(unsigned(down)));
+    }
+  }
+  return {above, below};
+}
 #endif
 
 template <int D>
@@ -134,7 +178,10 @@ Accepted acceptCandidates(const std::uint32_t* candidate, const std::vector<doub
                           std::uint32_t* higher, std::uint32_t* lower) {
 #ifdef MOLTEN_AVX2_LISTS
   if constexpr (D == 3)
-    if (simd::avx2()) return acceptCandidatesAvx2(candidate, cx, y, m, r2, i, split, higher, lower);
+    if (simd::avx2()) {
+      if (cpuHasAvx512()) return acceptCandidatesAvx512(candidate, cx, y, m, r2, i, split, higher, lower);
+      return acceptCandidatesAvx2(candidate, cx, y, m, r2, i, split, higher, lower);
+    }
 #endif
   return acceptCandidatesBaseline<D>(candidate, cx, d2, y, m, r2, i, split, higher, lower);
 }
@@ -283,6 +330,13 @@ void NeighborGrid<D>::buildLists(std::span<const Vec<D>> x, std::size_t listed, 
   listCount_.assign(n, 0);
   if (split) listHigher_.assign(n, 0);
   else listHigher_.clear();
+  // Coordinates in cell order (structure of arrays): a cell's candidates are then contiguous
+  // copies instead of one indirect load per candidate and axis.
+  std::vector<double> sortedX[D];
+  for (auto& a : sortedX) a.resize(n);
+  parallelFor(0, n, [&](std::size_t s) {
+    for (int k = 0; k < D; ++k) sortedX[k][s] = x[sorted_[s]][k];
+  }, 4096);
   parallelFor(0, chunks, [&](std::size_t chunk) {
     std::vector<std::uint32_t>& out = chunkLists_[chunk];
     out.clear();
@@ -294,11 +348,11 @@ void NeighborGrid<D>::buildLists(std::span<const Vec<D>> x, std::size_t listed, 
       const std::uint32_t cell = occupied_[c];
       const auto members = particlesInCell(cell);  // ascending: the listed points first
       if (members.front() >= listed) continue;
-      gatherCandidates(x, cell, candidate, cx);
+      gatherCandidates(sortedX, cell, candidate, cx);
       const std::size_t m = candidate.size();
       d2.resize(m);
-      higher.resize(m + 4);  // the vector compaction stores 4 entries at a time
-      lower.resize(m + 4);
+      higher.resize(m + 8);  // the vector compactions store 4 or 8 entries at a time
+      lower.resize(m + 8);
       for (std::uint32_t i : members) {
         if (i >= listed) break;
         const std::size_t start = out.size();
@@ -317,30 +371,77 @@ void NeighborGrid<D>::buildLists(std::span<const Vec<D>> x, std::size_t listed, 
   for (std::size_t c = 0; c < chunks; ++c) totalNeighbors_ += chunkLists_[c].size();
 }
 
+// The candidates of the 3^D stencil around a cell, in stencil order and index order within each
+// cell, less those farther than the radius from every point of the cell itself: no particle of
+// the cell can accept them (the stencil's corners and edges, about a quarter of it when cells are
+// one radius wide), so the lists are the same, in the same order, from fewer distance tests.
 template <int D>
-void NeighborGrid<D>::gatherCandidates(std::span<const Vec<D>> x, std::uint32_t cell,
+void NeighborGrid<D>::gatherCandidates(const std::vector<double> (&sortedX)[D], std::uint32_t cell,
                                        std::vector<std::uint32_t>& candidate,
                                        std::vector<double> (&cx)[D]) const {
-  candidate.clear();
-  for (auto& c : cx) c.clear();
   int at[D], lo[D], hi[D], c[D];
   cellCoords(cell, c);
+  std::size_t total = 0;
+  double lower[D], upper[D], margin[D];
   for (int k = 0; k < D; ++k) {
     lo[k] = std::max(c[k] - 1, 0);
     hi[k] = std::min(c[k] + 1, dims_[k] - 1);
     at[k] = lo[k];
+    lower[k] = origin_[k] + double(c[k]) * cellSize_;
+    upper[k] = origin_[k] + double(c[k] + 1) * cellSize_;
+    // cellCoord's rounding can put a point a few ulps outside its cell's faces: widen them.
+    margin[k] = 1e-6 * cellSize_ + 1e-12 * (std::abs(lower[k]) + std::abs(upper[k]));
   }
+  const double r2 = radius_ * radius_;
+  // Upper bound of the candidates: the populations of the stencil's cells.
+  {
+    int walk[D];
+    for (int k = 0; k < D; ++k) walk[k] = lo[k];
+    while (true) {
+      const std::uint32_t id = cellIndex(walk);
+      total += cellStart_[id + 1] - cellStart_[id];
+      int k = 0;
+      while (k < D && ++walk[k] > hi[k]) { walk[k] = lo[k]; ++k; }
+      if (k == D) break;
+    }
+  }
+  candidate.resize(total + 1);  // the branch-free compaction writes one past the last kept entry
+  for (auto& a : cx) a.resize(total + 1);
+  std::uint32_t* __restrict out = candidate.data();
+  double* __restrict px[D];
+  for (int k = 0; k < D; ++k) px[k] = cx[k].data();
+  std::size_t m = 0;
   while (true) {
     const std::uint32_t id = cellIndex(at);
-    for (std::uint32_t s = cellStart_[id]; s < cellStart_[id + 1]; ++s) {
-      const std::uint32_t j = sorted_[s];
-      candidate.push_back(j);
-      for (int k = 0; k < D; ++k) cx[k].push_back(x[j][k]);
+    int offAxis = 0;
+    for (int k = 0; k < D; ++k) offAxis += int(at[k] != c[k]);
+    const std::uint32_t first = cellStart_[id], count = cellStart_[id + 1] - first;
+    if (offAxis <= 1) {
+      // The cell itself and its face neighbours: nearly all of a face cell is within the radius
+      // of the cell's face, so all are kept untested.
+      std::copy_n(sorted_.data() + first, count, out + m);
+      for (int k = 0; k < D; ++k) std::copy_n(sortedX[k].data() + first, count, px[k] + m);
+      m += count;
+    } else {
+      for (std::uint32_t s = first; s < first + count; ++s) {
+        double d2 = 0.0;
+        for (int k = 0; k < D; ++k) {
+          const double a = sortedX[k][s];
+          px[k][m] = a;
+          // Distance from the cell's (widened) box along axis k; NaN is kept (!(NaN >= r2)).
+          const double e = std::max(std::max(lower[k] - a, a - upper[k]) - margin[k], 0.0);
+          d2 += e * e;
+        }
+        out[m] = sorted_[s];
+        m += std::size_t(!(d2 >= r2));
+      }
     }
     int k = 0;
     while (k < D && ++at[k] > hi[k]) { at[k] = lo[k]; ++k; }
     if (k == D) break;
   }
+  candidate.resize(m);
+  for (auto& a : cx) a.resize(m);
 }
 
 template class NeighborGrid<2>;

@@ -74,8 +74,8 @@ class NeighborGrid {
   int cellCoord(double value, int axis) const;
   std::uint32_t cellIndex(const int (&c)[D]) const;
   void cellCoords(std::uint32_t cell, int (&c)[D]) const;
-  void gatherCandidates(std::span<const Vec<D>> x, std::uint32_t cell, std::vector<std::uint32_t>& candidate,
-                        std::vector<double> (&cx)[D]) const;
+  void gatherCandidates(const std::vector<double> (&sortedX)[D], std::uint32_t cell,
+                        std::vector<std::uint32_t>& candidate, std::vector<double> (&cx)[D]) const;
 
   double radius_ = 0.0, cellSize_ = 0.0;
   ListOrder order_ = ListOrder::Candidates;
