@@ -1,6 +1,7 @@
 // Clavet 2005 step throughput on the 3D goo dam break, and the neighbour-sweep roofline.
 // Reports particle-steps per second (items_per_second) at 10k, 100k and 1M particles, 1 and 2 threads,
-// and 3M at 2 threads; BM_ClavetPass profiles the step pass by pass at 100k.
+// and 3M at 2 threads; BM_ClavetSkin the step at 100k with other Verlet skins; BM_ClavetPass
+// profiles the step pass by pass at 100k.
 //   ./build/bench/bench_clavet --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
 
@@ -48,10 +49,12 @@ DamBreak makeDamBreak(std::size_t n) {
   return d;
 }
 
-void BM_ClavetDamBreak(benchmark::State& state) {
+/// skin < 0: the default Verlet skin.
+void runDamBreak(benchmark::State& state, double skin) {
   const std::size_t n = std::size_t(state.range(0));
   ThreadLimit limit(int(state.range(1)));
   DamBreak d = makeDamBreak(n);
+  if (skin >= 0.0) d.settings.neighborSkin = skin;
   ClavetModel<3> model(d.settings);
   const Vec3 g{{0, 0, -9.81}};
   const double dt = 1.0 / 240.0;
@@ -67,6 +70,12 @@ void BM_ClavetDamBreak(benchmark::State& state) {
   state.counters["neighbours"] = neighbours;
   state.counters["builds_per_step"] = builds / double(state.iterations());
 }
+
+void BM_ClavetDamBreak(benchmark::State& state) { runDamBreak(state, -1.0); }
+
+/// The step with other Verlet skins (percent of h): shorter lists against more frequent
+/// rebuilds. The skin changes when the lists are rebuilt and so their order: results differ.
+void BM_ClavetSkin(benchmark::State& state) { runDamBreak(state, 0.01 * double(state.range(2))); }
 
 /// Roofline: the cheapest useful pass, summing one kernel over every neighbour of every particle
 /// from prebuilt lists. A full Clavet step does ~4 such sweeps plus two list builds.
@@ -165,6 +174,12 @@ void sizes(benchmark::internal::Benchmark* b) {
 // The same 10 steps from the same start at every size, so the sizes see the same flow (speed sets
 // how often the Verlet lists are rebuilt) and their times compare.
 BENCHMARK(BM_ClavetDamBreak)->Apply(sizes)->Iterations(10);
+BENCHMARK(BM_ClavetSkin)
+    ->ArgsProduct({{100000}, {1, 2}, {5, 10, 15, 20}})
+    ->ArgNames({"n", "threads", "skin"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(10);
 BENCHMARK(BM_NeighbourSweep)->Apply(sizes);
 BENCHMARK(BM_NeighbourGridBuild)->Apply(sizes);
 BENCHMARK(BM_ClavetPass)->Apply(passes);
