@@ -405,8 +405,8 @@ void NeighborGrid<D>::gatherCandidates(const std::vector<double> (&sortedX)[D], 
       if (k == D) break;
     }
   }
-  candidate.resize(total + 1);  // the branch-free compaction writes one past the last kept entry
-  for (auto& a : cx) a.resize(total + 1);
+  candidate.resize(total);
+  for (auto& a : cx) a.resize(total);
   std::uint32_t* __restrict out = candidate.data();
   double* __restrict px[D];
   for (int k = 0; k < D; ++k) px[k] = cx[k].data();
