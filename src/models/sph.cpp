@@ -135,11 +135,8 @@ const SphBoundary<D>& SphModel<D>::densitiesAndFactors(const ParticleSet<D>& p, 
   scratch_.volume.resize(molten);
   const auto m = p.masses();
   for (std::size_t i = 0; i < molten; ++i) scratch_.volume[i] = m[i] / (settings_.restDensity * latticeSum_);
-  // The fluid's then the walls' volumes, for the pair build's density sums.
-  std::vector<double>& volumes = scratch_.pointVolume;
-  volumes.assign(scratch_.volume.begin(), scratch_.volume.end());
-  volumes.insert(volumes.end(), walls.volume.begin(), walls.volume.end());
-  builder_.build(p.positions().first(molten), walls.x, periodicBoxOf<D>(settings_), kernel_, pairs_, volumes);
+  builder_.build(p.positions().first(molten), walls.x, periodicBoxOf<D>(settings_), kernel_, pairs_, scratch_.volume,
+                 walls.volume);
   computeDensities(pairs_, walls, kernel_, scratch_);
   recordDensityError(report);
   return walls;
@@ -326,7 +323,7 @@ SphMemory SphModel<D>::memory() const {
   const SphScratch<D>& s = scratch_;
   m.pairs = bytesOf(pairs_.offset, pairs_.fluidEnd, pairs_.pair, pairs_.dWr);
   m.pairScratch = bytesOf(s.viscousWeight);
-  m.scratch = bytesOf(s.density, s.volume, s.pointVolume, s.pressureDenominator, s.paddedVelocity, s.boundaryGradient,
+  m.scratch = bytesOf(s.density, s.volume, s.pressureDenominator, s.paddedVelocity, s.boundaryGradient,
                       s.boundaryRate, s.kappa, s.kappaSum, s.pressureSum, s.blockError, s.boundaryVelocity,
                       s.viscosity, s.diagonalBlock, s.blockInverse, s.rhs, s.residual, s.direction, s.product,
                       s.preconditioned, s.vStar);

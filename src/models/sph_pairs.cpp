@@ -72,7 +72,7 @@ void nearBoundary(std::span<const Vec<D>> fluid, std::span<const Vec<D>> boundar
 template <int D>
 void PairBuilder<D>::build(std::span<const Vec<D>> fluid, std::span<const Vec<D>> boundary,
                            const PeriodicBox<D>& box, const CubicSplineKernel<D>& W, SphPairs<D>& out,
-                           std::span<const double> volume) {
+                           std::span<const double> fluidVolume, std::span<const double> boundaryVolume) {
   const double h = W.h;
   const std::uint32_t n = std::uint32_t(fluid.size());
   if (box.any()) {
@@ -96,19 +96,28 @@ void PairBuilder<D>::build(std::span<const Vec<D>> fluid, std::span<const Vec<D>
   out.pair.resize(total);
   out.dWr.resize(total);
   out.fluidEnd.resize(n);
-  const bool density = volume.size() == fluid.size() + boundary.size();
+  const bool density = fluidVolume.size() == fluid.size() && boundaryVolume.size() == boundary.size();
   out.density.resize(density ? n : 0);
+  // The kernel's constants once, not per pair: W.W and kernelDerivativeOverR below with the same
+  // operations (the same values), minus two divisions a pair.
+  const double s = W.normalisation(), tiny = 1e-12 * h, self = W.W(0.0);
   parallelFor(0, n, [&](std::size_t i) {
     std::uint32_t k = out.offset[i];
-    double sum = density ? volume[i] * W.W(0.0) : 0.0;
+    double sum = density ? fluidVolume[i] * self : 0.0;
     auto put = [&](std::uint32_t m) {
-      SphPair<D>& q = out.pair[k];
+      SphPair<D>& p = out.pair[k];
       const Vec<D> x = points[i] - points[m];
-      const double r = norm(x);
-      for (int c = 0; c < D; ++c) q.x[c] = float(x[c]);
-      q.j = source[m];
-      out.dWr[k] = float(kernelDerivativeOverR(W, r));
-      if (density) sum += volume[source[m]] * W.W(r);
+      const double r = norm(x), q = r / h;
+      for (int c = 0; c < D; ++c) p.x[c] = float(x[c]);
+      p.j = source[m];
+      double dWr = 0.0, w = 0.0;
+      if (q < 1.0) {
+        if (r >= tiny) dWr = (q <= 0.5 ? s * (18.0 * q * q - 12.0 * q) : -6.0 * s * (1.0 - q) * (1.0 - q)) / (h * r);
+        const double t = 1.0 - q;
+        w = q <= 0.5 ? s * (6.0 * (q * q * q - q * q) + 1.0) : s * 2.0 * t * t * t;
+      }
+      out.dWr[k] = float(dWr);
+      if (density) sum += (p.j < n ? fluidVolume[p.j] : boundaryVolume[p.j - n]) * w;
       ++k;
     };
     // Fluid neighbours (and their periodic images) first: the solver iterations run over these only.

@@ -65,9 +65,10 @@ struct PairBuilder {
 
   /// Lists every pair i (fluid) - j (fluid or boundary) with |x_ij| < h, fluid neighbours first.
   /// Boundary samples farther than h outside the fluid's bounding box stay out of the grid.
-  /// `volume` (fluid particles, then boundary samples; may be empty) gives SphPairs::density.
+  /// `fluidVolume` and `boundaryVolume` (both or neither) give SphPairs::density.
   void build(std::span<const Vec<D>> fluid, std::span<const Vec<D>> boundary, const PeriodicBox<D>& box,
-             const CubicSplineKernel<D>& W, SphPairs<D>& out, std::span<const double> volume = {});
+             const CubicSplineKernel<D>& W, SphPairs<D>& out, std::span<const double> fluidVolume = {},
+             std::span<const double> boundaryVolume = {});
   /// Points plus their periodic images within h of the box faces; source[k] = original index.
   void withImages(std::span<const Vec<D>> a, std::span<const Vec<D>> b, const PeriodicBox<D>& box, double h);
 

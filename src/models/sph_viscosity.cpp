@@ -62,6 +62,38 @@ Vec<D> applyBlock(const T* m, const Vec<D>& x) {
   return y;
 }
 
+/// Running sum of w x x^T (all D x D entries, each as (w x_r) x_c) in named registers: an array
+/// indexed in the pair loop stays on the stack, one store-to-load round trip per entry and pair.
+template <int D>
+struct OuterSum;
+template <>
+struct OuterSum<2> {
+  double m00 = 0.0, m01 = 0.0, m10 = 0.0, m11 = 0.0;
+  void add(double w, const Vec<2>& x) {
+    const double w0 = w * x[0], w1 = w * x[1];
+    m00 += w0 * x[0]; m01 += w0 * x[1];
+    m10 += w1 * x[0]; m11 += w1 * x[1];
+  }
+  void addTo(double* block) const {
+    block[0] += m00; block[1] += m01; block[2] += m10; block[3] += m11;
+  }
+};
+template <>
+struct OuterSum<3> {
+  double m00 = 0.0, m01 = 0.0, m02 = 0.0, m10 = 0.0, m11 = 0.0, m12 = 0.0, m20 = 0.0, m21 = 0.0, m22 = 0.0;
+  void add(double w, const Vec<3>& x) {
+    const double w0 = w * x[0], w1 = w * x[1], w2 = w * x[2];
+    m00 += w0 * x[0]; m01 += w0 * x[1]; m02 += w0 * x[2];
+    m10 += w1 * x[0]; m11 += w1 * x[1]; m12 += w1 * x[2];
+    m20 += w2 * x[0]; m21 += w2 * x[1]; m22 += w2 * x[2];
+  }
+  void addTo(double* block) const {
+    block[0] += m00; block[1] += m01; block[2] += m02;
+    block[3] += m10; block[4] += m11; block[5] += m12;
+    block[6] += m20; block[7] += m21; block[8] += m22;
+  }
+};
+
 /// No-slip wall velocity of Morris, Fox & Zhu 1997 (JCP 136, eq. 28-29): a wall particle at depth
 /// d_b behind the surface takes v_b = v_w - (d_b / d_i)(v_i - v_w), so that the velocity vanishes
 /// at the surface and not half a layer behind it; beta = d_b / d_i is capped at 1.5 as there.
@@ -91,7 +123,7 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
   // taken once per collider (not per pair). A periodic image of a wall particle has its original's depth.
   parallelFor(0, n, [&](std::size_t i) {
     const double Vi = s.latticeSum * s.volume[i] / s.density[i];
-    double block[D * D] = {};
+    OuterSum<D> outer;
     Vec<D> rhs = vStar[i] * m[i];
     std::uint32_t distanceOf = ~std::uint32_t(0);  // the collider whose distance to x_i is cached
     double distance = 0.0;
@@ -124,9 +156,10 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
         s.viscousWeight[k] = float(w);
         w = double(s.viscousWeight[k]);
       }
-      for (int r = 0; r < D; ++r)
-        for (int c = 0; c < D; ++c) block[r * D + c] += w * x[r] * x[c];
+      outer.add(w, x);
     }
+    double block[D * D] = {};
+    outer.addTo(block);
     for (int r = 0; r < D; ++r) block[r * D + r] += m[i];
     double inverse[D * D];
     invertBlock<D>(block, inverse);
