@@ -339,6 +339,9 @@ SphMemory SphModel<D>::memory() const {
 template <int D>
 std::string SphModel<D>::saveState() const {
   ByteWriter w;
+  // One allocation: growing by doubling would hold up to three times the state at once.
+  w.out.reserve(64 + bytesOf(boundary_.x, boundary_.volume, boundary_.collider, boundary_.depth) +
+                bytesOf(warm_.pressure, warm_.divergence, warm_.viscousChange));
   w.pod<std::uint8_t>(boundary_.sampled);
   w.array(std::span<const Vec<D>>(boundary_.x));
   w.array(std::span<const double>(boundary_.volume));
