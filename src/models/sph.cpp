@@ -100,6 +100,15 @@ const SphBoundary<D>& SphModel<D>::gatherWalls(const ParticleSet<D>& p, std::siz
     }
     walls = &walls_;
   }
+  // Walls all at rest (collider samples of still colliders, no prescribed particles): the solves
+  // read the colliders' zero velocities, and no per-sample copy is kept (24 B a sample).
+  const bool still = walls == &boundary_ && std::all_of(colliders.begin(), colliders.end(), [](const Collider<D>& c) {
+    return c.velocity == Vec<D>{};
+  });
+  if (still) {
+    std::vector<Vec<D>>().swap(scratch_.boundaryVelocity);
+    return *walls;
+  }
   scratch_.boundaryVelocity.resize(walls->x.size());
   const std::size_t samples = boundary_.x.size();
   const auto v = p.velocities();

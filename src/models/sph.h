@@ -107,7 +107,7 @@ struct SphScratch {
   std::vector<double> kappa, kappaSum;
   std::vector<Vec<D>> pressureSum;   ///< per particle: sum over all pairs of V_j gradW_ij (d v_i / d kappa_i / -dt)
   std::vector<double> blockError;    ///< per cell block of one colour: the Gauss-Seidel sweep's error sum
-  std::vector<Vec<D>> boundaryVelocity;
+  std::vector<Vec<D>> boundaryVelocity;  ///< per wall particle; empty where every wall is a collider at rest
   std::vector<double> viscosity;     ///< effective mu_i, Pa s
   std::vector<float> viscousWeight;  ///< per fluid pair: dt g_ij (Weiler's pair weight times dt)
   std::vector<double> diagonalBlock; ///< D x D diagonal block of M + dt L per particle, symmetric: D(D+1)/2 entries

@@ -94,6 +94,14 @@ struct OuterSum<3> {
   }
 };
 
+/// v_b of wall particle b: SphScratch::boundaryVelocity, or where that is empty (every wall a
+/// collider at rest) its collider's velocity.
+template <int D>
+const Vec<D>& wallVelocity(const SphScratch<D>& s, const SphBoundary<D>& boundary,
+                           std::span<const Collider<D>> colliders, std::uint32_t b) {
+  return s.boundaryVelocity.size() == boundary.x.size() ? s.boundaryVelocity[b] : colliders[boundary.collider[b]].velocity;
+}
+
 /// No-slip wall velocity of Morris, Fox & Zhu 1997 (JCP 136, eq. 28-29): a wall particle at depth
 /// d_b behind the surface takes v_b = v_w - (d_b / d_i)(v_i - v_w), so that the velocity vanishes
 /// at the surface and not half a layer behind it; beta = d_b / d_i is capped at 1.5 as there.
@@ -136,7 +144,7 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
         // A prescribed particle is a fluid neighbour held at its velocity (no slip, on the fluid's lattice).
         const std::uint32_t b = j - pairs.fluidCount;
         g = factor * s.viscosity[i] * Vi * boundary.volume[b] * kernel;
-        rhs += x * (dt * g * dot(x, s.boundaryVelocity[b]));
+        rhs += x * (dt * g * dot(x, wallVelocity<D>(s, boundary, colliders, b)));
       } else if (pairs.isBoundary(k)) {
         const std::uint32_t b = j - pairs.fluidCount;
         const Collider<D>& wall = colliders[boundary.collider[b]];
@@ -146,7 +154,7 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
         }
         const double beta = morrisFactor(distance, boundary.depth[b]);
         g = factor * wall.friction * s.viscosity[i] * Vi * boundary.volume[b] * kernel * beta;
-        rhs += x * (dt * g * dot(x, s.boundaryVelocity[b]));
+        rhs += x * (dt * g * dot(x, wallVelocity<D>(s, boundary, colliders, b)));
       } else {
         const double mu = 0.5 * (s.viscosity[i] + s.viscosity[j]);  // pair average
         g = factor * mu * Vi * (s.volume[j] / s.density[j]) * kernel;
@@ -210,7 +218,7 @@ Vec<D> wallVelocityDifference(const SphBoundary<D>& boundary, std::span<const Co
     distanceOf = boundary.collider[b];
     distance = wall.distance(xi);
   }
-  return (s.boundaryVelocity[b] - vi) * (wall.friction * morrisFactor(distance, boundary.depth[b]));
+  return (wallVelocity<D>(s, boundary, colliders, b) - vi) * (wall.friction * morrisFactor(distance, boundary.depth[b]));
 }
 
 template <int D>
