@@ -114,7 +114,8 @@ inline double morrisFactor(double fluidDistance, double wallDepth) {
 
 /// The CG pair weights w_ij = dt g_ij (single precision; the diagonal block sums the same rounded
 /// weights, so the fluid pairs still exchange equal and opposite forces), the right-hand side
-/// M v* + dt sum_b g_ib x_ib (x_ib . v_b) and the diagonal blocks m_i I + dt sum_j g_ij x_ij x_ij^T
+/// b = M v* + dt sum_b g_ib x_ib (x_ib . v_b) (into SphScratch::residual, which the CG turns into
+/// b - A v) and the diagonal blocks m_i I + dt sum_j g_ij x_ij x_ij^T
 /// with their inverses. Wall pairs use mu_b = friction mu_i (frozen particles: mu_i, at rest).
 template <int D>
 void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
@@ -127,7 +128,7 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
   resizeForOverwrite(s.viscousWeight, pairs.size());
   s.diagonalBlock.resize(n * kPacked<D>);
   s.blockInverse.resize(n * kPacked<D>);
-  s.rhs.resize(n);
+  s.residual.resize(n);
   // Wall depths are kept by sampleBoundary (SphBoundary::depth); the fluid particle's distance is
   // taken once per collider (not per pair). A periodic image of a wall particle has its original's depth.
   parallelFor(0, n, [&](std::size_t i) {
@@ -177,7 +178,7 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
         s.diagonalBlock[i * kPacked<D> + packedIndex<D>(r, c)] = block[r * D + c];
         s.blockInverse[i * kPacked<D> + packedIndex<D>(r, c)] = float(inverse[r * D + c]);
       }
-    s.rhs[i] = rhs;
+    s.residual[i] = rhs;
   }, 512);
 }
 
@@ -300,16 +301,16 @@ SolveResult solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, co
     s.vStar.assign(v.begin(), v.end());
     parallelFor(0, n, [&](std::size_t i) { v[i] += warm[i]; }, 4096);
   }
-  s.residual.resize(n); s.direction.resize(n); s.product.resize(n); s.preconditioned.resize(n);
+  s.direction.resize(n); s.product.resize(n); s.preconditioned.resize(n);
   auto& r = s.residual; auto& d = s.direction; auto& q = s.product; auto& z = s.preconditioned;
   auto precondition = [&](std::size_t i) { z[i] = applyBlock<D>(&s.blockInverse[i * kPacked<D>], r[i]); };
+  const double bNorm = std::sqrt(dotAll<D>(r, r));  // r holds b until r = b - A v below
   multiply<D>(pairs, s, v, q);
   parallelFor(0, n, [&](std::size_t i) {
-    r[i] = s.rhs[i] - q[i];
+    r[i] = r[i] - q[i];
     precondition(i);
     d[i] = z[i];
   }, 4096);
-  const double bNorm = std::sqrt(dotAll<D>(s.rhs, s.rhs));
   double rz = dotAll<D>(r, z);
   double residual = bNorm > 0.0 ? std::sqrt(dotAll<D>(r, r)) / bNorm : 0.0;
   int it = 0;
