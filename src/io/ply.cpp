@@ -51,7 +51,7 @@ std::string plyHeader(const ParticleFrame& frame) {
 }  // namespace
 
 // The rows are interleaved from the frame's columns a block at a time, straight into the file: a
-// frame's encoding is never held whole beside its columns (36 MB at 1M particles).
+// frame's encoding is never held whole beside its columns.
 Status writePly(const std::string& path, const ParticleFrame& frame) {
   constexpr std::size_t kRows = 16384;
   const std::string tmp = temporaryPath(path);
