@@ -54,9 +54,13 @@ Status FileWriter::close() {
 }
 
 Status writeFileAtomic(const std::string& path, std::string_view bytes) {
+  return writeFileAtomic(path, [&](FileWriter& file) { file.write(bytes); });
+}
+
+Status writeFileAtomic(const std::string& path, const std::function<void(FileWriter&)>& produce) {
   const std::string tmp = temporaryPath(path);
   FileWriter file(tmp, path);
-  file.write(bytes);
+  produce(file);
   if (Status s = file.close(); !s) {
     ::unlink(tmp.c_str());
     return s;

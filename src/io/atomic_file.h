@@ -2,6 +2,7 @@
 // Output files are written atomically: a temporary name in the same directory, then rename.
 // A reader (or a crash) never sees a half-written frame. Files are read whole with readFileBytes.
 #include <cstddef>
+#include <functional>
 #include <string>
 #include <string_view>
 
@@ -10,6 +11,10 @@
 namespace molten {
 
 Status writeFileAtomic(const std::string& path, std::string_view bytes);
+
+class FileWriter;
+/// The same for a file written piece by piece: produce writes the bytes into the temporary file.
+Status writeFileAtomic(const std::string& path, const std::function<void(FileWriter&)>& produce);
 
 /// A file written piece by piece (a checkpoint streamed from the state, under its temporaryPath).
 /// The first error is kept and reported by close(), under `name` (default: the file); later

@@ -1,7 +1,6 @@
 #include "io/ply.h"
 
 #include <algorithm>
-#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -54,28 +53,23 @@ std::string plyHeader(const ParticleFrame& frame) {
 // frame's encoding is never held whole beside its columns.
 Status writePly(const std::string& path, const ParticleFrame& frame) {
   constexpr std::size_t kRows = 16384;
-  const std::string tmp = temporaryPath(path);
-  FileWriter file(tmp, path);
-  file.write(plyHeader(frame));
-  std::string block;
-  for (std::size_t from = 0; from < frame.count; from += kRows) {
-    const std::size_t rows = std::min(kRows, frame.count - from);
-    block.resize(rows * frame.columns.size() * 4);
-    char* p = block.data();
-    for (std::size_t i = from; i < from + rows; ++i)
-      for (const PlyColumn& c : frame.columns) {
-        // x86-64 and aarch64 are little-endian, as the format line says.
-        if (c.integer) std::memcpy(p, &c.ids[i], 4);
-        else std::memcpy(p, &c.values[i], 4);
-        p += 4;
-      }
-    file.write(block);
-  }
-  if (Status s = file.close(); !s) {
-    std::remove(tmp.c_str());
-    return s;
-  }
-  return commitTemporary(tmp, path);
+  return writeFileAtomic(path, [&](FileWriter& file) {
+    file.write(plyHeader(frame));
+    std::string block;
+    for (std::size_t from = 0; from < frame.count; from += kRows) {
+      const std::size_t rows = std::min(kRows, frame.count - from);
+      block.resize(rows * frame.columns.size() * 4);
+      char* p = block.data();
+      for (std::size_t i = from; i < from + rows; ++i)
+        for (const PlyColumn& c : frame.columns) {
+          // x86-64 and aarch64 are little-endian, as the format line says.
+          if (c.integer) std::memcpy(p, &c.ids[i], 4);
+          else std::memcpy(p, &c.values[i], 4);
+          p += 4;
+        }
+      file.write(block);
+    }
+  });
 }
 
 Result<ParticleFrame> readPly(const std::string& path) {

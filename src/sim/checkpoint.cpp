@@ -38,7 +38,7 @@ std::uint32_t checksum(std::string_view bytes) { return crc32Of(std::uint32_t(cr
 template <int D>
 void Simulation<D>::writeCheckpoint(ByteWriter& w) const {
   const ParticleSet<D>& p = particles_;
-  w.out.append(kMagic, sizeof(kMagic));
+  w.pod(kMagic);
   w.pod(kVersion);
   w.pod<std::uint32_t>(D);
   w.pod(time_);
@@ -83,14 +83,7 @@ void Simulation<D>::writeCheckpoint(ByteWriter& w) const {
 
 template <int D>
 std::string Simulation<D>::saveCheckpoint() const {
-  const ParticleSet<D>& p = particles_;
-  // One allocation, no regrowth.
-  std::size_t bytes = 256 + p.size() * (3 * sizeof(Vec<D>) + sizeof(double) + sizeof(float) + 4) +
-                      p.springs().key.size() * (sizeof(std::uint64_t) + sizeof(double)) +
-                      emitters_.size() * sizeof(typename Emitter<D>::State) + colliders_.size() * 2 * sizeof(Vec<D>);
-  for (const Attribute& a : p.attributes()) bytes += 64 + a.name.size() + a.values.size() * sizeof(float);
   ByteWriter w;
-  w.out.reserve(bytes);
   writeCheckpoint(w);
   w.pod(checksum(w.out));
   return std::move(w.out);
