@@ -127,12 +127,6 @@ __attribute__((target("avx2"))) Accepted acceptCandidatesAvx2(const std::uint32_
   return {above, below};
 }
 
-#define MOLTEN_AVX512_LISTS 1
-bool cpuHasAvx512() {
-  static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
-  return has;
-}
-
 /// acceptCandidatesAvx2 8 candidates at a time, the tail in masked lanes, compressed with
 /// vpcompressd. The arithmetic takes explicit round-to-nearest operations: AVX-512 implies FMA,
 /// and a contracted multiply-add would round differently from the baseline's squared distances.
@@ -177,11 +171,10 @@ Accepted acceptCandidates(const std::uint32_t* candidate, const std::vector<doub
                           const Vec<D>& y, std::size_t m, double r2, std::uint32_t i, bool split,
                           std::uint32_t* higher, std::uint32_t* lower) {
 #ifdef MOLTEN_AVX2_LISTS
-  if constexpr (D == 3)
-    if (simd::avx2()) {
-      if (cpuHasAvx512()) return acceptCandidatesAvx512(candidate, cx, y, m, r2, i, split, higher, lower);
-      return acceptCandidatesAvx2(candidate, cx, y, m, r2, i, split, higher, lower);
-    }
+  if constexpr (D == 3) {
+    if (simd::avx512()) return acceptCandidatesAvx512(candidate, cx, y, m, r2, i, split, higher, lower);
+    if (simd::avx2()) return acceptCandidatesAvx2(candidate, cx, y, m, r2, i, split, higher, lower);
+  }
 #endif
   return acceptCandidatesBaseline<D>(candidate, cx, d2, y, m, r2, i, split, higher, lower);
 }

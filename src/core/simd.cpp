@@ -22,8 +22,18 @@ bool cpuHasAvx2() {
   return false;
 #endif
 }
+
+bool cpuHasAvx512() {
+#if (defined(__x86_64__) || defined(__i386__)) && defined(__GNUC__)
+  static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
+  return has;
+#else
+  return false;
+#endif
+}
 }  // namespace
 
+bool avx512() { return avx2() && cpuHasAvx512(); }
 bool avx2() { return allowed.load(std::memory_order_relaxed) && cpuHasAvx2(); }
 void allowAvx2(bool value) { allowed.store(value, std::memory_order_relaxed); }
 
