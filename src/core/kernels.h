@@ -17,22 +17,27 @@ struct CubicSplineKernel {
     if constexpr (D == 2) return 40.0 / (7.0 * std::numbers::pi * h * h);
     else return 8.0 / (std::numbers::pi * h * h * h);
   }
-  double W(double r) const {
-    const double q = r / h;
-    if (q >= 1.0) return 0.0;
-    const double s = normalisation();
+  /// The spline at q = r / h < 1 with normalisation s, and its dW/dq: the pieces every caller
+  /// shares (a loop over pairs hoists s).
+  static double valueAt(double s, double q) {
     if (q <= 0.5) return s * (6.0 * (q * q * q - q * q) + 1.0);
     const double t = 1.0 - q;
     return s * 2.0 * t * t * t;
+  }
+  static double slopeAt(double s, double q) {
+    return q <= 0.5 ? s * (18.0 * q * q - 12.0 * q) : -6.0 * s * (1.0 - q) * (1.0 - q);
+  }
+  double W(double r) const {
+    const double q = r / h;
+    if (q >= 1.0) return 0.0;
+    return valueAt(normalisation(), q);
   }
   /// Gradient of W at r_ij = x_i - x_j.
   Vec<D> gradW(const Vec<D>& rij) const {
     const double r = norm(rij);
     const double q = r / h;
     if (q >= 1.0 || r < 1e-12 * h) return Vec<D>{};
-    const double s = normalisation();
-    const double dWdq = q <= 0.5 ? s * (18.0 * q * q - 12.0 * q) : -6.0 * s * (1.0 - q) * (1.0 - q);
-    return rij * (dWdq / (h * r));
+    return rij * (slopeAt(normalisation(), q) / (h * r));
   }
 };
 

@@ -99,8 +99,8 @@ void PairBuilder<D>::build(std::span<const Vec<D>> fluid, std::span<const Vec<D>
   out.fluidEnd.resize(n);
   const bool density = fluidVolume.size() == fluid.size() && boundaryVolume.size() == boundary.size();
   out.density.resize(density ? n : 0);
-  // The kernel's constants once, not per pair: W.W and kernelDerivativeOverR below with the same
-  // operations (the same values), minus two divisions a pair.
+  // The kernel's normalisation once, not per pair, and q once for W and W'(r)/r: the same values
+  // as W.W and kernelDerivativeOverR, two divisions a pair fewer.
   const double s = W.normalisation(), tiny = 1e-12 * h, self = W.W(0.0);
   parallelFor(0, n, [&](std::size_t i) {
     std::uint32_t k = out.offset[i];
@@ -113,9 +113,8 @@ void PairBuilder<D>::build(std::span<const Vec<D>> fluid, std::span<const Vec<D>
       p.j = source[m];
       double dWr = 0.0, w = 0.0;
       if (q < 1.0) {
-        if (r >= tiny) dWr = (q <= 0.5 ? s * (18.0 * q * q - 12.0 * q) : -6.0 * s * (1.0 - q) * (1.0 - q)) / (h * r);
-        const double t = 1.0 - q;
-        w = q <= 0.5 ? s * (6.0 * (q * q * q - q * q) + 1.0) : s * 2.0 * t * t * t;
+        if (r >= tiny) dWr = CubicSplineKernel<D>::slopeAt(s, q) / (h * r);
+        w = CubicSplineKernel<D>::valueAt(s, q);
       }
       out.dWr[k] = float(dWr);
       if (density) sum += (p.j < n ? fluidVolume[p.j] : boundaryVolume[p.j - n]) * w;

@@ -81,9 +81,7 @@ template <int D>
 inline double kernelDerivativeOverR(const CubicSplineKernel<D>& W, double r) {
   const double q = r / W.h;
   if (q >= 1.0 || r < 1e-12 * W.h) return 0.0;
-  const double s = W.normalisation();
-  const double dWdq = q <= 0.5 ? s * (18.0 * q * q - 12.0 * q) : -6.0 * s * (1.0 - q) * (1.0 - q);
-  return dWdq / (W.h * r);
+  return CubicSplineKernel<D>::slopeAt(W.normalisation(), q) / (W.h * r);
 }
 
 extern template struct PairBuilder<2>;
