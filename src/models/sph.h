@@ -103,7 +103,7 @@ struct SphScratch {
   std::vector<double> volume;        ///< V_i = m_i / (rho0 c): rest volume, lattice-corrected
   std::vector<double> pointVolume;   ///< volume, then the walls' V_b (the pair build's input)
   std::vector<double> pressureDenominator;
-  std::vector<double> paddedVelocity;    ///< the AVX2 sweeps' velocity copy (their layout: sph_pressure.cpp)
+  std::vector<double> paddedVelocity;    ///< PaddedVec3 storage of the AVX2 kernels: the sweeps' velocities, the CG's direction
   std::vector<Vec<D>> boundaryGradient;  ///< per particle: sum over wall pairs of V_b gradW_ib
   std::vector<double> boundaryRate;      ///< per particle: sum over wall pairs of V_b gradW_ib . v_b
   std::vector<double> kappa, kappaSum;

@@ -6,15 +6,14 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#if defined(__x86_64__) && defined(__GNUC__)
-#include <immintrin.h>
-#elif defined(__SSE2__)
+#if !defined(__x86_64__) && defined(__SSE2__)
 #include <emmintrin.h>
 #endif
 
 #include "core/parallel.h"
 #include "core/simd.h"
 #include "models/sph.h"
+#include "models/sph_simd.h"
 
 namespace molten {
 namespace {
@@ -283,32 +282,14 @@ double relaxParticle(bool divergence, const SphPairs<D>& pairs, SphScratch<D>& s
   return e;
 }
 
-/// The velocities during the AVX2 sweeps (3D): 4 doubles a particle, w = 0, 32-byte aligned in
-/// SphScratch::paddedVelocity.
-struct alignas(32) PaddedVelocity {
-  double c[4];
-};
-
-PaddedVelocity* paddedVelocities(SphScratch<3>& s, std::size_t n) {
-  s.paddedVelocity.resize(4 * n + 4);
-  const auto address = reinterpret_cast<std::uintptr_t>(s.paddedVelocity.data());
-  return reinterpret_cast<PaddedVelocity*>((address + 31) & ~std::uintptr_t(31));
-}
-
-#if defined(__x86_64__) && defined(__GNUC__)
-#define MOLTEN_AVX2_SWEEP 1
-/// A pair's x_ij as 4 doubles, w = 0 (the 128-bit load takes j along in the fourth lane).
-__attribute__((target("avx2,fma"), always_inline)) inline __m256d pairVectorAvx2(const SphPair<3>& q) {
-  return _mm256_cvtps_pd(_mm_blend_ps(_mm_loadu_ps(q.x.data()), _mm_setzero_ps(), 0b1000));
-}
+#if defined(MOLTEN_AVX2_KERNELS)
 
 /// The 3D PSOR step of relaxParticle for a block's particles with AVX2 + FMA: a velocity is one
-/// 256-bit vector (PaddedVelocity, w = 0), a pair's x_ij one 128-bit load (x, then j in the fourth
+/// 256-bit vector (PaddedVec3, w = 0), a pair's x_ij one 128-bit load (x, then j in the fourth
 /// lane, which is masked to zero), scaled by its W'(r)/r. Returns the sum of e_i met.
 __attribute__((target("avx2,fma"))) double relaxBlockAvx2(bool divergence, const SphPairs<3>& pairs,
-                                                            SphScratch<3>& s, PaddedVelocity* v, double dt,
+                                                            SphScratch<3>& s, PaddedVec3* v, double dt,
                                                             double omega, std::span<const std::uint32_t> particles) {
-  static_assert(sizeof(SphPair<3>) == 16 && offsetof(SphPair<3>, x) == 0);
   const SphPair<3>* pp = pairs.pair.data();
   const float* dWr = pairs.dWr.data();
   const std::uint32_t n = pairs.fluidCount;
@@ -382,18 +363,18 @@ SolveResult solvePressureGS(const SphPairs<D>& pairs, const NeighborGrid<D>& gri
     return acc;
   };
   bool wide = false;
-  PaddedVelocity* padded = nullptr;
-#if defined(MOLTEN_AVX2_SWEEP)
+  PaddedVec3* padded = nullptr;
+#if defined(MOLTEN_AVX2_KERNELS)
   if constexpr (D == 3) {
     wide = simd::avx2();
     if (wide) {
-      padded = paddedVelocities(s, n);
+      padded = paddedVectors(s.paddedVelocity, n);
       parallelFor(0, n, [&](std::size_t i) { padded[i] = {{v[i][0], v[i][1], v[i][2], 0.0}}; }, 4096);
     }
   }
 #endif
   auto sweep = [&] {
-#if defined(MOLTEN_AVX2_SWEEP)
+#if defined(MOLTEN_AVX2_KERNELS)
     if constexpr (D == 3)
       if (wide)
         return relaxSweep<D>(grid, periodic, s, [&](std::span<const std::uint32_t> particles) {

@@ -13,7 +13,9 @@
 #include "core/attributes.h"
 #include "core/buffers.h"
 #include "core/parallel.h"
+#include "core/simd.h"
 #include "models/sph.h"
+#include "models/sph_simd.h"
 
 namespace molten {
 namespace {
@@ -182,19 +184,80 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
   }, 512);
 }
 
+/// The CG's search direction: Vec<D>, or in 3D with AVX2 padded vectors (PaddedVec3) for the
+/// AVX2 product.
+template <int D>
+struct Direction {
+  std::span<Vec<D>> plain;
+  PaddedVec3* padded = nullptr;
+  Vec<D> get(std::size_t i) const {
+    if constexpr (D == 3)
+      if (padded) return {padded[i].c[0], padded[i].c[1], padded[i].c[2]};
+    return plain[i];
+  }
+  void set(std::size_t i, const Vec<D>& x) {
+    if constexpr (D == 3)
+      if (padded) {
+        padded[i] = {{x[0], x[1], x[2], 0.0}};
+        return;
+      }
+    plain[i] = x;
+  }
+};
+
+#if defined(MOLTEN_AVX2_KERNELS)
+/// sum + w x_ij (x_ij . x_j) of one pair, the dot product summed across the lanes in the vector.
+__attribute__((target("avx2,fma"), always_inline)) inline __m256d pairTermAvx2(const SphPair<3>& q, float w,
+                                                                                const PaddedVec3* x, __m256d sum) {
+  const __m256d a = pairVectorAvx2(q);
+  const __m256d p = _mm256_mul_pd(a, _mm256_load_pd(x[q.j].c));
+  const __m256d half = _mm256_add_pd(p, _mm256_permute_pd(p, 0b0101));
+  const __m256d dot = _mm256_add_pd(half, _mm256_permute2f128_pd(half, half, 1));
+  return _mm256_fmadd_pd(a, _mm256_mul_pd(dot, _mm256_set1_pd(double(w))), sum);
+}
+
+/// sum_{fluid j} w_ij x_ij (x_ij . x_j) of row i with AVX2 + FMA: x_ij and x_j one vector each,
+/// two accumulators for the FMA latency.
+__attribute__((target("avx2,fma"))) Vec<3> pairSumAvx2(const SphPairs<3>& pairs, const SphScratch<3>& s,
+                                                       const PaddedVec3* x, std::uint32_t i) {
+  const SphPair<3>* pp = pairs.pair.data();
+  const float* w = s.viscousWeight.data();
+  __m256d sum0 = _mm256_setzero_pd(), sum1 = _mm256_setzero_pd();
+  const std::uint32_t end = pairs.fluidEndOf(i);
+  std::uint32_t k = pairs.begin(i);
+  for (; k + 1 < end; k += 2) {
+    sum0 = pairTermAvx2(pp[k], w[k], x, sum0);
+    sum1 = pairTermAvx2(pp[k + 1], w[k + 1], x, sum1);
+  }
+  if (k < end) sum0 = pairTermAvx2(pp[k], w[k], x, sum0);
+  alignas(32) double out[4];
+  _mm256_store_pd(out, _mm256_add_pd(sum0, sum1));
+  return {out[0], out[1], out[2]};
+}
+#endif
+
 /// y = (M + dt L) x over fluid particles (boundary velocities live in the right-hand side):
 /// y_i = A_ii x_i - sum_{fluid j} w_ij x_ij (x_ij . x_j), A_ii the diagonal block (wall pairs only
 /// add to it). Returns sum_i x_i . y_i (the CG step's d . A d).
 template <int D>
-double multiply(const SphPairs<D>& pairs, const SphScratch<D>& s, std::span<const Vec<D>> x, std::span<Vec<D>> y) {
+double multiply(const SphPairs<D>& pairs, const SphScratch<D>& s, const Direction<D>& x, std::span<Vec<D>> y) {
   return parallelSum<double>(pairs.fluidCount, 0.0, [&](std::size_t i) {
-    Vec<D> sum = applyBlock<D>(&s.diagonalBlock[i * kPacked<D>], x[i]);
+    const Vec<D> xi = x.get(i);
+    Vec<D> sum = applyBlock<D>(&s.diagonalBlock[i * kPacked<D>], xi);
+#if defined(MOLTEN_AVX2_KERNELS)
+    if constexpr (D == 3)
+      if (x.padded) {
+        sum -= pairSumAvx2(pairs, s, x.padded, std::uint32_t(i));
+        y[i] = sum;
+        return dot(xi, sum);
+      }
+#endif
     for (std::uint32_t k = pairs.begin(std::uint32_t(i)); k < pairs.fluidEndOf(std::uint32_t(i)); ++k) {
       const Vec<D> a = pairs.pair[k].xij();
-      sum -= a * (double(s.viscousWeight[k]) * dot(a, x[pairs.j(k)]));
+      sum -= a * (double(s.viscousWeight[k]) * dot(a, x.plain[pairs.j(k)]));
     }
     y[i] = sum;
-    return dot(x[i], sum);
+    return dot(xi, sum);
   });
 }
 
@@ -301,15 +364,23 @@ SolveResult solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, co
     s.vStar.assign(v.begin(), v.end());
     parallelFor(0, n, [&](std::size_t i) { v[i] += warm[i]; }, 4096);
   }
-  s.direction.resize(n); s.product.resize(n); s.preconditioned.resize(n);
-  auto& r = s.residual; auto& d = s.direction; auto& q = s.product; auto& z = s.preconditioned;
+  s.product.resize(n); s.preconditioned.resize(n);
+  auto& r = s.residual; auto& q = s.product; auto& z = s.preconditioned;
+  Direction<D> d;
+  if constexpr (D == 3)
+    if (simd::avx2()) d.padded = paddedVectors(s.paddedVelocity, n);  // free outside the pressure sweeps
+  if (!d.padded) {
+    s.direction.resize(n);
+    d.plain = s.direction;
+  }
   auto precondition = [&](std::size_t i) { z[i] = applyBlock<D>(&s.blockInverse[i * kPacked<D>], r[i]); };
   const double bNorm = std::sqrt(dotAll<D>(r, r));  // r holds b until r = b - A v below
-  multiply<D>(pairs, s, v, q);
+  parallelFor(0, n, [&](std::size_t i) { d.set(i, v[i]); }, 4096);  // d = v for the product A v
+  multiply<D>(pairs, s, d, q);
   parallelFor(0, n, [&](std::size_t i) {
     r[i] = r[i] - q[i];
     precondition(i);
-    d[i] = z[i];
+    d.set(i, z[i]);
   }, 4096);
   double rz = dotAll<D>(r, z);
   double residual = bNorm > 0.0 ? std::sqrt(dotAll<D>(r, r)) / bNorm : 0.0;
@@ -320,14 +391,14 @@ SolveResult solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, co
     const double alpha = rz / multiply<D>(pairs, s, d, q);
     struct Dots { double rz = 0.0, rr = 0.0; };
     const Dots dots = parallelReduce(n, Dots{}, [&](std::size_t i) {
-      v[i] += d[i] * alpha;
+      v[i] += d.get(i) * alpha;
       r[i] -= q[i] * alpha;
       precondition(i);
       return Dots{dot(r[i], z[i]), dot(r[i], r[i])};
     }, [](const Dots& a, const Dots& b) { return Dots{a.rz + b.rz, a.rr + b.rr}; });
     const double beta = dots.rz / rz;
     rz = dots.rz;
-    parallelFor(0, n, [&](std::size_t i) { d[i] = z[i] + d[i] * beta; }, 4096);
+    parallelFor(0, n, [&](std::size_t i) { d.set(i, z[i] + d.get(i) * beta); }, 4096);
     residual = std::sqrt(dots.rr) / bNorm;
     ++it;
   }

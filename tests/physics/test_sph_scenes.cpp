@@ -62,11 +62,11 @@ TEST(SphScenes, SameStateAtOneAndTwoThreads) {
   EXPECT_EQ(one2, two2);
 }
 
-// The AVX2 + FMA Gauss-Seidel sweep (core/simd.h) against the baseline SSE2 one: the same solve up
-// to rounding (FMA, the order of the pair sums). Over 4 frames of the 3D dam break the positions
+// The AVX2 + FMA kernels (core/simd.h: the Gauss-Seidel sweep, the viscosity CG's product) against
+// the baseline SSE2 ones: the same solves up to rounding (FMA, the order of the pair sums). Over 4 frames of the 3D dam break the positions
 // differ by 1e-15 to 3e-13 m; the bound, 1e-9 m (2e-8 spacings), leaves room for rounding only.
-TEST(SphScenes, Avx2SweepMatchesTheBaseline) {
-  if (!simd::avx2()) GTEST_SKIP() << "this CPU has no AVX2 + FMA: only the baseline sweep exists here";
+TEST(SphScenes, Avx2KernelsMatchTheBaseline) {
+  if (!simd::avx2()) GTEST_SKIP() << "this CPU has no AVX2 + FMA: only the baseline kernels exist here";
   std::vector<Vec3> first;  // after frame 1 (the emitter fills the block in the first frame)
   auto run = [&first](bool avx2) {
     simd::allowAvx2(avx2);
@@ -88,7 +88,7 @@ TEST(SphScenes, Avx2SweepMatchesTheBaseline) {
     worst = std::max(worst, norm(wide[i] - base[i]));
     moved = std::max(moved, norm(base[i] - first[i]));
   }
-  std::printf("AVX2 against SSE2 sweeps after 4 frames: max |dx| %.2e m (frames 2-4 moved particles up to %.3f m)\n",
+  std::printf("AVX2 against SSE2 kernels after 4 frames: max |dx| %.2e m (frames 2-4 moved particles up to %.3f m)\n",
               worst, moved);
   EXPECT_GT(moved, 0.01);             // the lava moved
   EXPECT_LT(worst, 1e-9);

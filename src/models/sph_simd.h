@@ -1,0 +1,35 @@
+#pragma once
+// The AVX2 layout the SPH kernels share (3D): a vector is 4 doubles, w = 0, 32-byte aligned, so a
+// neighbour's value is one 256-bit load; a pair's x_ij is one 128-bit load (SphPair: x, then j).
+#include <cstddef>
+#include <cstdint>
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define MOLTEN_AVX2_KERNELS 1
+#endif
+
+#include "models/sph.h"
+
+namespace molten {
+
+/// A 3-vector padded to 4 doubles (w = 0), 32-byte aligned.
+struct alignas(32) PaddedVec3 {
+  double c[4];
+};
+
+/// n padded vectors in storage (resized here; its alignment is taken inside it).
+inline PaddedVec3* paddedVectors(std::vector<double>& storage, std::size_t n) {
+  storage.resize(4 * n + 4);
+  const auto address = reinterpret_cast<std::uintptr_t>(storage.data());
+  return reinterpret_cast<PaddedVec3*>((address + 31) & ~std::uintptr_t(31));
+}
+
+#if defined(MOLTEN_AVX2_KERNELS)
+/// A pair's x_ij as 4 doubles, w = 0 (the 128-bit load takes j along in the fourth lane).
+__attribute__((target("avx2,fma"), always_inline)) inline __m256d pairVectorAvx2(const SphPair<3>& q) {
+  static_assert(sizeof(SphPair<3>) == 16 && offsetof(SphPair<3>, x) == 0);
+  return _mm256_cvtps_pd(_mm_blend_ps(_mm_loadu_ps(q.x.data()), _mm_setzero_ps(), 0b1000));
+}
+#endif
+
+}  // namespace molten
