@@ -85,8 +85,18 @@ if(MOLTEN_WITH_OPENVDB)
   # Debian ships only a Find module, and OpenVDB needs Boost.Iostreams and zlib it does not pull in.
   list(APPEND CMAKE_MODULE_PATH "/usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB")
   find_package(OpenVDB 10 REQUIRED)
-  molten_layer(molten_vdb SOURCES src/vdb/vdb_mesh.cpp src/vdb/vdb_points.cpp DEPS molten_io
-               PRIVATE_DEPS OpenVDB::openvdb fmt::fmt)
+  # The plug-in libmolten_vdb.so, opened on the first VDB call (src/vdb/vdb_plugin.h): a run that
+  # never meshes or writes VDB does not map OpenVDB.
+  add_library(molten_vdb_plugin MODULE src/vdb/vdb_mesh.cpp src/vdb/vdb_points.cpp src/vdb/vdb_plugin.cpp)
+  # Default visibility: OpenVDB's type registries compare typeinfo across libraries (a hidden
+  # build crashes in createPointDataGrid); the static molten layers inside stay local.
+  set_target_properties(molten_vdb_plugin PROPERTIES OUTPUT_NAME molten_vdb PREFIX lib
+                        LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+  target_link_libraries(molten_vdb_plugin PRIVATE molten_io OpenVDB::openvdb fmt::fmt)
+  target_link_options(molten_vdb_plugin PRIVATE -Wl,--exclude-libs,ALL -Wl,--no-undefined)
+  molten_layer(molten_vdb SOURCES src/vdb/vdb_loader.cpp DEPS molten_io PRIVATE_DEPS fmt::fmt ${CMAKE_DL_LIBS})
+  target_compile_definitions(molten_vdb PRIVATE MOLTEN_VDB_PLUGIN_BUILD_PATH="$<TARGET_FILE:molten_vdb_plugin>")
+  add_dependencies(molten_vdb molten_vdb_plugin)
 else()
   molten_layer(molten_vdb SOURCES src/vdb/vdb_disabled.cpp DEPS molten_io PRIVATE_DEPS fmt::fmt)
 endif()

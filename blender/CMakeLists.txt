@@ -4,8 +4,12 @@ if(NOT TARGET molten_python)
   return()
 endif()
 set(MOLTEN_ADDON_ZIP ${PROJECT_BINARY_DIR}/molten_blender.zip)
+set(MOLTEN_ADDON_PLUGIN "none")  # the OpenVDB plug-in travels next to the module (src/vdb/vdb_plugin.h)
+if(TARGET molten_vdb_plugin)
+  set(MOLTEN_ADDON_PLUGIN $<TARGET_FILE:molten_vdb_plugin>)
+endif()
 add_custom_target(blender_addon ALL
-  COMMAND ${PROJECT_SOURCE_DIR}/scripts/package_blender_addon.sh $<TARGET_FILE:molten_python> ${MOLTEN_ADDON_ZIP}
+  COMMAND ${PROJECT_SOURCE_DIR}/scripts/package_blender_addon.sh $<TARGET_FILE:molten_python> ${MOLTEN_ADDON_ZIP} ${MOLTEN_ADDON_PLUGIN}
   # The thermal presets the add-on lists (and points the engine at) travel inside the zip.
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/zip_materials.py ${MOLTEN_ADDON_ZIP} ${PROJECT_SOURCE_DIR}/materials
   DEPENDS molten_python

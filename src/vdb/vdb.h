@@ -1,8 +1,10 @@
 #pragma once
 // The narrow door to OpenVDB: only src/vdb/vdb_mesh.cpp and src/vdb/vdb_points.cpp include it
-// (each costs ~1 GB and up to a minute and a half to compile). Particle level sets and their
-// meshes, and VDB point caches. In a build with MOLTEN_WITH_OPENVDB=OFF every function returns
-// an Error that says so (src/vdb/vdb_disabled.cpp).
+// (each costs ~1 GB and up to a minute and a half to compile), and they build the plug-in
+// libmolten_vdb.so, which these functions open on first use (vdb_loader.cpp, vdb_plugin.h).
+// Particle level sets and their meshes, and VDB point caches. Where the plug-in cannot be loaded,
+// or in a build with MOLTEN_WITH_OPENVDB=OFF (src/vdb/vdb_disabled.cpp), every function returns
+// an Error that says why.
 #include <array>
 #include <span>
 #include <string>
@@ -14,9 +16,10 @@
 
 namespace molten {
 
-/// True when this build has OpenVDB (CMake option MOLTEN_WITH_OPENVDB).
+/// True when this build has OpenVDB (CMake option MOLTEN_WITH_OPENVDB) and its plug-in loads.
 bool vdbAvailable();
-/// "FEATURE needs OpenVDB, but this molten was built with -DMOLTEN_WITH_OPENVDB=OFF ...".
+/// "FEATURE needs OpenVDB, but this molten was built with -DMOLTEN_WITH_OPENVDB=OFF ..." or, where
+/// the plug-in does not load, which paths were tried and why.
 std::string vdbUnavailableMessage(std::string_view feature);
 
 /// Particles -> narrow-band level set, as resolved by the caller (see pipeline/mesh_cache.h).

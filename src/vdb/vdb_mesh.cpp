@@ -11,7 +11,7 @@
 #include <openvdb/tools/VolumeToMesh.h>
 
 #include "io/atomic_file.h"
-#include "vdb/vdb.h"
+#include "vdb/vdb_plugin.h"
 
 namespace molten {
 namespace {
@@ -56,9 +56,7 @@ Status writeLevelSet(const openvdb::FloatGrid::Ptr& grid, const std::string& pat
 
 }  // namespace
 
-bool vdbAvailable() { return true; }
-
-std::string vdbUnavailableMessage(std::string_view feature) { return fmt::format("{} is available", feature); }
+namespace vdb_plugin {
 
 Result<SurfaceTriangles> meshParticleSurface(std::span<const std::array<float, 3>> centres, const LevelSetParams& p,
                                          const std::string& levelSetPath) {
@@ -88,4 +86,5 @@ Result<SurfaceTriangles> meshParticleSurface(std::span<const std::array<float, 3
   return mesh;
 }
 
+}  // namespace vdb_plugin
 }  // namespace molten

@@ -10,7 +10,7 @@
 #include <openvdb/points/PointCount.h>
 
 #include "io/atomic_file.h"
-#include "vdb/vdb.h"
+#include "vdb/vdb_plugin.h"
 
 namespace molten {
 namespace {
@@ -68,7 +68,7 @@ vp::PointDataGrid::Ptr buildGrid(const ParticleFrame& f) {
 
 }  // namespace
 
-Status writeVdbPoints(const std::string& path, const ParticleFrame& frame) {
+Status vdb_plugin::writeVdbPoints(const std::string& path, const ParticleFrame& frame) {
   if (!frame.column("x") || !frame.column("y") || !frame.column("z"))
     return Error{fmt::format("{}: a frame needs x, y and z columns", path)};
   openvdb::initialize();
@@ -190,7 +190,7 @@ Result<vp::PointDataGrid::Ptr> openPointGrid(const std::string& path) {
 
 }  // namespace
 
-Result<ParticleFrame> readVdbPoints(const std::string& path) {
+Result<ParticleFrame> vdb_plugin::readVdbPoints(const std::string& path) {
   openvdb::initialize();
   auto grid = openPointGrid(path);
   if (!grid) return grid.error();
