@@ -1,6 +1,7 @@
 // vdb.h over the plug-in libmolten_vdb.so (vdb_plugin.h), opened with dlopen on the first VDB call.
-// It is looked for in $MOLTEN_VDB_PLUGIN, next to the binary or module that holds this code, one
-// directory above it (tests/ and python/ of a build tree) and in the build tree it came from.
+// It is looked for at $MOLTEN_VDB_PLUGIN alone where that is set; else next to the binary or
+// module that holds this code, one directory above it (tests/ and python/ of a build tree) and in
+// the build tree it came from.
 #include <dlfcn.h>
 
 #include <algorithm>
@@ -23,7 +24,7 @@ struct Plugin {
 
 std::vector<std::string> candidates() {
   std::vector<std::string> paths;
-  if (const char* env = std::getenv("MOLTEN_VDB_PLUGIN"); env && *env) paths.emplace_back(env);
+  if (const char* env = std::getenv("MOLTEN_VDB_PLUGIN"); env && *env) return {env};
   Dl_info info{};
   if (dladdr(reinterpret_cast<const void*>(&candidates), &info) && info.dli_fname) {
     std::error_code ec;

@@ -23,8 +23,9 @@ def edited(change):
     return scene
 
 
-def expect_error(what, args, needles, out_dir):
-    run = subprocess.run([molten] + args, capture_output=True, text=True, timeout=120)
+def expect_error(what, args, needles, out_dir, env=None):
+    run = subprocess.run([molten] + args, capture_output=True, text=True, timeout=120,
+                         env=None if env is None else {**os.environ, **env})
     lines = [l for l in run.stderr.splitlines() if l.strip()]
     ok = (run.returncode != 0 and len(lines) == 1 and all(n in lines[0] for n in needles)
           and not os.path.exists(out_dir))
@@ -48,6 +49,13 @@ with tempfile.TemporaryDirectory() as tmp:
         text = json.dumps(edited(change)).replace("Infinity", "1e999")  # JSON has no inf literal
         open(path, "w").write(text)
         expect_error(what, ["run", path, "-o", out], [path] + needles, out)
+    # The OpenVDB plug-in (src/vdb/vdb_plugin.h) that cannot be found: the run stops before it starts.
+    vdb_path = os.path.join(tmp, "vdb.json")
+    json.dump(edited(lambda s: s.setdefault("output", {}).update(format="vdb")), open(vdb_path, "w"))
+    missing = os.path.join(tmp, "nowhere", "libmolten_vdb.so")
+    expect_error("VDB plug-in missing", ["run", vdb_path, "-o", out],
+                 [vdb_path, "output.format", "plug-in libmolten_vdb.so could not be loaded", missing + " (missing)"],
+                 out, env={"MOLTEN_VDB_PLUGIN": missing})
     nan_path = os.path.join(tmp, "nan.json")
     open(nan_path, "w").write(json.dumps(base, indent=2).replace('"radius": 0.1', '"radius": NaN'))
     expect_error("NaN literal", ["run", nan_path, "-o", out], [nan_path, "invalid JSON"], out)
