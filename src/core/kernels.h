@@ -18,13 +18,14 @@ struct CubicSplineKernel {
     else return 8.0 / (std::numbers::pi * h * h * h);
   }
   /// The spline at q = r / h < 1 with normalisation s, and its dW/dq: the pieces every caller
-  /// shares (a loop over pairs hoists s).
-  static double valueAt(double s, double q) {
-    if (q <= 0.5) return s * (6.0 * (q * q * q - q * q) + 1.0);
-    const double t = 1.0 - q;
-    return s * 2.0 * t * t * t;
+  /// shares (a loop over pairs hoists s). T is double or a GCC vector of doubles (the AVX2 pair
+  /// build): the same operations in the same order, so both give the same bits.
+  template <class T>
+  static T valueAt(T s, T q) {
+    return q <= 0.5 ? s * (6.0 * (q * q * q - q * q) + 1.0) : s * 2.0 * (1.0 - q) * (1.0 - q) * (1.0 - q);
   }
-  static double slopeAt(double s, double q) {
+  template <class T>
+  static T slopeAt(T s, T q) {
     return q <= 0.5 ? s * (18.0 * q * q - 12.0 * q) : -6.0 * s * (1.0 - q) * (1.0 - q);
   }
   double W(double r) const {

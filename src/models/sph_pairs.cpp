@@ -1,3 +1,6 @@
+// The spline's vector instantiations (core/kernels.h) are inlined into pairValuesAvx, so no vector
+// crosses a call whose ABI this note is about.
+#pragma GCC diagnostic ignored "-Wpsabi"
 #include "models/sph_pairs.h"
 
 #include <algorithm>
@@ -5,6 +8,7 @@
 
 #include "core/buffers.h"
 #include "core/parallel.h"
+#include "core/simd.h"
 
 namespace molten {
 
@@ -52,6 +56,42 @@ void PairBuilder<D>::withImages(std::span<const Vec<D>> a, std::span<const Vec<D
 }
 
 namespace {
+#if defined(__x86_64__) && defined(__GNUC__)
+#define MOLTEN_AVX2_PAIRS 1
+using V4 = double __attribute__((vector_size(32)));
+
+/// PairValues::compute for 3D, four candidates at a time with AVX (no FMA: the sums and products
+/// of the scalar loop, one by one, so every value has the same bits; sqrt and division are exact
+/// in both). Returns how many candidates it did (a multiple of 4); the scalar loop does the rest.
+__attribute__((target("avx2"))) std::size_t pairValuesAvx(const Vec<3>* points, std::uint32_t i,
+                                                          std::span<const std::uint32_t> list, double h, double s,
+                                                          double tiny, double* x, double* y, double* z, double* dWr,
+                                                          double* w) {
+  const Vec<3> xi = points[i];
+  const V4 hv = {h, h, h, h}, sv = {s, s, s, s}, zero = {0.0, 0.0, 0.0, 0.0};
+  std::size_t c = 0;
+  for (; c + 4 <= list.size(); c += 4) {
+    const Vec<3>& a = points[list[c]];
+    const Vec<3>& b = points[list[c + 1]];
+    const Vec<3>& e = points[list[c + 2]];
+    const Vec<3>& f = points[list[c + 3]];
+    const V4 dx = V4{xi[0], xi[0], xi[0], xi[0]} - V4{a[0], b[0], e[0], f[0]};
+    const V4 dy = V4{xi[1], xi[1], xi[1], xi[1]} - V4{a[1], b[1], e[1], f[1]};
+    const V4 dz = V4{xi[2], xi[2], xi[2], xi[2]} - V4{a[2], b[2], e[2], f[2]};
+    const V4 r = __builtin_ia32_sqrtpd256(dx * dx + dy * dy + dz * dz), q = r / hv;
+    const auto inside = q < 1.0;
+    const V4 slope = CubicSplineKernel<3>::slopeAt(sv, q) / (hv * r);
+    __builtin_memcpy(x + c, &dx, sizeof(V4));
+    __builtin_memcpy(y + c, &dy, sizeof(V4));
+    __builtin_memcpy(z + c, &dz, sizeof(V4));
+    const V4 d = (inside & (r >= tiny)) ? slope : zero, v = inside ? CubicSplineKernel<3>::valueAt(sv, q) : zero;
+    __builtin_memcpy(dWr + c, &d, sizeof(V4));
+    __builtin_memcpy(w + c, &v, sizeof(V4));
+  }
+  return c;
+}
+#endif
+
 /// The boundary samples within h of the fluid's bounding box (the others meet no fluid particle):
 /// a tank sampled whole holds several times the fluid's particles, most of them far from it.
 template <int D>
@@ -69,6 +109,38 @@ void nearBoundary(std::span<const Vec<D>> fluid, std::span<const Vec<D>> boundar
   }
 }
 }  // namespace
+
+/// x_ij, W'(r)/r and W of every candidate in one list (the grid's: all within h), before they are
+/// sorted into fluid and wall pairs.
+template <int D>
+struct PairValues {
+  std::array<std::vector<double>, D> x;
+  std::vector<double> dWr, w;
+
+  void compute(std::span<const Vec<D>> points, std::uint32_t i, std::span<const std::uint32_t> list, double h,
+               double s, double tiny) {
+    for (auto& c : x) c.resize(list.size());
+    dWr.resize(list.size());
+    w.resize(list.size());
+    std::size_t c = 0;
+#if defined(MOLTEN_AVX2_PAIRS)
+    if constexpr (D == 3)
+      if (simd::avx2()) c = pairValuesAvx(points.data(), i, list, h, s, tiny, x[0].data(), x[1].data(), x[2].data(),
+                                          dWr.data(), w.data());
+#endif
+    for (; c < list.size(); ++c) {
+      const Vec<D> d = points[i] - points[list[c]];
+      const double r = norm(d), q = r / h;
+      for (int k = 0; k < D; ++k) x[k][c] = d[k];
+      dWr[c] = 0.0;
+      w[c] = 0.0;
+      if (q < 1.0) {
+        if (r >= tiny) dWr[c] = CubicSplineKernel<D>::slopeAt(s, q) / (h * r);
+        w[c] = CubicSplineKernel<D>::valueAt(s, q);
+      }
+    }
+  }
+};
 
 template <int D>
 void PairBuilder<D>::build(std::span<const Vec<D>> fluid, std::span<const Vec<D>> boundary,
@@ -103,29 +175,25 @@ void PairBuilder<D>::build(std::span<const Vec<D>> fluid, std::span<const Vec<D>
   // as W.W and kernelDerivativeOverR, two divisions a pair fewer.
   const double s = W.normalisation(), tiny = 1e-12 * h, self = W.W(0.0);
   parallelFor(0, n, [&](std::size_t i) {
+    const std::span<const std::uint32_t> list = grid.neighbors(std::uint32_t(i));
+    thread_local PairValues<D> values;
+    values.compute(points, std::uint32_t(i), list, h, s, tiny);
     std::uint32_t k = out.offset[i];
     double sum = density ? fluidVolume[i] * self : 0.0;
-    auto put = [&](std::uint32_t m) {
+    auto put = [&](std::size_t c) {
       SphPair<D>& p = out.pair[k];
-      const Vec<D> x = points[i] - points[m];
-      const double r = norm(x), q = r / h;
-      for (int c = 0; c < D; ++c) p.x[c] = float(x[c]);
-      p.j = source[m];
-      double dWr = 0.0, w = 0.0;
-      if (q < 1.0) {
-        if (r >= tiny) dWr = CubicSplineKernel<D>::slopeAt(s, q) / (h * r);
-        w = CubicSplineKernel<D>::valueAt(s, q);
-      }
-      out.dWr[k] = float(dWr);
-      if (density) sum += (p.j < n ? fluidVolume[p.j] : boundaryVolume[p.j - n]) * w;
+      for (int d = 0; d < D; ++d) p.x[d] = float(values.x[d][c]);
+      p.j = source[list[c]];
+      out.dWr[k] = float(values.dWr[c]);
+      if (density) sum += (p.j < n ? fluidVolume[p.j] : boundaryVolume[p.j - n]) * values.w[c];
       ++k;
     };
     // Fluid neighbours (and their periodic images) first: the solver iterations run over these only.
-    for (std::uint32_t m : grid.neighbors(std::uint32_t(i)))
-      if (source[m] < n) put(m);
+    for (std::size_t c = 0; c < list.size(); ++c)
+      if (source[list[c]] < n) put(c);
     out.fluidEnd[i] = k;
-    for (std::uint32_t m : grid.neighbors(std::uint32_t(i)))
-      if (source[m] >= n) put(m);
+    for (std::size_t c = 0; c < list.size(); ++c)
+      if (source[list[c]] >= n) put(c);
     if (density) out.density[i] = sum;
   }, 512);
 }

@@ -4,10 +4,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <numeric>
 #include <vector>
 
 #include "../physics/sph_fixtures.h"
+#include "core/simd.h"
 #include "models/sph.h"
 
 namespace molten {
@@ -84,6 +86,33 @@ TEST(SphPressure, GaussSeidelForgetsAnExcessiveWarmStart) {
   // The minimum: the last pressure is the solution. With the halved warm start (the sweeps before,
   // increments >= 0) every solve rebuilt half of it: 4 sweeps.
   EXPECT_EQ(lastSweeps, 2);
+}
+
+// The AVX pair build (four candidates a vector, no FMA) gives the scalar build's bits: every x_ij,
+// W'(r)/r and the summed densities, on a jittered block (off the lattice) over a wall.
+TEST(SphPairs, AvxBuildHasTheBaselineBits) {
+  if (!simd::avx2()) GTEST_SKIP() << "this CPU has no AVX2: only the scalar build exists here";
+  RestingBlock block;
+  auto x = block.particles.positions();
+  for (std::size_t i = 0; i < x.size(); ++i)
+    for (int k = 0; k < 3; ++k) x[i][k] += 0.2 * RestingBlock::kSpacing * std::sin(1.7 * double(i) + 2.3 * k);
+  auto build = [&](bool avx) {
+    simd::allowAvx2(avx);
+    SphPairs<3> pairs;
+    PairBuilder<3> builder;
+    builder.build(block.particles.positions(), block.boundary.x, PeriodicBox<3>{}, block.W, pairs,
+                  block.scratch.volume, block.boundary.volume);
+    simd::allowAvx2(true);
+    return pairs;
+  };
+  const SphPairs<3> wide = build(true), base = build(false);
+  ASSERT_EQ(wide.size(), base.size());
+  ASSERT_GT(base.size(), 20 * x.size());
+  EXPECT_EQ(wide.offset, base.offset);
+  EXPECT_EQ(wide.fluidEnd, base.fluidEnd);
+  EXPECT_EQ(0, std::memcmp(wide.pair.data(), base.pair.data(), base.pair.size() * sizeof(SphPair<3>)));
+  EXPECT_EQ(0, std::memcmp(wide.dWr.data(), base.dWr.data(), base.dWr.size() * sizeof(float)));
+  EXPECT_EQ(wide.density, base.density);
 }
 
 }  // namespace
