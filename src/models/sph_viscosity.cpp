@@ -114,6 +114,44 @@ inline double morrisFactor(double fluidDistance, double wallDepth) {
   return 1.0 + (fluidDistance > 0.0 ? std::min(wallDepth / fluidDistance, kBetaMax) : kBetaMax);
 }
 
+/// w_ij = dt g_ij of fluid pair k of particle i, rounded to float as the CG stores it.
+template <int D>
+inline float fluidPairWeight(const SphPairs<D>& pairs, const SphScratch<D>& s, std::uint32_t i, std::uint32_t k,
+                             const Vec<D>& x, double Vi, double factor, double dt, double eps) {
+  const std::uint32_t j = pairs.j(k);
+  const double kernel = -double(pairs.dWr[k]) / (squaredNorm(x) + eps);
+  const double mu = 0.5 * (s.viscosity[i] + s.viscosity[j]);  // pair average
+  return float(dt * (factor * mu * Vi * (s.volume[j] / s.density[j]) * kernel));
+}
+
+#if defined(MOLTEN_AVX2_KERNELS)
+/// The fluid pairs of particle i in assembleViscosity with AVX2 + FMA: their weights, and
+/// sum_j w_ij x_ij x_ij^T added to block (row-major 3 x 3) as three row vectors. Returns the
+/// first wall pair, where the scalar loop goes on.
+__attribute__((target("avx2,fma"))) std::uint32_t fluidBlockAvx2(const SphPairs<3>& pairs, SphScratch<3>& s,
+                                                                 std::uint32_t i, double Vi, double factor, double dt,
+                                                                 double eps, double* block) {
+  __m256d row0 = _mm256_setzero_pd(), row1 = _mm256_setzero_pd(), row2 = _mm256_setzero_pd();
+  const std::uint32_t end = pairs.fluidEndOf(i);
+  for (std::uint32_t k = pairs.begin(i); k < end; ++k) {
+    const Vec<3> x = pairs.pair[k].xij();
+    const float w = fluidPairWeight<3>(pairs, s, i, k, x, Vi, factor, dt, eps);
+    s.viscousWeight[k] = w;
+    const __m256d wx = _mm256_mul_pd(_mm256_set1_pd(double(w)), pairVectorAvx2(pairs.pair[k]));
+    row0 = _mm256_fmadd_pd(_mm256_set1_pd(x[0]), wx, row0);
+    row1 = _mm256_fmadd_pd(_mm256_set1_pd(x[1]), wx, row1);
+    row2 = _mm256_fmadd_pd(_mm256_set1_pd(x[2]), wx, row2);
+  }
+  alignas(32) double rows[3][4];
+  _mm256_store_pd(rows[0], row0);
+  _mm256_store_pd(rows[1], row1);
+  _mm256_store_pd(rows[2], row2);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) block[3 * r + c] += rows[r][c];
+  return end;
+}
+#endif
+
 /// The CG pair weights w_ij = dt g_ij (single precision; the diagonal block sums the same rounded
 /// weights, so the fluid pairs still exchange equal and opposite forces), the right-hand side
 /// b = M v* + dt sum_b g_ib x_ib (x_ib . v_b) (into SphScratch::residual, which the CG turns into
@@ -139,18 +177,27 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
     Vec<D> rhs = vStar[i] * m[i];
     std::uint32_t distanceOf = ~std::uint32_t(0);  // the collider whose distance to x_i is cached
     double distance = 0.0;
-    for (std::uint32_t k = pairs.begin(std::uint32_t(i)); k < pairs.end(std::uint32_t(i)); ++k) {
+    double block[D * D] = {};
+    std::uint32_t k = pairs.begin(std::uint32_t(i));
+#if defined(MOLTEN_AVX2_KERNELS)
+    if constexpr (D == 3)
+      if (simd::avx2()) k = fluidBlockAvx2(pairs, s, std::uint32_t(i), Vi, factor, dt, eps, block);
+#endif
+    for (; k < pairs.end(std::uint32_t(i)); ++k) {
       const std::uint32_t j = pairs.j(k);
       const Vec<D> x = pairs.pair[k].xij();
+      if (!pairs.isBoundary(k)) {
+        s.viscousWeight[k] = fluidPairWeight<D>(pairs, s, std::uint32_t(i), k, x, Vi, factor, dt, eps);
+        outer.add(double(s.viscousWeight[k]), x);
+        continue;
+      }
       const double kernel = -double(pairs.dWr[k]) / (squaredNorm(x) + eps);
+      const std::uint32_t b = j - pairs.fluidCount;
       double g;
-      if (pairs.isBoundary(k) && boundary.frozen(j - pairs.fluidCount)) {
+      if (boundary.frozen(b)) {
         // A prescribed particle is a fluid neighbour held at its velocity (no slip, on the fluid's lattice).
-        const std::uint32_t b = j - pairs.fluidCount;
         g = factor * s.viscosity[i] * Vi * boundary.volume[b] * kernel;
-        rhs += x * (dt * g * dot(x, wallVelocity<D>(s, boundary, colliders, b)));
-      } else if (pairs.isBoundary(k)) {
-        const std::uint32_t b = j - pairs.fluidCount;
+      } else {
         const Collider<D>& wall = colliders[boundary.collider[b]];
         if (boundary.collider[b] != distanceOf) {
           distanceOf = boundary.collider[b];
@@ -158,19 +205,10 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
         }
         const double beta = morrisFactor(distance, boundary.depth[b]);
         g = factor * wall.friction * s.viscosity[i] * Vi * boundary.volume[b] * kernel * beta;
-        rhs += x * (dt * g * dot(x, wallVelocity<D>(s, boundary, colliders, b)));
-      } else {
-        const double mu = 0.5 * (s.viscosity[i] + s.viscosity[j]);  // pair average
-        g = factor * mu * Vi * (s.volume[j] / s.density[j]) * kernel;
       }
-      double w = dt * g;
-      if (!pairs.isBoundary(k)) {
-        s.viscousWeight[k] = float(w);
-        w = double(s.viscousWeight[k]);
-      }
-      outer.add(w, x);
+      rhs += x * (dt * g * dot(x, wallVelocity<D>(s, boundary, colliders, b)));
+      outer.add(dt * g, x);
     }
-    double block[D * D] = {};
     outer.addTo(block);
     for (int r = 0; r < D; ++r) block[r * D + r] += m[i];
     double inverse[D * D];

@@ -62,7 +62,7 @@ TEST(SphScenes, SameStateAtOneAndTwoThreads) {
   EXPECT_EQ(one2, two2);
 }
 
-// The AVX2 + FMA kernels (core/simd.h: the Gauss-Seidel sweep, the viscosity CG's product) against
+// The AVX2 + FMA kernels (core/simd.h: the Gauss-Seidel sweep, the viscosity assembly and CG product) against
 // the baseline SSE2 ones: the same solves up to rounding (FMA, the order of the pair sums). Over 4 frames of the 3D dam break the positions
 // differ by 1e-15 to 3e-13 m; the bound, 1e-9 m (2e-8 spacings), leaves room for rounding only.
 TEST(SphScenes, Avx2KernelsMatchTheBaseline) {
