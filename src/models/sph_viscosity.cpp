@@ -254,10 +254,10 @@ __attribute__((target("avx2,fma"), always_inline)) inline __m256d pairTermAvx2(c
   return _mm256_fmadd_pd(a, _mm256_mul_pd(dot, _mm256_set1_pd(double(w))), sum);
 }
 
-/// sum_{fluid j} w_ij x_ij (x_ij . x_j) of row i with AVX2 + FMA: x_ij and x_j one vector each,
-/// two accumulators for the FMA latency.
-__attribute__((target("avx2,fma"))) Vec<3> pairSumAvx2(const SphPairs<3>& pairs, const SphScratch<3>& s,
-                                                       const PaddedVec3* x, std::uint32_t i) {
+/// Row i of the product with AVX2 + FMA: y_i = A_ii x_i - sum_{fluid j} w_ij x_ij (x_ij . x_j),
+/// x_ij and x_j one vector each, two accumulators for the FMA latency. Returns x_i . y_i.
+__attribute__((target("avx2,fma"))) double productRowAvx2(const SphPairs<3>& pairs, const SphScratch<3>& s,
+                                                          const PaddedVec3* x, std::uint32_t i, Vec<3>& y) {
   const SphPair<3>* pp = pairs.pair.data();
   const float* w = s.viscousWeight.data();
   __m256d sum0 = _mm256_setzero_pd(), sum1 = _mm256_setzero_pd();
@@ -268,9 +268,19 @@ __attribute__((target("avx2,fma"))) Vec<3> pairSumAvx2(const SphPairs<3>& pairs,
     sum1 = pairTermAvx2(pp[k + 1], w[k + 1], x, sum1);
   }
   if (k < end) sum0 = pairTermAvx2(pp[k], w[k], x, sum0);
+  // A_ii x_i by columns of the packed block (xx yy zz xy xz yz).
+  const double* a = &s.diagonalBlock[i * kPacked<3>];
+  const __m256d xi = _mm256_load_pd(x[i].c);
+  __m256d diag = _mm256_mul_pd(_mm256_setr_pd(a[0], a[3], a[4], 0.0), _mm256_permute4x64_pd(xi, 0b00000000));
+  diag = _mm256_fmadd_pd(_mm256_setr_pd(a[3], a[1], a[5], 0.0), _mm256_permute4x64_pd(xi, 0b01010101), diag);
+  diag = _mm256_fmadd_pd(_mm256_setr_pd(a[4], a[5], a[2], 0.0), _mm256_permute4x64_pd(xi, 0b10101010), diag);
+  const __m256d yi = _mm256_sub_pd(diag, _mm256_add_pd(sum0, sum1));
   alignas(32) double out[4];
-  _mm256_store_pd(out, _mm256_add_pd(sum0, sum1));
-  return {out[0], out[1], out[2]};
+  _mm256_store_pd(out, yi);
+  y = {out[0], out[1], out[2]};
+  const __m256d p = _mm256_mul_pd(xi, yi);
+  const __m128d half = _mm_add_pd(_mm256_castpd256_pd128(p), _mm256_extractf128_pd(p, 1));
+  return _mm_cvtsd_f64(_mm_add_sd(half, _mm_unpackhi_pd(half, half)));
 }
 #endif
 
@@ -280,16 +290,12 @@ __attribute__((target("avx2,fma"))) Vec<3> pairSumAvx2(const SphPairs<3>& pairs,
 template <int D>
 double multiply(const SphPairs<D>& pairs, const SphScratch<D>& s, const Direction<D>& x, std::span<Vec<D>> y) {
   return parallelSum<double>(pairs.fluidCount, 0.0, [&](std::size_t i) {
-    const Vec<D> xi = x.get(i);
-    Vec<D> sum = applyBlock<D>(&s.diagonalBlock[i * kPacked<D>], xi);
 #if defined(MOLTEN_AVX2_KERNELS)
     if constexpr (D == 3)
-      if (x.padded) {
-        sum -= pairSumAvx2(pairs, s, x.padded, std::uint32_t(i));
-        y[i] = sum;
-        return dot(xi, sum);
-      }
+      if (x.padded) return productRowAvx2(pairs, s, x.padded, std::uint32_t(i), y[i]);
 #endif
+    const Vec<D> xi = x.get(i);
+    Vec<D> sum = applyBlock<D>(&s.diagonalBlock[i * kPacked<D>], xi);
     for (std::uint32_t k = pairs.begin(std::uint32_t(i)); k < pairs.fluidEndOf(std::uint32_t(i)); ++k) {
       const Vec<D> a = pairs.pair[k].xij();
       sum -= a * (double(s.viscousWeight[k]) * dot(a, x.plain[pairs.j(k)]));
