@@ -122,16 +122,15 @@ BENCHMARK(damBreak)
     ->Args({125, 2, 0, 3, 0, 0})->Args({125, 2, 0, 3, 1, 0})->Args({125, 2, 1, 3, 0, 0})->Args({125, 2, 2, 3, 0, 0})
     ->Unit(benchmark::kSecond)->Iterations(3)->UseRealTime();
 
-// The dam break matched to SPlisHSPlasH (scenes/benchmarks/sph_dam_break_matched.json) at `side`^3
-// particles (39: the scene's 59,319; 22: 10,648; 100: 1,000,000; 46 fills 45^3 = 91,125, the
-// last layer falling just outside the block; the spacing is 0.975 m / side), 1/200 s frames (one 0.005 s sub-step each at the scene's cap) after one frame
-// of release. Counters: seconds and nanoseconds per particle-step, iterations per sub-step, the
+// The dam break matched to SPlisHSPlasH (scenes/benchmarks/sph_dam_break_matched.json) with the
+// overrides, 1/200 s frames (one 0.005 s sub-step each at the scene's cap) after one frame of
+// release. Counters: seconds and nanoseconds per particle-step, iterations per sub-step, the
 // model's bytes per particle by structure (SphModel::memory) and the process's peak RSS.
-void matched(benchmark::State& state) {
-  const int side = int(state.range(0));
+void measureMatched(benchmark::State& state, std::vector<std::string> overrides) {
   molten::ThreadLimit limit(int(state.range(1)));
   const std::string path = std::string(MOLTEN_SOURCE_DIR) + "/scenes/benchmarks/sph_dam_break_matched.json";
-  auto scene = molten::loadScene(path, {"particle_spacing=" + std::to_string(0.975 / side), "time.fps=200"});
+  overrides.push_back("time.fps=200");
+  auto scene = molten::loadScene(path, overrides);
   if (!scene) {
     state.SkipWithError(scene.error().message.c_str());
     return;
@@ -169,8 +168,31 @@ void matched(benchmark::State& state) {
   state.counters["peak_rss_MB"] = double(usage.ru_maxrss) / 1024.0;
 }
 
+// At `side`^3 particles (39: the scene's 59,319; 22: 10,648; 100: 1,000,000; 46 fills 45^3 =
+// 91,125, the last layer falling just outside the block; the spacing is 0.975 m / side).
+void matched(benchmark::State& state) {
+  measureMatched(state, {"particle_spacing=" + std::to_string(0.975 / double(state.range(0)))});
+}
+
+// The same dam break at its own 0.025 m spacing with the block and the tank `percent`/100 times as
+// wide in x and y (41: 8,775 particles; 130: 97,500; 410: 985,959): the same depth and viscosity
+// number dt nu / h^2, so the viscosity CG needs the same iterations at every size and the cost per
+// particle-step shows how the passes grow (matched/side refines h instead, and every solve's
+// iterations grow with it). The pressure sweeps still grow with the block's width.
+void wide(benchmark::State& state) {
+  const double S = double(state.range(0)) / 100.0;
+  auto triple = [](double a, double b, double c) { return "[" + std::to_string(a) + "," + std::to_string(b) + "," + std::to_string(c) + "]"; };
+  measureMatched(state, {"emitters.0.max=" + triple(0.975 * S, 0.975 * S, 0.975),
+                         "colliders.0.size=" + triple(4.0 * S, 1.5 * S, 3.0),
+                         "colliders.0.center=" + triple(2.0 * S, 0.75 * S, 1.5)});
+}
+
 // One size per process run for a clean peak RSS (--benchmark_filter=matched/side:100/), 3 frames
 // (sub-steps) each.
+BENCHMARK(wide)
+    ->ArgNames({"percent", "threads"})
+    ->Args({41, 2})->Args({130, 2})->Args({410, 2})
+    ->Unit(benchmark::kSecond)->Iterations(3)->UseRealTime();
 BENCHMARK(matched)
     ->ArgNames({"side", "threads"})
     ->Args({22, 2})->Args({39, 1})->Args({39, 2})->Args({46, 2})->Args({100, 2})

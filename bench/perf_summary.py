@@ -6,7 +6,7 @@ break through the CLI (wall time per simulated second, peak memory, compression,
     python3 bench/perf_summary.py [--build build] [--quick]
 
 Speed figures need an idle machine (`uptime` is printed first and last); every ratio is taken
-within this one run. --quick skips the 1M and 3M rows (about 2 minutes instead of 8).
+within this one run. --quick skips the 1M and 3M rows (about 2 minutes instead of 9).
 """
 import argparse
 import json
@@ -87,6 +87,20 @@ def sph_rows(build, quick):
               f"{b['B_model']:,.0f} | {b['peak_rss_MB']:.1f} |")
 
 
+def sph_wide_rows(build, quick):
+    print("\n### SPH at its own spacing, block and tank widened (bench_sph `wide`, 2 threads, one process a row)\n")
+    print("| particles | s per sub-step | ns per particle-step | vs ~100k | CG / density its a sub-step | model B/particle | peak RSS MB |")
+    print("|---:|---:|---:|---:|---:|---:|---:|")
+    rows = []
+    for percent in [41, 130] + ([] if quick else [410]):
+        rows += list(bench_json(f"{build}/bench/bench_sph", f"wide/percent:{percent}/threads:2/", 1).values())
+    base = next(b for b in rows if "percent:130/" in b["run_name"])["ns_per_particle_step"]
+    for b in rows:
+        print(f"| {b['particles']:,.0f} | {b['s_per_sub_step']:.3f} | {b['ns_per_particle_step']:,.0f} | "
+              f"{b['ns_per_particle_step'] / base:.2f} | {b['cg_its']:.1f} / {b['pressure_its']:.1f} | "
+              f"{b['B_model']:,.0f} | {b['peak_rss_MB']:.1f} |")
+
+
 def cli_rows(build, quick):
     molten = f"{build}/molten"
     scene = f"{ROOT}/scenes/benchmarks/sph_dam_break_matched.json"
@@ -127,6 +141,7 @@ def main():
     print(f"load before: {uptime()}")
     clavet_rows(a.build, a.quick)
     sph_rows(a.build, a.quick)
+    sph_wide_rows(a.build, a.quick)
     cli_rows(a.build, a.quick)
     print(f"\nload after: {uptime()}")
 
