@@ -404,10 +404,12 @@ SolveResult solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, co
   assembleViscosity(p, pairs, boundary, colliders, s, solve.radius, solve.dt, std::span<const Vec<D>>(v));
   // Warm start (as SPlisHSPlasH's Weiler solver): v* plus the previous sub-step's viscous change.
   const bool warmStart = warm.size() == n;
-  if (warmStart) {
-    s.vStar.assign(v.begin(), v.end());
-    parallelFor(0, n, [&](std::size_t i) { v[i] += warm[i]; }, 4096);
-  }
+  if (warmStart)  // warm holds v* until the solve is done
+    parallelFor(0, n, [&](std::size_t i) {
+      const Vec<D> vStar = v[i];
+      v[i] += warm[i];
+      warm[i] = vStar;
+    }, 4096);
   s.product.resize(n); s.preconditioned.resize(n);
   auto& r = s.residual; auto& q = s.product; auto& z = s.preconditioned;
   Direction<D> d;
@@ -446,7 +448,7 @@ SolveResult solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, co
     residual = std::sqrt(dots.rr) / bNorm;
     ++it;
   }
-  if (warmStart) parallelFor(0, n, [&](std::size_t i) { warm[i] = v[i] - s.vStar[i]; }, 4096);
+  if (warmStart) parallelFor(0, n, [&](std::size_t i) { warm[i] = v[i] - warm[i]; }, 4096);
   return {it, residual};
 }
 
