@@ -282,6 +282,40 @@ __attribute__((target("avx2,fma"))) double productRowAvx2(const SphPairs<3>& pai
   const __m128d half = _mm_add_pd(_mm256_castpd256_pd128(p), _mm256_extractf128_pd(p, 1));
   return _mm_cvtsd_f64(_mm_add_sd(half, _mm_unpackhi_pd(half, half)));
 }
+
+/// Three doubles of a Vec<3> (24-byte stride) as one vector, w = 0, and back.
+__attribute__((target("avx2,fma"), always_inline)) inline __m256d loadVec3(const Vec<3>& a) {
+  return _mm256_maskload_pd(a.c, _mm256_set_epi64x(0, -1, -1, -1));
+}
+__attribute__((target("avx2,fma"), always_inline)) inline void storeVec3(Vec<3>& a, __m256d x) {
+  _mm256_maskstore_pd(a.c, _mm256_set_epi64x(0, -1, -1, -1), x);
+}
+
+/// The CG's update of particles [begin, end) with AVX2 + FMA: v += alpha d, r -= alpha q and
+/// z = P r (P: the packed float block inverses); adds r . z and r . r to dots[0], dots[1].
+__attribute__((target("avx2,fma"))) void updateAvx2(std::size_t begin, std::size_t end, double alpha, Vec<3>* v,
+                                                    const PaddedVec3* d, Vec<3>* r, const Vec<3>* q, Vec<3>* z,
+                                                    const float* inverse, double* dots) {
+  const __m256d a = _mm256_set1_pd(alpha);
+  __m256d rz = _mm256_setzero_pd(), rr = _mm256_setzero_pd();
+  for (std::size_t i = begin; i < end; ++i) {
+    storeVec3(v[i], _mm256_fmadd_pd(_mm256_load_pd(d[i].c), a, loadVec3(v[i])));
+    const __m256d ri = _mm256_fnmadd_pd(loadVec3(q[i]), a, loadVec3(r[i]));
+    storeVec3(r[i], ri);
+    const float* m = inverse + i * kPacked<3>;  // xx yy zz xy xz yz
+    __m256d zi = _mm256_mul_pd(_mm256_setr_pd(m[0], m[3], m[4], 0.0), _mm256_permute4x64_pd(ri, 0b00000000));
+    zi = _mm256_fmadd_pd(_mm256_setr_pd(m[3], m[1], m[5], 0.0), _mm256_permute4x64_pd(ri, 0b01010101), zi);
+    zi = _mm256_fmadd_pd(_mm256_setr_pd(m[4], m[5], m[2], 0.0), _mm256_permute4x64_pd(ri, 0b10101010), zi);
+    storeVec3(z[i], zi);
+    rz = _mm256_fmadd_pd(ri, zi, rz);
+    rr = _mm256_fmadd_pd(ri, ri, rr);
+  }
+  alignas(32) double sums[2][4];
+  _mm256_store_pd(sums[0], rz);
+  _mm256_store_pd(sums[1], rr);
+  dots[0] += (sums[0][0] + sums[0][1]) + sums[0][2];
+  dots[1] += (sums[1][0] + sums[1][1]) + sums[1][2];
+}
 #endif
 
 /// y = (M + dt L) x over fluid particles (boundary velocities live in the right-hand side):
@@ -433,15 +467,34 @@ SolveResult solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, co
   int it = 0;
   // Preconditioned CG; each iteration is three passes: q = A d (with d . q), the updates of v and r
   // (with r . z and r . r), and the new direction d = z + beta d.
+  struct Dots { double rz = 0.0, rr = 0.0; };
+  std::vector<Dots> partial;
   while (it < solve.maxIterations && residual > solve.tolerance && std::isfinite(residual)) {
     const double alpha = rz / multiply<D>(pairs, s, d, q);
-    struct Dots { double rz = 0.0, rr = 0.0; };
-    const Dots dots = parallelReduce(n, Dots{}, [&](std::size_t i) {
-      v[i] += d.get(i) * alpha;
-      r[i] -= q[i] * alpha;
-      precondition(i);
-      return Dots{dot(r[i], z[i]), dot(r[i], r[i])};
-    }, [](const Dots& a, const Dots& b) { return Dots{a.rz + b.rz, a.rr + b.rr}; });
+    const auto sum = [](const Dots& a, const Dots& b) { return Dots{a.rz + b.rz, a.rr + b.rr}; };
+    Dots dots;
+#if defined(MOLTEN_AVX2_KERNELS)
+    if constexpr (D == 3)
+      if (d.padded) {
+        // Runs of particles split independently of the thread count; their sums folded in order.
+        constexpr std::size_t kRun = 1024;
+        partial.assign((n + kRun - 1) / kRun, Dots{});
+        parallelFor(0, partial.size(), [&](std::size_t b) {
+          double out[2] = {0.0, 0.0};
+          updateAvx2(b * kRun, std::min(n, (b + 1) * kRun), alpha, v.data(), d.padded, r.data(), q.data(), z.data(),
+                     s.blockInverse.data(), out);
+          partial[b] = {out[0], out[1]};
+        }, 1);
+        for (const Dots& p : partial) dots = sum(dots, p);
+      }
+#endif
+    if (!d.padded)
+      dots = parallelReduce(n, Dots{}, [&](std::size_t i) {
+        v[i] += d.get(i) * alpha;
+        r[i] -= q[i] * alpha;
+        precondition(i);
+        return Dots{dot(r[i], z[i]), dot(r[i], r[i])};
+      }, sum);
     const double beta = dots.rz / rz;
     rz = dots.rz;
     parallelFor(0, n, [&](std::size_t i) { d.set(i, z[i] + d.get(i) * beta); }, 4096);
