@@ -359,6 +359,9 @@ void NeighborGrid<D>::buildLists(std::span<const Vec<D>> x, std::size_t listed, 
         if (split) listHigher_[i] = std::uint32_t(above);
       }
     }
+    // insert doubles the capacity as the chunk grows: give the overshoot back while it is this
+    // chunk's alone (kept, it would stay at its largest build after build).
+    if (out.capacity() > out.size() + out.size() / 4 + 1024) out.shrink_to_fit();
   }, 1);
   totalNeighbors_ = 0;
   for (std::size_t c = 0; c < chunks; ++c) totalNeighbors_ += chunkLists_[c].size();
