@@ -9,6 +9,7 @@
 #include "core/buffers.h"
 #include "core/parallel.h"
 #include "core/simd.h"
+#include "models/sph_simd.h"
 
 namespace molten {
 
@@ -56,8 +57,7 @@ void PairBuilder<D>::withImages(std::span<const Vec<D>> a, std::span<const Vec<D
 }
 
 namespace {
-#if defined(__x86_64__) && defined(__GNUC__)
-#define MOLTEN_AVX2_PAIRS 1
+#if defined(MOLTEN_AVX2_KERNELS)
 using V4 = double __attribute__((vector_size(32)));
 
 /// PairValues::compute for 3D, four candidates at a time with AVX (no FMA: the sums and products
@@ -123,7 +123,7 @@ struct PairValues {
     dWr.resize(list.size());
     w.resize(list.size());
     std::size_t c = 0;
-#if defined(MOLTEN_AVX2_PAIRS)
+#if defined(MOLTEN_AVX2_KERNELS)
     if constexpr (D == 3)
       if (simd::avx2()) c = pairValuesAvx(points.data(), i, list, h, s, tiny, x[0].data(), x[1].data(), x[2].data(),
                                           dWr.data(), w.data());

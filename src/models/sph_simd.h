@@ -8,7 +8,9 @@
 #define MOLTEN_AVX2_KERNELS 1
 #endif
 
-#include "models/sph.h"
+#include <vector>
+
+#include "models/sph_pairs.h"
 
 namespace molten {
 

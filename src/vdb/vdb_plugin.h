@@ -1,7 +1,7 @@
 #pragma once
 // The VDB plug-in's side of vdb.h: libmolten_vdb.so holds the two OpenVDB translation units and
 // is loaded on first use (vdb_loader.cpp), so a process that never meshes or writes VDB does not
-// map OpenVDB (about 27 MB of resident pages from its relocations alone).
+// map OpenVDB, whose relocations alone leave much of it resident (docs/meshing.md).
 #include <array>
 #include <span>
 #include <string>
