@@ -149,6 +149,10 @@ void measureMatched(benchmark::State& state, std::vector<std::string> overrides)
   state.counters["pressure_its"] = double(pressure) / double(subSteps);
   state.counters["divergence_its"] = double(divergence) / double(subSteps);
   state.counters["cg_its"] = double(viscosity) / double(subSteps);
+  // The run's peak, before the copy below adds a second model.
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  state.counters["peak_rss_MB"] = double(usage.ru_maxrss) / 1024.0;
   // A model of its own on a copy of the state, for its byte counts.
   molten::ParticleSet<3> particles = sim.particles();
   molten::SphModel<3> model(std::get<molten::SphSettings>(scene.value().model));
@@ -163,9 +167,6 @@ void measureMatched(benchmark::State& state, std::vector<std::string> overrides)
   state.counters["B_warm"] = double(m.warm) / n;
   state.counters["B_model"] = double(m.total()) / n;
   state.counters["boundary_samples"] = double(model.boundary().x.size());
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
-  state.counters["peak_rss_MB"] = double(usage.ru_maxrss) / 1024.0;
 }
 
 // At `side`^3 particles (39: the scene's 59,319; 22: 10,648; 100: 1,000,000; 46 fills 45^3 =

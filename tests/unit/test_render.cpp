@@ -69,7 +69,10 @@ PreviewSettings frontView(int width, int height) {
 }
 
 Image render(const std::vector<Particle>& ps, const PreviewSettings& s, int dimension = 3) {
-  auto image = renderPreview(makeFrame(ps), s, PreviewContext{dimension, 0.04, std::nullopt, nullptr});
+  PreviewContext context;
+  context.dimension = dimension;
+  context.particleSpacing = 0.04;
+  auto image = renderPreview(makeFrame(ps), s, context);
   EXPECT_TRUE(image.ok()) << (image.ok() ? "" : image.error().message);
   return image.ok() ? image.value() : Image{};
 }

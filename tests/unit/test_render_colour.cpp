@@ -60,7 +60,9 @@ TEST(RenderColour, TemperatureBrightnessRisesAndFadesToCrust) {
   for (double t = 300.0; t <= 2000.0; t += 5.0) {
     const double y = luminance(map(t));
     EXPECT_GE(y, previous) << "luminance falls at " << t << " K";
-    if (t > kDraperPoint + 5.0) EXPECT_GT(y, previous) << "flat at " << t << " K";
+    if (t > kDraperPoint + 5.0) {
+      EXPECT_GT(y, previous) << "flat at " << t << " K";
+    }
     previous = y;
   }
   const Rgb crust = map(700.0);

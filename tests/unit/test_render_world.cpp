@@ -35,8 +35,18 @@ PreviewSettings view(const Vec3& eye, const Vec3& target, int width = 320, int h
   return s;
 }
 
+/// A preview context with its framing and world (the other fields at their defaults).
+PreviewContext framed(int dimension, double spacing, const Bounds& framing, const WorldFrame* world) {
+  PreviewContext context;
+  context.dimension = dimension;
+  context.particleSpacing = spacing;
+  context.framing = framing;
+  context.world = world;
+  return context;
+}
+
 Image render(const std::vector<Vec3>& xs, const PreviewSettings& s, const WorldFrame* world, int dimension = 3) {
-  PreviewContext context{dimension, 0.06, Bounds{Vec3{{-1.0, -1.0, -0.2}}, Vec3{{1.0, 1.0, 0.6}}}, world};
+  PreviewContext context = framed(dimension, 0.06, Bounds{Vec3{{-1.0, -1.0, -0.2}}, Vec3{{1.0, 1.0, 0.6}}}, world);
   auto image = renderPreview(particles(xs), s, context);
   EXPECT_TRUE(image.ok()) << (image.ok() ? "" : image.error().message);
   return image.ok() ? image.value() : Image{};
@@ -210,7 +220,7 @@ TEST(RenderWorld, TwoDimensionalCollidersAreOutlined) {
   s.width = 200;
   s.height = 200;
   s.range = ValueRange{0.0, 1.0};
-  PreviewContext context{2, 0.05, Bounds{Vec3{{-1.0, -1.0, 0.0}}, Vec3{{1.0, 1.0, 0.0}}}, &posed};
+  PreviewContext context = framed(2, 0.05, Bounds{Vec3{{-1.0, -1.0, 0.0}}, Vec3{{1.0, 1.0, 0.0}}}, &posed);
   auto img = renderPreview(particles({Vec3{{0.0, 0.5, 0.0}}}), s, context);
   ASSERT_TRUE(img.ok()) << img.error().message;
   // The framing is square and centred on y = 0: the line covers the two middle rows (1.5 px wide).
@@ -245,7 +255,7 @@ TEST(RenderWorld, StillCollidersAreDrawnOnceAndMovingOnesEveryFrame) {
   const WorldFrame posed = world.at(0.0);
   const PreviewSettings s = view(Vec3{{1.0, -3.0, 2.0}}, Vec3{});
   BackdropCache cache;
-  PreviewContext cached{3, 0.06, Bounds{Vec3{{-1.0, -1.0, -0.2}}, Vec3{{1.0, 1.0, 0.6}}}, &posed};
+  PreviewContext cached = framed(3, 0.06, Bounds{Vec3{{-1.0, -1.0, -0.2}}, Vec3{{1.0, 1.0, 0.6}}}, &posed);
   cached.backdrop = &cache;
   const std::vector<Vec3> a = {Vec3{{0.0, 0.0, 0.6}}}, b = {Vec3{{0.2, 0.1, 0.6}}};
   // Byte for byte what each frame draws alone.
