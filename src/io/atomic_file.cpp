@@ -73,7 +73,8 @@ Result<std::string> readFileBytes(const std::string& path, std::size_t maxBytes)
   if (!in) return Error{fmt::format("{}: cannot open file for reading", path)};
   const std::streamoff end = in.tellg();
   if (end >= 0 && std::size_t(end) > maxBytes)
-    return Error{fmt::format("{}: {} bytes is larger than the limit of {} bytes", path, end, maxBytes)};
+    return Error{fmt::format("{}: the file is {} bytes, over the limit of {:.0f} MiB", path, end,
+                             double(maxBytes) / (1024.0 * 1024.0))};
   in.seekg(0);
   std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) return Error{fmt::format("{}: read failed", path)};

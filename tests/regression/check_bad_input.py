@@ -56,6 +56,11 @@ with tempfile.TemporaryDirectory() as tmp:
     expect_error("VDB plug-in missing", ["run", vdb_path, "-o", out],
                  [vdb_path, "output.format", "plug-in libmolten_vdb.so could not be loaded", missing + " (missing)"],
                  out, env={"MOLTEN_VDB_PLUGIN": missing})
+    big = os.path.join(tmp, "big.json")  # over strict_json's 64 MiB: refused before it is parsed
+    with open(big, "w") as f:
+        f.write(" " * (64 * 1024 * 1024 + 1))
+    expect_error("oversized scene", ["run", big, "-o", out], [big, "67108865 bytes", "limit of 64 MiB"], out)
+    os.remove(big)
     nan_path = os.path.join(tmp, "nan.json")
     open(nan_path, "w").write(json.dumps(base, indent=2).replace('"radius": 0.1', '"radius": NaN'))
     expect_error("NaN literal", ["run", nan_path, "-o", out], [nan_path, "invalid JSON"], out)
