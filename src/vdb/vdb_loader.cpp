@@ -1,7 +1,7 @@
 // vdb.h over the plug-in libmolten_vdb.so (vdb_plugin.h), opened with dlopen on the first VDB call.
 // It is looked for at $MOLTEN_VDB_PLUGIN alone where that is set; else next to the binary or
-// module that holds this code, one directory above it (tests/ and python/ of a build tree) and in
-// the build tree it came from.
+// module that holds this code and next to the running executable, one directory above each
+// (tests/ and python/ of a build tree), and in the build tree it came from.
 #include <dlfcn.h>
 
 #include <algorithm>
@@ -25,14 +25,19 @@ struct Plugin {
 std::vector<std::string> candidates() {
   std::vector<std::string> paths;
   if (const char* env = std::getenv("MOLTEN_VDB_PLUGIN"); env && *env) return {env};
+  // The binary or module that holds this code: dladdr names a shared object by its path, but the
+  // main program by its argv[0] (no directory when found on PATH), so /proc/self/exe as well.
+  std::vector<std::filesystem::path> images;
   Dl_info info{};
-  if (dladdr(reinterpret_cast<const void*>(&candidates), &info) && info.dli_fname) {
-    std::error_code ec;
-    const std::filesystem::path self = std::filesystem::weakly_canonical(info.dli_fname, ec);
-    if (!ec) {
-      paths.push_back((self.parent_path() / "libmolten_vdb.so").string());
-      paths.push_back((self.parent_path().parent_path() / "libmolten_vdb.so").string());
-    }
+  if (dladdr(reinterpret_cast<const void*>(&candidates), &info) && info.dli_fname && info.dli_fname[0] == '/')
+    images.emplace_back(info.dli_fname);
+  std::error_code ec;
+  if (auto exe = std::filesystem::read_symlink("/proc/self/exe", ec); !ec) images.push_back(exe);
+  for (const std::filesystem::path& image : images) {
+    const std::filesystem::path self = std::filesystem::weakly_canonical(image, ec);
+    if (ec) continue;
+    paths.push_back((self.parent_path() / "libmolten_vdb.so").string());
+    paths.push_back((self.parent_path().parent_path() / "libmolten_vdb.so").string());
   }
 #ifdef MOLTEN_VDB_PLUGIN_BUILD_PATH
   paths.emplace_back(MOLTEN_VDB_PLUGIN_BUILD_PATH);
