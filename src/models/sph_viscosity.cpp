@@ -254,6 +254,15 @@ __attribute__((target("avx2,fma"), always_inline)) inline __m256d pairTermAvx2(c
   return _mm256_fmadd_pd(a, _mm256_mul_pd(dot, _mm256_set1_pd(double(w))), sum);
 }
 
+/// applyBlock with AVX2 + FMA: a packed symmetric 3 x 3 block (xx yy zz xy xz yz, double or
+/// float) times x, column by column; w stays 0.
+template <class T>
+__attribute__((target("avx2,fma"), always_inline)) inline __m256d applyBlockAvx2(const T* m, __m256d x) {
+  __m256d y = _mm256_mul_pd(_mm256_setr_pd(m[0], m[3], m[4], 0.0), _mm256_permute4x64_pd(x, 0b00000000));
+  y = _mm256_fmadd_pd(_mm256_setr_pd(m[3], m[1], m[5], 0.0), _mm256_permute4x64_pd(x, 0b01010101), y);
+  return _mm256_fmadd_pd(_mm256_setr_pd(m[4], m[5], m[2], 0.0), _mm256_permute4x64_pd(x, 0b10101010), y);
+}
+
 /// Row i of the product with AVX2 + FMA: y_i = A_ii x_i - sum_{fluid j} w_ij x_ij (x_ij . x_j),
 /// x_ij and x_j one vector each, two accumulators for the FMA latency. Returns x_i . y_i.
 __attribute__((target("avx2,fma"))) double productRowAvx2(const SphPairs<3>& pairs, const SphScratch<3>& s,
@@ -268,13 +277,8 @@ __attribute__((target("avx2,fma"))) double productRowAvx2(const SphPairs<3>& pai
     sum1 = pairTermAvx2(pp[k + 1], w[k + 1], x, sum1);
   }
   if (k < end) sum0 = pairTermAvx2(pp[k], w[k], x, sum0);
-  // A_ii x_i by columns of the packed block (xx yy zz xy xz yz).
-  const double* a = &s.diagonalBlock[i * kPacked<3>];
   const __m256d xi = _mm256_load_pd(x[i].c);
-  __m256d diag = _mm256_mul_pd(_mm256_setr_pd(a[0], a[3], a[4], 0.0), _mm256_permute4x64_pd(xi, 0b00000000));
-  diag = _mm256_fmadd_pd(_mm256_setr_pd(a[3], a[1], a[5], 0.0), _mm256_permute4x64_pd(xi, 0b01010101), diag);
-  diag = _mm256_fmadd_pd(_mm256_setr_pd(a[4], a[5], a[2], 0.0), _mm256_permute4x64_pd(xi, 0b10101010), diag);
-  const __m256d yi = _mm256_sub_pd(diag, _mm256_add_pd(sum0, sum1));
+  const __m256d yi = _mm256_sub_pd(applyBlockAvx2(&s.diagonalBlock[i * kPacked<3>], xi), _mm256_add_pd(sum0, sum1));
   alignas(32) double out[4];
   _mm256_store_pd(out, yi);
   y = {out[0], out[1], out[2]};
@@ -302,10 +306,7 @@ __attribute__((target("avx2,fma"))) void updateAvx2(std::size_t begin, std::size
     storeVec3(v[i], _mm256_fmadd_pd(_mm256_load_pd(d[i].c), a, loadVec3(v[i])));
     const __m256d ri = _mm256_fnmadd_pd(loadVec3(q[i]), a, loadVec3(r[i]));
     storeVec3(r[i], ri);
-    const float* m = inverse + i * kPacked<3>;  // xx yy zz xy xz yz
-    __m256d zi = _mm256_mul_pd(_mm256_setr_pd(m[0], m[3], m[4], 0.0), _mm256_permute4x64_pd(ri, 0b00000000));
-    zi = _mm256_fmadd_pd(_mm256_setr_pd(m[3], m[1], m[5], 0.0), _mm256_permute4x64_pd(ri, 0b01010101), zi);
-    zi = _mm256_fmadd_pd(_mm256_setr_pd(m[4], m[5], m[2], 0.0), _mm256_permute4x64_pd(ri, 0b10101010), zi);
+    const __m256d zi = applyBlockAvx2(inverse + i * kPacked<3>, ri);
     storeVec3(z[i], zi);
     rz = _mm256_fmadd_pd(ri, zi, rz);
     rr = _mm256_fmadd_pd(ri, ri, rr);
