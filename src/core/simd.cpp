@@ -14,27 +14,24 @@ bool environmentAllows() {
 }
 std::atomic<bool> allowed{environmentAllows()};
 
-bool cpuHasAvx2() {
+/// What the CPU reports, probed once (__builtin_cpu_supports takes only literal feature names).
+struct CpuFeatures {
+  bool avx2 = false;    ///< AVX2 and FMA
+  bool avx512 = false;  ///< AVX-512F and VL
+};
+const CpuFeatures& cpu() {
 #if (defined(__x86_64__) || defined(__i386__)) && defined(__GNUC__)
-  static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  return has;
+  static const CpuFeatures features{__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"),
+                                    __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl")};
 #else
-  return false;
+  static const CpuFeatures features;
 #endif
-}
-
-bool cpuHasAvx512() {
-#if (defined(__x86_64__) || defined(__i386__)) && defined(__GNUC__)
-  static const bool has = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl");
-  return has;
-#else
-  return false;
-#endif
+  return features;
 }
 }  // namespace
 
-bool avx512() { return avx2() && cpuHasAvx512(); }
-bool avx2() { return allowed.load(std::memory_order_relaxed) && cpuHasAvx2(); }
+bool avx512() { return avx2() && cpu().avx512; }
+bool avx2() { return allowed.load(std::memory_order_relaxed) && cpu().avx2; }
 void allowAvx2(bool value) { allowed.store(value, std::memory_order_relaxed); }
 
 }  // namespace molten::simd
