@@ -118,14 +118,14 @@ struct PairValues {
   std::vector<double> dWr, w;
 
   void compute(std::span<const Vec<D>> points, std::uint32_t i, std::span<const std::uint32_t> list, double h,
-               double s, double tiny) {
+               double s, double tiny, [[maybe_unused]] bool wide) {
     for (auto& c : x) c.resize(list.size());
     dWr.resize(list.size());
     w.resize(list.size());
     std::size_t c = 0;
 #if defined(MOLTEN_AVX2_KERNELS)
     if constexpr (D == 3)
-      if (simd::avx2()) c = pairValuesAvx(points.data(), i, list, h, s, tiny, x[0].data(), x[1].data(), x[2].data(),
+      if (wide) c = pairValuesAvx(points.data(), i, list, h, s, tiny, x[0].data(), x[1].data(), x[2].data(),
                                           dWr.data(), w.data());
 #endif
     for (; c < list.size(); ++c) {
@@ -174,10 +174,11 @@ void PairBuilder<D>::build(std::span<const Vec<D>> fluid, std::span<const Vec<D>
   // The kernel's normalisation once, not per pair, and q once for W and W'(r)/r: the same values
   // as W.W and kernelDerivativeOverR, two divisions a pair fewer.
   const double s = W.normalisation(), tiny = 1e-12 * h, self = W.W(0.0);
+  const bool wide = D == 3 && simd::avx2();  // the AVX pair values
   parallelFor(0, n, [&](std::size_t i) {
     const std::span<const std::uint32_t> list = grid.neighbors(std::uint32_t(i));
     thread_local PairValues<D> values;
-    values.compute(points, std::uint32_t(i), list, h, s, tiny);
+    values.compute(points, std::uint32_t(i), list, h, s, tiny, wide);
     std::uint32_t k = out.offset[i];
     double sum = density ? fluidVolume[i] * self : 0.0;
     auto put = [&](std::size_t c) {

@@ -304,10 +304,9 @@ __attribute__((target("avx2,fma"))) double relaxBlockAvx2(bool divergence, const
       const __m256d dv = _mm256_mul_pd(_mm256_set1_pd(double(dWr[k])), _mm256_sub_pd(vi, _mm256_load_pd(v[pp[k].j].c)));
       sum = _mm256_fmadd_pd(pairVectorAvx2(pp[k]), dv, sum);
     }
-    const __m128d half = _mm_add_pd(_mm256_castpd256_pd128(sum), _mm256_extractf128_pd(sum, 1));
     const Vec<3>& G = s.boundaryGradient[i];
     const double V = s.volume[i];
-    const double rate = V * _mm_cvtsd_f64(_mm_add_sd(half, _mm_unpackhi_pd(half, half))) +
+    const double rate = V * horizontalSumAvx2(sum) +
                         (v[i].c[0] * G[0] + v[i].c[1] * G[1] + v[i].c[2] * G[2]) - s.boundaryRate[i];
     const double r = signedResidual(divergence, s.density[i], rate, dt);
     total += std::max(r, 0.0);

@@ -32,6 +32,12 @@ __attribute__((target("avx2,fma"), always_inline)) inline __m256d pairVectorAvx2
   static_assert(sizeof(SphPair<3>) == 16 && offsetof(SphPair<3>, x) == 0);
   return _mm256_cvtps_pd(_mm_blend_ps(_mm_loadu_ps(q.x.data()), _mm_setzero_ps(), 0b1000));
 }
+
+/// x + y + z of a padded vector (w = 0 is added too).
+__attribute__((target("avx2,fma"), always_inline)) inline double horizontalSumAvx2(__m256d v) {
+  const __m128d half = _mm_add_pd(_mm256_castpd256_pd128(v), _mm256_extractf128_pd(v, 1));
+  return _mm_cvtsd_f64(_mm_add_sd(half, _mm_unpackhi_pd(half, half)));
+}
 #endif
 
 }  // namespace molten

@@ -165,6 +165,7 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
   const auto m = p.masses();
   const auto xi = p.positions();
   const double eps = 0.01 * h * h, factor = 2.0 * (D + 2) * s.laplacianCalibration;
+  [[maybe_unused]] const bool wide = D == 3 && simd::avx2();  // the AVX2 kernel for the fluid pairs
   resizeForOverwrite(s.viscousWeight, pairs.size());
   s.diagonalBlock.resize(n * kPacked<D>);
   s.blockInverse.resize(n * kPacked<D>);
@@ -181,7 +182,7 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
     std::uint32_t k = pairs.begin(std::uint32_t(i));
 #if defined(MOLTEN_AVX2_KERNELS)
     if constexpr (D == 3)
-      if (simd::avx2()) k = fluidBlockAvx2(pairs, s, std::uint32_t(i), Vi, factor, dt, eps, block);
+      if (wide) k = fluidBlockAvx2(pairs, s, std::uint32_t(i), Vi, factor, dt, eps, block);
 #endif
     for (; k < pairs.end(std::uint32_t(i)); ++k) {
       const std::uint32_t j = pairs.j(k);
@@ -282,9 +283,7 @@ __attribute__((target("avx2,fma"))) double productRowAvx2(const SphPairs<3>& pai
   alignas(32) double out[4];
   _mm256_store_pd(out, yi);
   y = {out[0], out[1], out[2]};
-  const __m256d p = _mm256_mul_pd(xi, yi);
-  const __m128d half = _mm_add_pd(_mm256_castpd256_pd128(p), _mm256_extractf128_pd(p, 1));
-  return _mm_cvtsd_f64(_mm_add_sd(half, _mm_unpackhi_pd(half, half)));
+  return horizontalSumAvx2(_mm256_mul_pd(xi, yi));
 }
 
 /// Three doubles of a Vec<3> (24-byte stride) as one vector, w = 0, and back.
