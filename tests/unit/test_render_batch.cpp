@@ -141,7 +141,7 @@ TEST(RenderBatch, RenderKeepsItsFramesUnlessForcedOrTheirCacheFrameChanged) {
 }
 
 TEST(RenderBatch, MeshKeepsItsFramesUnlessForced) {
-  if (!vdbAvailable()) GTEST_SKIP() << "built without OpenVDB: molten mesh does not exist";
+  if (!vdbAvailable()) GTEST_SKIP() << vdbUnavailableMessage("molten mesh");  // an OFF build, or no plug-in
   const fs::path dir = ballCache(2);
   MeshOptions o;
   o.cache = dir.string();
