@@ -197,10 +197,10 @@ void NeighborGrid<D>::build(std::span<const Vec<D>> x, double radius, std::size_
   if (listed > 0) buildLists(x, std::min(listed, x.size()), order);
   else {
     chunkLists_.assign(1, {});
-    listStart_.assign(x.size(), 0);
-    listChunk_.assign(x.size(), 0);
-    listCount_.assign(x.size(), 0);
-    listHigher_.clear();
+    listStart_ = {};
+    listChunk_ = {};
+    listCount_ = {};
+    listHigher_ = {};
     totalNeighbors_ = 0;
   }
 }

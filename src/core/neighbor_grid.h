@@ -36,7 +36,9 @@ class NeighborGrid {
   void build(std::span<const Vec<D>> x, double radius, std::size_t listed = kAllPoints,
              ListOrder order = ListOrder::Candidates);
 
+  /// Empty for a point without a list (a binning-only build keeps no per-point list arrays).
   std::span<const std::uint32_t> neighbors(std::uint32_t i) const {
+    if (i >= listCount_.size()) return {};
     return {chunkLists_[listChunk_[i]].data() + listStart_[i], listCount_[i]};
   }
   /// The neighbours j > i, in list order (built with ListOrder::HigherFirst only).

@@ -50,6 +50,20 @@ TEST(NeighborGrid, CellBorderPoints2D) { expectBruteForce<2>(randomPoints<2>(250
 TEST(NeighborGrid, ListsForTheFirstPointsOnly3D) { expectBruteForce<3>(randomPoints<3>(3000, 1.0, 5, 0.0), 0.15, 1200); }
 TEST(NeighborGrid, ListsForTheFirstPointsOnly2D) { expectBruteForce<2>(randomPoints<2>(3000, 1.0, 6, 0.0), 0.08, 1200); }
 
+// A binning-only build (the spatial sort's) keeps no per-point list arrays, and every list is empty;
+// a later build with lists has them again.
+TEST(NeighborGrid, BinningOnlyBuildHasEmptyLists) {
+  const auto x = randomPoints<3>(2000, 1.0, 11, 0.0);
+  NeighborGrid<3> grid;
+  grid.build(x, 0.15);
+  ASSERT_GT(grid.totalNeighbors(), x.size());
+  grid.build(x, 0.15, 0);
+  EXPECT_EQ(grid.totalNeighbors(), 0u);
+  for (std::uint32_t i = 0; i < x.size(); ++i) ASSERT_TRUE(grid.neighbors(i).empty()) << "particle " << i;
+  EXPECT_EQ(grid.sortedOrder().size(), x.size());
+  expectBruteForce<3>(x, 0.15);
+}
+
 /// HigherFirst lists are the candidate-order lists stably partitioned into j > i, then j < i, and
 /// neighborsAbove is their first part (Clavet's viscosity reads pairs in the order it always did).
 template <int D>
