@@ -334,8 +334,7 @@ SphMemory SphModel<D>::memory() const {
   m.pairScratch = bytesOf(s.viscousWeight);
   m.scratch = bytesOf(s.density, s.volume, s.pressureDenominator, s.paddedVelocity, s.boundaryGradient,
                       s.boundaryRate, s.kappa, s.kappaSum, s.pressureSum, s.blockError, s.boundaryVelocity,
-                      s.viscosity, s.diagonalBlock, s.blockInverse, s.residual, s.direction, s.product,
-                      s.preconditioned);
+                      s.viscosity, s.diagonalBlock, s.blockInverse, s.residual, s.direction, s.product);
   // The grid: a neighbour per pair, and per point its cell, sorted slot and list start, chunk, count.
   m.builder = bytesOf(builder_.points, builder_.source) + builder_.grid.totalNeighbors() * sizeof(std::uint32_t) +
               builder_.points.size() * 5 * sizeof(std::uint32_t);

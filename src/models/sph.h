@@ -114,7 +114,7 @@ struct SphScratch {
   std::vector<float> viscousWeight;  ///< per fluid pair: dt g_ij (Weiler's pair weight times dt)
   std::vector<double> diagonalBlock; ///< D x D diagonal block of M + dt L per particle, symmetric: D(D+1)/2 entries
   std::vector<float> blockInverse;   ///< its inverse (the preconditioner), the same packing
-  std::vector<Vec<D>> residual, direction, product, preconditioned;  ///< residual: b first
+  std::vector<Vec<D>> residual, direction, product;  ///< the CG's vectors (residual: b first)
 };
 
 /// Bytes the model holds, by structure (vector capacities; the pair builder's grid: its neighbour

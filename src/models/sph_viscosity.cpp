@@ -294,10 +294,11 @@ __attribute__((target("avx2,fma"), always_inline)) inline void storeVec3(Vec<3>&
   _mm256_maskstore_pd(a.c, _mm256_set_epi64x(0, -1, -1, -1), x);
 }
 
-/// The CG's update of particles [begin, end) with AVX2 + FMA: v += alpha d, r -= alpha q and
-/// z = P r (P: the packed float block inverses); adds r . z and r . r to dots[0], dots[1].
+/// The CG's update of particles [begin, end) with AVX2 + FMA: v += alpha d, r -= alpha q; adds
+/// r . z and r . r to dots[0], dots[1], z = P r (P: the packed float block inverses) not stored:
+/// directionAvx2 computes it again.
 __attribute__((target("avx2,fma"))) void updateAvx2(std::size_t begin, std::size_t end, double alpha, Vec<3>* v,
-                                                    const PaddedVec3* d, Vec<3>* r, const Vec<3>* q, Vec<3>* z,
+                                                    const PaddedVec3* d, Vec<3>* r, const Vec<3>* q,
                                                     const float* inverse, double* dots) {
   const __m256d a = _mm256_set1_pd(alpha);
   __m256d rz = _mm256_setzero_pd(), rr = _mm256_setzero_pd();
@@ -306,7 +307,6 @@ __attribute__((target("avx2,fma"))) void updateAvx2(std::size_t begin, std::size
     const __m256d ri = _mm256_fnmadd_pd(loadVec3(q[i]), a, loadVec3(r[i]));
     storeVec3(r[i], ri);
     const __m256d zi = applyBlockAvx2(inverse + i * kPacked<3>, ri);
-    storeVec3(z[i], zi);
     rz = _mm256_fmadd_pd(ri, zi, rz);
     rr = _mm256_fmadd_pd(ri, ri, rr);
   }
@@ -315,6 +315,20 @@ __attribute__((target("avx2,fma"))) void updateAvx2(std::size_t begin, std::size
   _mm256_store_pd(sums[1], rr);
   dots[0] += (sums[0][0] + sums[0][1]) + sums[0][2];
   dots[1] += (sums[1][0] + sums[1][1]) + sums[1][2];
+}
+
+/// The CG's new direction d = P r + beta d of particles [begin, end) with AVX2: updateAvx2's z,
+/// then a product and a sum, the scalar pass's bits (the empty asm keeps GCC from contracting
+/// the two into an FMA).
+__attribute__((target("avx2,fma"))) void directionAvx2(std::size_t begin, std::size_t end, double beta,
+                                                       PaddedVec3* d, const Vec<3>* r, const float* inverse) {
+  const __m256d b = _mm256_set1_pd(beta);
+  for (std::size_t i = begin; i < end; ++i) {
+    const __m256d zi = applyBlockAvx2(inverse + i * kPacked<3>, loadVec3(r[i]));
+    __m256d scaled = _mm256_mul_pd(_mm256_load_pd(d[i].c), b);
+    asm("" : "+x"(scaled));
+    _mm256_store_pd(d[i].c, _mm256_add_pd(zi, scaled));
+  }
 }
 #endif
 
@@ -444,8 +458,8 @@ SolveResult solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, co
       v[i] += warm[i];
       warm[i] = vStar;
     }, 4096);
-  s.product.resize(n); s.preconditioned.resize(n);
-  auto& r = s.residual; auto& q = s.product; auto& z = s.preconditioned;
+  s.product.resize(n);
+  auto& r = s.residual; auto& q = s.product;
   Direction<D> d;
   if constexpr (D == 3)
     if (simd::avx2()) d.padded = paddedVectors(s.paddedVelocity, n);  // free outside the pressure sweeps
@@ -453,20 +467,20 @@ SolveResult solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, co
     s.direction.resize(n);
     d.plain = s.direction;
   }
-  auto precondition = [&](std::size_t i) { z[i] = applyBlock<D>(&s.blockInverse[i * kPacked<D>], r[i]); };
+  // z = P r (the block-Jacobi preconditioner) is computed where it is used, never stored.
+  auto precondition = [&](std::size_t i) { return applyBlock<D>(&s.blockInverse[i * kPacked<D>], r[i]); };
   const double bNorm = std::sqrt(dotAll<D>(r, r));  // r holds b until r = b - A v below
   parallelFor(0, n, [&](std::size_t i) { d.set(i, v[i]); }, 4096);  // d = v for the product A v
   multiply<D>(pairs, s, d, q);
   parallelFor(0, n, [&](std::size_t i) {
     r[i] = r[i] - q[i];
-    precondition(i);
-    d.set(i, z[i]);
+    d.set(i, precondition(i));
   }, 4096);
-  double rz = dotAll<D>(r, z);
+  double rz = parallelSum<double>(n, 0.0, [&](std::size_t i) { return dot(r[i], precondition(i)); });
   double residual = bNorm > 0.0 ? std::sqrt(dotAll<D>(r, r)) / bNorm : 0.0;
   int it = 0;
   // Preconditioned CG; each iteration is three passes: q = A d (with d . q), the updates of v and r
-  // (with r . z and r . r), and the new direction d = z + beta d.
+  // (with r . z and r . r), and the new direction d = z + beta d (z = P r again).
   struct Dots { double rz = 0.0, rr = 0.0; };
   std::vector<Dots> partial;
   while (it < solve.maxIterations && residual > solve.tolerance && std::isfinite(residual)) {
@@ -481,7 +495,7 @@ SolveResult solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, co
         partial.assign((n + kRun - 1) / kRun, Dots{});
         parallelFor(0, partial.size(), [&](std::size_t b) {
           double out[2] = {0.0, 0.0};
-          updateAvx2(b * kRun, std::min(n, (b + 1) * kRun), alpha, v.data(), d.padded, r.data(), q.data(), z.data(),
+          updateAvx2(b * kRun, std::min(n, (b + 1) * kRun), alpha, v.data(), d.padded, r.data(), q.data(),
                      s.blockInverse.data(), out);
           partial[b] = {out[0], out[1]};
         }, 1);
@@ -492,12 +506,18 @@ SolveResult solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, co
       dots = parallelReduce(n, Dots{}, [&](std::size_t i) {
         v[i] += d.get(i) * alpha;
         r[i] -= q[i] * alpha;
-        precondition(i);
-        return Dots{dot(r[i], z[i]), dot(r[i], r[i])};
+        return Dots{dot(r[i], precondition(i)), dot(r[i], r[i])};
       }, sum);
     const double beta = dots.rz / rz;
     rz = dots.rz;
-    parallelFor(0, n, [&](std::size_t i) { d.set(i, z[i] + d.get(i) * beta); }, 4096);
+#if defined(MOLTEN_AVX2_KERNELS)
+    if constexpr (D == 3)
+      if (d.padded)
+        parallelForRange(0, n, 4096, [&](std::size_t begin, std::size_t end) {
+          directionAvx2(begin, end, beta, d.padded, r.data(), s.blockInverse.data());
+        });
+#endif
+    if (!d.padded) parallelFor(0, n, [&](std::size_t i) { d.set(i, precondition(i) + d.get(i) * beta); }, 4096);
     residual = std::sqrt(dots.rr) / bNorm;
     ++it;
   }
