@@ -89,7 +89,8 @@ struct SphBoundary {
   std::vector<std::uint32_t> collider;
   std::vector<double> depth;         ///< m behind the collider's surface (rigid motion keeps it); 0: frozen.
                                      ///< The Morris factor reads it, so every sample has one.
-  std::vector<double> areaScale;     ///< surface per lattice area a sample stands for (heightfield columns: > 1)
+  std::vector<double> areaScale;     ///< surface per lattice area a sample stands for (heightfield columns: > 1);
+                                     ///< computeBoundaryVolumes folds it into the volumes and releases it
   bool sampled = false;
   bool frozen(std::size_t b) const { return collider[b] == kFrozenParticle; }
 };
@@ -101,7 +102,6 @@ struct SphScratch {
   double laplacianCalibration = 1.0; ///< of SphModel::laplacianCalibration()
   std::vector<double> density;       ///< rho_i / rho0
   std::vector<double> volume;        ///< V_i = m_i / (rho0 c): rest volume, lattice-corrected
-  std::vector<double> pointVolume;   ///< volume, then the walls' V_b (the pair build's input)
   std::vector<double> pressureDenominator;
   std::vector<double> paddedVelocity;    ///< PaddedVec3 storage of the AVX2 kernels: the sweeps' velocities, the CG's direction
   std::vector<Vec<D>> boundaryGradient;  ///< per particle: sum over wall pairs of V_b gradW_ib

@@ -253,6 +253,7 @@ void computeBoundaryVolumes(SphBoundary<D>& boundary, const SphSettings& s, cons
     const double scale = boundary.areaScale.size() == boundary.x.size() ? boundary.areaScale[b] : 1.0;
     boundary.volume[b] = std::min(1.0 / sum, lattice * scale);
   }, 1024);
+  boundary.areaScale = {};  // now in the volumes, and read nowhere else
 }
 
 #define MOLTEN_INSTANTIATE_SPH_BOUNDARY(D)                                                                  \
