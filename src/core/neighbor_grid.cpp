@@ -190,7 +190,7 @@ int NeighborGrid<D>::cellCoord(double value, int axis) const {
 }
 
 template <int D>
-void NeighborGrid<D>::build(std::span<const Vec<D>> x, double radius, std::size_t listed, ListOrder order) {
+void NeighborGrid<D>::build(const PointSpans<D>& x, double radius, std::size_t listed, ListOrder order) {
   radius_ = radius;
   order_ = order;
   binParticles(x);
@@ -206,19 +206,21 @@ void NeighborGrid<D>::build(std::span<const Vec<D>> x, double radius, std::size_
 }
 
 template <int D>
-void NeighborGrid<D>::binParticles(std::span<const Vec<D>> x) {
+void NeighborGrid<D>::binParticles(const PointSpans<D>& x) {
   const std::size_t n = x.size();
   Vec<D> lo, hi;
   for (int k = 0; k < D; ++k) {
     lo[k] = std::numeric_limits<double>::max();
     hi[k] = std::numeric_limits<double>::lowest();
   }
-  for (const Vec<D>& p : x)
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec<D>& p = x[i];
     for (int k = 0; k < D; ++k)
       if (std::isfinite(p[k])) {
         lo[k] = std::min(lo[k], p[k]);
         hi[k] = std::max(hi[k], p[k]);
       }
+  }
   if (n == 0 || lo[0] > hi[0])
     for (int k = 0; k < D; ++k) lo[k] = hi[k] = 0.0;
   // Dense cells over the bounding box; a sparse, far-flung set gets larger cells (still >= radius,
@@ -308,7 +310,7 @@ void NeighborGrid<D>::colourBlocks() {
 }
 
 template <int D>
-void NeighborGrid<D>::buildLists(std::span<const Vec<D>> x, std::size_t listed, ListOrder order) {
+void NeighborGrid<D>::buildLists(const PointSpans<D>& x, std::size_t listed, ListOrder order) {
   // Per cell: gather the candidates of the 3^D surrounding cells once into contiguous arrays, then
   // test every particle of the cell against them (a tight loop the compiler vectorises). Lists stay
   // in per-chunk arrays (no second copy: at 1M particles the lists are the largest allocation).

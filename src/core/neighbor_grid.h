@@ -18,6 +18,15 @@
 
 namespace molten {
 
+/// Points as spans, without copying them into one array: all of a, then b[pick[0]], b[pick[1]], ...
+template <int D>
+struct PointSpans {
+  std::span<const Vec<D>> a, b;
+  std::span<const std::uint32_t> pick;
+  std::size_t size() const { return a.size() + pick.size(); }
+  const Vec<D>& operator[](std::size_t m) const { return m < a.size() ? a[m] : b[pick[m - a.size()]]; }
+};
+
 template <int D>
 class NeighborGrid {
  public:
@@ -34,6 +43,11 @@ class NeighborGrid {
   /// Bins x into cells and builds, for the points i < listed, the lists of all j != i with
   /// |x_i - x_j| < radius (listed = 0: binning only; the other points have empty lists).
   void build(std::span<const Vec<D>> x, double radius, std::size_t listed = kAllPoints,
+             ListOrder order = ListOrder::Candidates) {
+    build(PointSpans<D>{x, {}, {}}, radius, listed, order);
+  }
+  /// The same over points given as spans (point m is x[m]).
+  void build(const PointSpans<D>& x, double radius, std::size_t listed = kAllPoints,
              ListOrder order = ListOrder::Candidates);
 
   /// Empty for a point without a list (a binning-only build keeps no per-point list arrays).
@@ -70,9 +84,9 @@ class NeighborGrid {
   double radius() const { return radius_; }
 
  private:
-  void binParticles(std::span<const Vec<D>> x);
+  void binParticles(const PointSpans<D>& x);
   void colourBlocks();
-  void buildLists(std::span<const Vec<D>> x, std::size_t listed, ListOrder order);
+  void buildLists(const PointSpans<D>& x, std::size_t listed, ListOrder order);
   int cellCoord(double value, int axis) const;
   std::uint32_t cellIndex(const int (&c)[D]) const;
   void cellCoords(std::uint32_t cell, int (&c)[D]) const;

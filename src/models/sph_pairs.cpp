@@ -63,7 +63,7 @@ using V4 = double __attribute__((vector_size(32)));
 /// PairValues::compute for 3D, four candidates at a time with AVX (no FMA: the sums and products
 /// of the scalar loop, one by one, so every value has the same bits; sqrt and division are exact
 /// in both). Returns how many candidates it did (a multiple of 4); the scalar loop does the rest.
-__attribute__((target("avx2"))) std::size_t pairValuesAvx(const Vec<3>* points, std::uint32_t i,
+__attribute__((target("avx2"))) std::size_t pairValuesAvx(const PointSpans<3>& points, std::uint32_t i,
                                                           std::span<const std::uint32_t> list, double h, double s,
                                                           double tiny, double* x, double* y, double* z, double* dWr,
                                                           double* w) {
@@ -117,7 +117,7 @@ struct PairValues {
   std::array<std::vector<double>, D> x;
   std::vector<double> dWr, w;
 
-  void compute(std::span<const Vec<D>> points, std::uint32_t i, std::span<const std::uint32_t> list, double h,
+  void compute(const PointSpans<D>& points, std::uint32_t i, std::span<const std::uint32_t> list, double h,
                double s, double tiny, [[maybe_unused]] bool wide) {
     for (auto& c : x) c.resize(list.size());
     dWr.resize(list.size());
@@ -125,7 +125,7 @@ struct PairValues {
     std::size_t c = 0;
 #if defined(MOLTEN_AVX2_KERNELS)
     if constexpr (D == 3)
-      if (wide) c = pairValuesAvx(points.data(), i, list, h, s, tiny, x[0].data(), x[1].data(), x[2].data(),
+      if (wide) c = pairValuesAvx(points, i, list, h, s, tiny, x[0].data(), x[1].data(), x[2].data(),
                                           dWr.data(), w.data());
 #endif
     for (; c < list.size(); ++c) {
@@ -148,20 +148,21 @@ void PairBuilder<D>::build(std::span<const Vec<D>> fluid, std::span<const Vec<D>
                            std::span<const double> fluidVolume, std::span<const double> boundaryVolume) {
   const double h = W.h;
   const std::uint32_t n = std::uint32_t(fluid.size());
+  PointSpans<D> all;
   if (box.any()) {
     withImages(fluid, boundary, box, h);
+    all = {points, {}, {}};
   } else {
-    // source[m] = n + b names boundary sample b, as withImages does for the whole set.
+    // The fluid, then the boundary samples near it, read in place; source[m] = n + b names
+    // boundary sample b, as withImages does for the whole set.
     nearBoundary<D>(fluid, boundary, h, near_);
-    points.assign(fluid.begin(), fluid.end());
+    std::vector<Vec<D>>().swap(points);
+    all = {fluid, boundary, near_};
     source.resize(n + near_.size());
     for (std::uint32_t k = 0; k < n; ++k) source[k] = k;
-    for (std::size_t q = 0; q < near_.size(); ++q) {
-      points.push_back(boundary[near_[q]]);
-      source[n + q] = n + near_[q];
-    }
+    for (std::size_t q = 0; q < near_.size(); ++q) source[n + q] = n + near_[q];
   }
-  grid.build(points, h, fluid.size());  // lists for the fluid particles only
+  grid.build(all, h, fluid.size());  // lists for the fluid particles only
   out.fluidCount = n;
   out.offset.assign(n + 1, 0);
   for (std::uint32_t i = 0; i < n; ++i) out.offset[i + 1] = out.offset[i] + std::uint32_t(grid.neighbors(i).size());
@@ -178,7 +179,7 @@ void PairBuilder<D>::build(std::span<const Vec<D>> fluid, std::span<const Vec<D>
   parallelFor(0, n, [&](std::size_t i) {
     const std::span<const std::uint32_t> list = grid.neighbors(std::uint32_t(i));
     thread_local PairValues<D> values;
-    values.compute(points, std::uint32_t(i), list, h, s, tiny, wide);
+    values.compute(all, std::uint32_t(i), list, h, s, tiny, wide);
     std::uint32_t k = out.offset[i];
     double sum = density ? fluidVolume[i] * self : 0.0;
     auto put = [&](std::size_t c) {

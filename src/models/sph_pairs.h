@@ -56,11 +56,11 @@ struct SphPairs {
   std::uint32_t fluidEndOf(std::uint32_t i) const { return fluidEnd[i]; }
 };
 
-/// Scratch of the pair build: all points (fluid, boundary, periodic images) and their sources.
+/// Scratch of the pair build: the points' sources and the grid (and, periodic, the points with their images).
 template <int D>
 struct PairBuilder {
   NeighborGrid<D> grid;
-  std::vector<Vec<D>> points;
+  std::vector<Vec<D>> points;          ///< withImages' points (periodic builds; the others read theirs in place)
   std::vector<std::uint32_t> source;
 
   /// Lists every pair i (fluid) - j (fluid or boundary) with |x_ij| < h, fluid neighbours first.
