@@ -53,14 +53,15 @@ const Frozen& frozen(int spacingTenthMm) {
     const auto& p = sim.particles();
     sampleBoundary<3>(sim.colliders(), p.positions(), out->settings, out->boundary);
     computeBoundaryVolumes(out->boundary, out->settings, out->kernel);
-    out->builder.build(p.positions(), out->boundary.x, PeriodicBox<3>{}, out->kernel, out->pairs);
     Frozen& s = *out;
     s.scratch.latticeSum = latticeKernelSum(s.kernel, s.settings.particleSpacing);
     s.scratch.volume.resize(p.size());
     for (std::size_t i = 0; i < p.size(); ++i)
       s.scratch.volume[i] = p.masses()[i] / (s.settings.restDensity * s.scratch.latticeSum);
+    out->builder.build(p.positions(), out->boundary.x, PeriodicBox<3>{}, out->kernel, out->pairs, s.scratch.volume,
+                       s.boundary.volume);
     s.scratch.boundaryVelocity.assign(s.boundary.x.size(), Vec<3>{});
-    computeDensities(s.pairs, s.boundary, s.kernel, s.scratch);
+    computeDensities(s.pairs, s.boundary, s.scratch);
     s.v.assign(p.velocities().begin(), p.velocities().end());
     s.particles = p;
     s.colliders.assign(sim.colliders().begin(), sim.colliders().end());

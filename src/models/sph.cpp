@@ -146,7 +146,7 @@ const SphBoundary<D>& SphModel<D>::densitiesAndFactors(const ParticleSet<D>& p, 
   for (std::size_t i = 0; i < molten; ++i) scratch_.volume[i] = m[i] / (settings_.restDensity * latticeSum_);
   builder_.build(p.positions().first(molten), walls.x, periodicBoxOf<D>(settings_), kernel_, pairs_, scratch_.volume,
                  walls.volume);
-  computeDensities(pairs_, walls, kernel_, scratch_);
+  computeDensities(pairs_, walls, scratch_);
   recordDensityError(report);
   return walls;
 }
@@ -192,6 +192,7 @@ SolveResult SphModel<D>::nonPressureForces(const ParticleSet<D>& p, const SphBou
     warmStartPressure<D>(false, pairs_, v, dt, scratch_, std::span<const double>(warm_.pressure).first(molten),
                          gaussSeidel_ ? WarmStartMode::Full : WarmStartMode::Halved);
   ViscositySolve<D> solve{s.radius, dt, s.viscosityTolerance, s.maxViscosityIterations};
+  solve.box = periodicBoxOf<D>(s);
   if (s.warmStart) solve.warm = std::span<Vec<D>>(warm_.viscousChange).first(molten);
   const SolveResult viscous = solveViscosity(p, pairs_, walls, colliders, solve, v, scratch_);
   report.viscosityIterations += viscous.iterations;
@@ -330,7 +331,7 @@ template <int D>
 SphMemory SphModel<D>::memory() const {
   SphMemory m;
   const SphScratch<D>& s = scratch_;
-  m.pairs = bytesOf(pairs_.offset, pairs_.fluidEnd, pairs_.pair, pairs_.dWr);
+  m.pairs = bytesOf(pairs_.offset, pairs_.fluidEnd, pairs_.pair, pairs_.density);
   m.pairScratch = bytesOf(s.viscousWeight);
   m.scratch = bytesOf(s.density, s.volume, s.pressureDenominator, s.paddedVelocity, s.boundaryGradient,
                       s.boundaryRate, s.kappa, s.kappaSum, s.pressureSum, s.blockError, s.boundaryVelocity,

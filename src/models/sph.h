@@ -120,7 +120,7 @@ struct SphScratch {
 /// Bytes the model holds, by structure (vector capacities; the pair builder's grid: its neighbour
 /// lists and per-point arrays, estimated from their sizes).
 struct SphMemory {
-  std::size_t pairs = 0;     ///< SphPairs: x_ij, j, W'(r)/r per pair, CSR offsets
+  std::size_t pairs = 0;     ///< SphPairs: gradW_ij and j per pair, CSR offsets, densities
   std::size_t pairScratch = 0;  ///< per-pair scratch (the viscosity weights)
   std::size_t scratch = 0;   ///< per-particle scratch of the solves
   std::size_t builder = 0;   ///< the pair builder: points, sources, grid
@@ -183,6 +183,7 @@ struct ViscositySolve {
   double tolerance = 1e-4;       ///< CG relative residual |r| / |b|
   int maxIterations = 1000;
   std::span<Vec<D>> warm = {};   ///< in: the last viscous change v^{n+1} - v*; out: this one's; empty: start from v*
+  PeriodicBox<D> box = {};       ///< the pairs' periodic box (their offsets are taken from the positions)
 };
 template <int D>
 class SphModel {
@@ -267,10 +268,9 @@ void sampleBoundary(std::span<const Collider<D>> colliders, std::span<const Vec<
 /// Akinci 2012 eq. 4: V_b = 1 / sum_k W_bk over boundary particles (periodic images included).
 template <int D>
 void computeBoundaryVolumes(SphBoundary<D>& boundary, const SphSettings& s, const CubicSplineKernel<D>& W);
-/// rho_i / rho0 = sum_j V_j W_ij (fluid and boundary), and the DFSPH denominators.
+/// rho_i / rho0 = sum_j V_j W_ij (fluid and boundary: SphPairs::density), and the DFSPH denominators.
 template <int D>
-void computeDensities(const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
-                      const CubicSplineKernel<D>& W, SphScratch<D>& scratch);
+void computeDensities(const SphPairs<D>& pairs, const SphBoundary<D>& boundary, SphScratch<D>& scratch);
 /// DFSPH pressure solve by BK17's Jacobi iterations (Alg. 2 and 3).
 template <int D>
 SolveResult solvePressure(const SphPairs<D>& pairs, const PressureSolve& solve, std::span<Vec<D>> v,

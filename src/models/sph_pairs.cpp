@@ -168,10 +168,8 @@ void PairBuilder<D>::build(std::span<const Vec<D>> fluid, std::span<const Vec<D>
   for (std::uint32_t i = 0; i < n; ++i) out.offset[i + 1] = out.offset[i] + std::uint32_t(grid.neighbors(i).size());
   const std::size_t total = out.offset[n];
   resizeForOverwrite(out.pair, total);
-  resizeForOverwrite(out.dWr, total);
   out.fluidEnd.resize(n);
-  const bool density = fluidVolume.size() == fluid.size() && boundaryVolume.size() == boundary.size();
-  out.density.resize(density ? n : 0);
+  out.density.resize(n);
   // The kernel's normalisation once, not per pair, and q once for W and W'(r)/r: the same values
   // as W.W and kernelDerivativeOverR, two divisions a pair fewer.
   const double s = W.normalisation(), tiny = 1e-12 * h, self = W.W(0.0);
@@ -181,13 +179,12 @@ void PairBuilder<D>::build(std::span<const Vec<D>> fluid, std::span<const Vec<D>
     thread_local PairValues<D> values;
     values.compute(all, std::uint32_t(i), list, h, s, tiny, wide);
     std::uint32_t k = out.offset[i];
-    double sum = density ? fluidVolume[i] * self : 0.0;
+    double sum = fluidVolume[i] * self;
     auto put = [&](std::size_t c) {
       SphPair<D>& p = out.pair[k];
-      for (int d = 0; d < D; ++d) p.x[d] = float(values.x[d][c]);
+      for (int d = 0; d < D; ++d) p.g[d] = float(values.dWr[c] * values.x[d][c]);
       p.j = source[list[c]];
-      out.dWr[k] = float(values.dWr[c]);
-      if (density) sum += (p.j < n ? fluidVolume[p.j] : boundaryVolume[p.j - n]) * values.w[c];
+      sum += (p.j < n ? fluidVolume[p.j] : boundaryVolume[p.j - n]) * values.w[c];
       ++k;
     };
     // Fluid neighbours (and their periodic images) first: the solver iterations run over these only.
@@ -196,7 +193,7 @@ void PairBuilder<D>::build(std::span<const Vec<D>> fluid, std::span<const Vec<D>
     out.fluidEnd[i] = k;
     for (std::size_t c = 0; c < list.size(); ++c)
       if (source[list[c]] >= n) put(c);
-    if (density) out.density[i] = sum;
+    out.density[i] = sum;
   }, 512);
 }
 

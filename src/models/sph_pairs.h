@@ -1,9 +1,11 @@
 #pragma once
 // Pair lists of the SPH model: for every fluid particle, its fluid and boundary neighbours within
-// the kernel support, with periodic images, x_ij and W'(r)/r (so gradW_ij = dWr * x_ij), both in
-// single precision: a pair is 20 bytes, and the solves stream them many times a sub-step (their
-// tolerances, 1e-4 relative and more, lie far above float rounding; W_ij is recomputed from |x_ij|).
+// the kernel support, with periodic images, as gradW_ij = W'(r)/r x_ij in single precision: a
+// pair is 16 bytes, and the solves stream them many times a sub-step (their tolerances, 1e-4
+// relative and more, lie far above float rounding). The few passes that need r itself (Weiler's
+// weights, the strain rate's correction) take it from the positions (pairOffset).
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -24,15 +26,16 @@ struct PeriodicBox {
   void wrap(Vec<D>& x) const;
 };
 
-/// One pair: x_i - x_j (periodic image of j) and j side by side, 16 bytes (the AVX2 sweeps load
-/// both as one vector). j < fluidCount: a fluid particle; else boundary sample j - fluidCount.
+/// One pair: gradW_ij = W'(r)/r (x_i - x_j) (x_j: the periodic image of j within h) and j side by
+/// side, 16 bytes (the AVX2 sweeps load both as one vector). j < fluidCount: a fluid particle;
+/// else boundary sample j - fluidCount.
 template <int D>
 struct SphPair {
-  std::array<float, D> x;
+  std::array<float, D> g;
   std::uint32_t j;
-  Vec<D> xij() const {
+  Vec<D> gradient() const {
     Vec<D> out;
-    for (int c = 0; c < D; ++c) out[c] = double(x[c]);
+    for (int c = 0; c < D; ++c) out[c] = double(g[c]);
     return out;
   }
 };
@@ -43,10 +46,9 @@ struct SphPairs {
   std::vector<std::uint32_t> offset;  ///< CSR over fluid particles
   std::vector<std::uint32_t> fluidEnd;  ///< per particle: its fluid neighbours are [offset, fluidEnd)
   std::vector<SphPair<D>> pair;
-  std::vector<float> dWr;             ///< W'(r) / r
-  /// per fluid particle: sum_j V_j W_ij with its own term, from the double positions (where the
-  /// build had volumes; else empty). Float x_ij would leave ~1e-8 of noise in it, and the pressure
-  /// solves answer that noise with velocities of ~1e-8 h / dt.
+  /// per fluid particle: sum_j V_j W_ij with its own term, from the double positions. Float x_ij
+  /// would leave ~1e-8 of noise in it, and the pressure solves answer that noise with velocities
+  /// of ~1e-8 h / dt.
   std::vector<double> density;
   std::uint32_t j(std::uint32_t k) const { return pair[k].j; }
   std::size_t size() const { return pair.size(); }
@@ -63,18 +65,31 @@ struct PairBuilder {
   std::vector<Vec<D>> points;          ///< withImages' points (periodic builds; the others read theirs in place)
   std::vector<std::uint32_t> source;
 
-  /// Lists every pair i (fluid) - j (fluid or boundary) with |x_ij| < h, fluid neighbours first.
+  /// Lists every pair i (fluid) - j (fluid or boundary) with |x_ij| < h, fluid neighbours first,
+  /// and the densities sum_j V_j W_ij (the volumes: one per fluid particle and boundary sample).
   /// Boundary samples farther than h outside the fluid's bounding box stay out of the grid.
-  /// `fluidVolume` and `boundaryVolume` (both or neither) give SphPairs::density.
   void build(std::span<const Vec<D>> fluid, std::span<const Vec<D>> boundary, const PeriodicBox<D>& box,
-             const CubicSplineKernel<D>& W, SphPairs<D>& out, std::span<const double> fluidVolume = {},
-             std::span<const double> boundaryVolume = {});
+             const CubicSplineKernel<D>& W, SphPairs<D>& out, std::span<const double> fluidVolume,
+             std::span<const double> boundaryVolume);
   /// Points plus their periodic images within h of the box faces; source[k] = original index.
   void withImages(std::span<const Vec<D>> a, std::span<const Vec<D>> b, const PeriodicBox<D>& box, double h);
 
  private:
   std::vector<std::uint32_t> near_;  ///< the boundary samples in points (non-periodic builds)
 };
+
+/// x_i - x_j, of the periodic image of x_j nearest x_i (the pair's image: within h, and the box
+/// is wider than 2h), from the double positions.
+template <int D>
+inline Vec<D> pairOffset(const Vec<D>& xi, const Vec<D>& xj, const PeriodicBox<D>& box) {
+  Vec<D> d = xi - xj;
+  for (int k = 0; k < D; ++k)
+    if (box.axis[k]) {
+      const double L = box.hi[k] - box.lo[k];
+      d[k] -= L * std::round(d[k] / L);
+    }
+  return d;
+}
 
 /// W'(r)/r of the cubic spline (support h): gradW(x_ij) = dWr * x_ij, zero at r = 0 and r >= h.
 template <int D>

@@ -25,10 +25,10 @@ double neighbourVolume(const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
   return pairs.isBoundary(k) ? boundary.volume[j - pairs.fluidCount] : s.volume[j];
 }
 
-/// V_j gradW_ij of a fluid pair (V_j W'(r)/r x_ij).
+/// V_j gradW_ij of a fluid pair.
 template <int D>
 Vec<D> pairGradient(const SphPairs<D>& pairs, const SphScratch<D>& s, std::uint32_t k) {
-  return pairs.pair[k].xij() * (s.volume[pairs.j(k)] * double(pairs.dWr[k]));
+  return pairs.pair[k].gradient() * s.volume[pairs.j(k)];
 }
 
 /// Drho_i/Dt / rho0 = sum_j V_j (v_i - v_j) . gradW_ij (BK17 eq. 9), boundary v_j = the collider's:
@@ -60,8 +60,7 @@ void applyPressure(const SphPairs<D>& pairs, const SphScratch<D>& s, std::span<c
 // |sum_j V_j gradW_ij|^2 + sum_{fluid j} V_i V_j |gradW_ij|^2. Also stores, per particle, the
 // boundary sums G_i = sum_b V_b gradW_ib and c_i = sum_b V_b gradW_ib . v_b.
 template <int D>
-void computeDensities(const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
-                      const CubicSplineKernel<D>& W, SphScratch<D>& s) {
+void computeDensities(const SphPairs<D>& pairs, const SphBoundary<D>& boundary, SphScratch<D>& s) {
   const std::size_t n = pairs.fluidCount;
   s.density.resize(n);
   s.pressureDenominator.resize(n);
@@ -70,23 +69,21 @@ void computeDensities(const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
   s.pressureSum.resize(n);
   const bool movingWalls = s.boundaryVelocity.size() == boundary.x.size();
   parallelFor(0, n, [&](std::size_t i) {
-    const bool exact = pairs.density.size() == n;
-    double rho = exact ? pairs.density[i] : s.volume[i] * W.W(0.0), self = 0.0, wallRate = 0.0;
+    double self = 0.0, wallRate = 0.0;
     Vec<D> sum{}, wall{};
     for (std::uint32_t k = pairs.begin(std::uint32_t(i)); k < pairs.end(std::uint32_t(i)); ++k) {
-      const double V = neighbourVolume(pairs, boundary, s, k), dWr = pairs.dWr[k];
-      const Vec<D> x = pairs.pair[k].xij();
-      if (!exact) rho += V * W.W(norm(x));
-      const Vec<D> g = x * (V * dWr);
+      const double V = neighbourVolume(pairs, boundary, s, k);
+      const Vec<D> gradient = pairs.pair[k].gradient();
+      const Vec<D> g = gradient * V;
       sum += g;
       if (!pairs.isBoundary(k)) {
-        self += s.volume[i] * V * dWr * dWr * squaredNorm(x);
+        self += s.volume[i] * V * squaredNorm(gradient);
       } else {
         wall += g;
         if (movingWalls) wallRate += dot(g, s.boundaryVelocity[pairs.j(k) - pairs.fluidCount]);
       }
     }
-    s.density[i] = rho;
+    s.density[i] = pairs.density[i];
     s.pressureDenominator[i] = squaredNorm(sum) + self;
     s.pressureSum[i] = sum;
     s.boundaryGradient[i] = wall;
@@ -216,9 +213,8 @@ inline double sweepRate(const SphPairs<3>& pairs, const SphScratch<3>& s, std::s
   for (std::uint32_t k = pairs.begin(i); k < pairs.fluidEndOf(i); ++k) {
     const SphPair<3>& q = pairs.pair[k];
     const Vec<3>& vj = v[q.j];
-    const __m128d w = _mm_set1_pd(double(pairs.dWr[k]));
-    const __m128d x01 = _mm_mul_pd(w, _mm_cvtps_pd(_mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(&q.x[0])))));
-    const __m128d x2 = _mm_mul_sd(w, _mm_cvtss_sd(_mm_setzero_pd(), _mm_load_ss(&q.x[2])));
+    const __m128d x01 = _mm_cvtps_pd(_mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(&q.g[0]))));
+    const __m128d x2 = _mm_cvtss_sd(_mm_setzero_pd(), _mm_load_ss(&q.g[2]));
     acc01 = _mm_add_pd(acc01, _mm_mul_pd(x01, _mm_sub_pd(vi01, _mm_loadu_pd(vj.c))));
     acc2 = _mm_add_sd(acc2, _mm_mul_sd(x2, _mm_sub_sd(vi2, _mm_load_sd(vj.c + 2))));
   }
@@ -259,15 +255,15 @@ double relaxParticle(bool divergence, const SphPairs<D>& pairs, SphScratch<D>& s
   if (delta == 0.0) return e;
   const double scale = dt * delta;
   v[i] -= s.pressureSum[i] * scale;
-  const double pairScale = scale * s.volume[i];  // equal volumes: g_ji = -g_ij = -V W'(r)/r x_ij
+  const double pairScale = scale * s.volume[i];  // equal volumes: V gradW_ji = -V gradW_ij
 #if defined(__SSE2__)
   if constexpr (D == 3) {  // the same access widths as sweepRate's reads
     for (std::uint32_t k = pairs.begin(i); k < pairs.fluidEndOf(i); ++k) {
       const SphPair<3>& q = pairs.pair[k];
       double* vj = v[q.j].c;
-      const __m128d f = _mm_set1_pd(pairScale * double(pairs.dWr[k]));
-      const __m128d x01 = _mm_cvtps_pd(_mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(&q.x[0]))));
-      const __m128d x2 = _mm_cvtss_sd(_mm_setzero_pd(), _mm_load_ss(&q.x[2]));
+      const __m128d f = _mm_set1_pd(pairScale);
+      const __m128d x01 = _mm_cvtps_pd(_mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(&q.g[0]))));
+      const __m128d x2 = _mm_cvtss_sd(_mm_setzero_pd(), _mm_load_ss(&q.g[2]));
       _mm_storeu_pd(vj, _mm_add_pd(_mm_loadu_pd(vj), _mm_mul_pd(f, x01)));
       _mm_store_sd(vj + 2, _mm_add_sd(_mm_load_sd(vj + 2), _mm_mul_sd(f, x2)));
     }
@@ -276,8 +272,7 @@ double relaxParticle(bool divergence, const SphPairs<D>& pairs, SphScratch<D>& s
 #endif
   for (std::uint32_t k = pairs.begin(i); k < pairs.fluidEndOf(i); ++k) {
     const SphPair<D>& q = pairs.pair[k];
-    const double f = pairScale * double(pairs.dWr[k]);
-    for (int c = 0; c < D; ++c) v[q.j][c] += f * double(q.x[c]);
+    for (int c = 0; c < D; ++c) v[q.j][c] += pairScale * double(q.g[c]);
   }
   return e;
 }
@@ -286,12 +281,11 @@ double relaxParticle(bool divergence, const SphPairs<D>& pairs, SphScratch<D>& s
 
 /// The 3D PSOR step of relaxParticle for a block's particles with AVX2 + FMA: a velocity is one
 /// 256-bit vector (PaddedVec3, w = 0), a pair's x_ij one 128-bit load (x, then j in the fourth
-/// lane, which is masked to zero), scaled by its W'(r)/r. Returns the sum of e_i met.
+/// lane, which is masked to zero). Returns the sum of e_i met.
 __attribute__((target("avx2,fma"))) double relaxBlockAvx2(bool divergence, const SphPairs<3>& pairs,
                                                             SphScratch<3>& s, PaddedVec3* v, double dt,
                                                             double omega, std::span<const std::uint32_t> particles) {
   const SphPair<3>* pp = pairs.pair.data();
-  const float* dWr = pairs.dWr.data();
   const std::uint32_t n = pairs.fluidCount;
   const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
   double total = 0.0;
@@ -301,8 +295,7 @@ __attribute__((target("avx2,fma"))) double relaxBlockAvx2(bool divergence, const
     const __m256d vi = _mm256_load_pd(v[i].c);
     __m256d sum = _mm256_setzero_pd();
     for (std::uint32_t k = begin; k < end; ++k) {
-      const __m256d dv = _mm256_mul_pd(_mm256_set1_pd(double(dWr[k])), _mm256_sub_pd(vi, _mm256_load_pd(v[pp[k].j].c)));
-      sum = _mm256_fmadd_pd(pairVectorAvx2(pp[k]), dv, sum);
+      sum = _mm256_fmadd_pd(pairVectorAvx2(pp[k]), _mm256_sub_pd(vi, _mm256_load_pd(v[pp[k].j].c)), sum);
     }
     const Vec<3>& G = s.boundaryGradient[i];
     const double V = s.volume[i];
@@ -314,11 +307,10 @@ __attribute__((target("avx2,fma"))) double relaxBlockAvx2(bool divergence, const
     if (delta == 0.0) continue;
     const __m256d f = _mm256_set1_pd(dt * delta);
     _mm256_store_pd(v[i].c, _mm256_fnmadd_pd(_mm256_maskload_pd(s.pressureSum[i].c, xyz), f, vi));
-    const double pairScale = dt * delta * V;
+    const __m256d pairScale = _mm256_set1_pd(dt * delta * V);
     for (std::uint32_t k = begin; k < end; ++k) {
       double* vj = v[pp[k].j].c;
-      _mm256_store_pd(vj, _mm256_fmadd_pd(_mm256_set1_pd(pairScale * double(dWr[k])), pairVectorAvx2(pp[k]),
-                                          _mm256_load_pd(vj)));
+      _mm256_store_pd(vj, _mm256_fmadd_pd(pairScale, pairVectorAvx2(pp[k]), _mm256_load_pd(vj)));
     }
   }
   return total;
@@ -398,8 +390,7 @@ SolveResult solvePressureGS(const SphPairs<D>& pairs, const NeighborGrid<D>& gri
 }
 
 #define MOLTEN_INSTANTIATE_SPH_PRESSURE(D)                                                              \
-  template void computeDensities<D>(const SphPairs<D>&, const SphBoundary<D>&,                          \
-                                    const CubicSplineKernel<D>&, SphScratch<D>&);                       \
+  template void computeDensities<D>(const SphPairs<D>&, const SphBoundary<D>&, SphScratch<D>&);          \
   template SolveResult solvePressure<D>(const SphPairs<D>&, const PressureSolve&, std::span<Vec<D>>,          \
                                         SphScratch<D>&);                                                     \
   template void warmStartPressure<D>(bool, const SphPairs<D>&, std::span<Vec<D>>, double, SphScratch<D>&,        \

@@ -27,10 +27,10 @@ inline PaddedVec3* paddedVectors(std::vector<double>& storage, std::size_t n) {
 }
 
 #if defined(MOLTEN_AVX2_KERNELS)
-/// A pair's x_ij as 4 doubles, w = 0 (the 128-bit load takes j along in the fourth lane).
+/// A pair's gradW_ij as 4 doubles, w = 0 (the 128-bit load takes j along in the fourth lane).
 __attribute__((target("avx2,fma"), always_inline)) inline __m256d pairVectorAvx2(const SphPair<3>& q) {
-  static_assert(sizeof(SphPair<3>) == 16 && offsetof(SphPair<3>, x) == 0);
-  return _mm256_cvtps_pd(_mm_blend_ps(_mm_loadu_ps(q.x.data()), _mm_setzero_ps(), 0b1000));
+  static_assert(sizeof(SphPair<3>) == 16 && offsetof(SphPair<3>, g) == 0);
+  return _mm256_cvtps_pd(_mm_blend_ps(_mm_loadu_ps(q.g.data()), _mm_setzero_ps(), 0b1000));
 }
 
 /// x + y + z of a padded vector (w = 0 is added too).

@@ -7,6 +7,9 @@
 // gives (M + dt L) v = M v*, symmetric positive definite, solved by CG (their Sec. 4) with the
 // D x D block-Jacobi preconditioner, warm-started from v*. Pair forces are equal, opposite and
 // along x_ij, so linear and angular momentum are conserved up to the CG residual.
+// The spline's vector instantiations (core/kernels.h) are inlined into fluidBlockAvx2, so no vector
+// crosses a call whose ABI this note is about.
+#pragma GCC diagnostic ignored "-Wpsabi"
 #include <algorithm>
 #include <cmath>
 
@@ -114,33 +117,92 @@ inline double morrisFactor(double fluidDistance, double wallDepth) {
   return 1.0 + (fluidDistance > 0.0 ? std::min(wallDepth / fluidDistance, kBetaMax) : kBetaMax);
 }
 
-/// w_ij = dt g_ij of fluid pair k of particle i, rounded to float as the CG stores it.
+/// Weiler's pair term g_ij x_ij x_ij^T without the viscosity and volumes, in the gradient form
+/// the pairs store: -W'(r)/r / (r^2 + eps) x_ij x_ij^T = kernel gradW_ij gradW_ij^T with
+/// kernel = -1 / (W'(r)/r (r^2 + eps)) = -h r / (dW/dq (r^2 + eps)), eps = 0.01 h^2, r from the
+/// positions; 0 where the gradient vanishes (r >= h, or r ~ 0 as in kernelDerivativeOverR).
+template <int D>
+struct WeilerKernel {
+  double h, s, eps;  ///< support, the spline's normalisation
+  explicit WeilerKernel(double support)
+      : h(support), s(CubicSplineKernel<D>{support}.normalisation()), eps(0.01 * support * support) {}
+  double operator()(double r2) const {
+    const double r = std::sqrt(r2), q = r / h;
+    if (q >= 1.0 || r < 1e-12 * h) return 0.0;
+    return -(h * r) / (CubicSplineKernel<D>::slopeAt(s, q) * (r2 + eps));
+  }
+};
+
+/// The CG weight w_ij of fluid pair k of particle i (y_i -= w_ij gradW_ij (gradW_ij . x_j)), dt
+/// g_ij in the gradient form, rounded to float as the CG stores it.
 template <int D>
 inline float fluidPairWeight(const SphPairs<D>& pairs, const SphScratch<D>& s, std::uint32_t i, std::uint32_t k,
-                             const Vec<D>& x, double Vi, double factor, double dt, double eps) {
+                             double kernel, double Vi, double factor, double dt) {
   const std::uint32_t j = pairs.j(k);
-  const double kernel = -double(pairs.dWr[k]) / (squaredNorm(x) + eps);
   const double mu = 0.5 * (s.viscosity[i] + s.viscosity[j]);  // pair average
   return float(dt * (factor * mu * Vi * (s.volume[j] / s.density[j]) * kernel));
 }
 
+/// Where a pass reads the pairs' offsets from the positions (Weiler's kernel, the strain rate).
+template <int D>
+struct PairGeometry {
+  std::span<const Vec<D>> fluid;
+  const SphBoundary<D>& walls;
+  PeriodicBox<D> box;
+  WeilerKernel<D> weiler;
+  /// x_i - x_j of pair k of fluid particle i
+  Vec<D> offset(const SphPairs<D>& pairs, std::uint32_t i, std::uint32_t k) const {
+    const std::uint32_t j = pairs.j(k);
+    return pairOffset(fluid[i], j < pairs.fluidCount ? fluid[j] : walls.x[j - pairs.fluidCount], box);
+  }
+  double kernel(const SphPairs<D>& pairs, std::uint32_t i, std::uint32_t k) const {
+    return weiler(squaredNorm(offset(pairs, i, k)));
+  }
+};
+
 #if defined(MOLTEN_AVX2_KERNELS)
 /// The fluid pairs of particle i in assembleViscosity with AVX2 + FMA: their weights, and
-/// sum_j w_ij x_ij x_ij^T added to block (row-major 3 x 3) as three row vectors. Returns the
-/// first wall pair, where the scalar loop goes on.
+/// sum_j w_ij gradW_ij gradW_ij^T added to block (row-major 3 x 3) as three row vectors. Returns
+/// the first wall pair, where the scalar loop goes on.
 __attribute__((target("avx2,fma"))) std::uint32_t fluidBlockAvx2(const SphPairs<3>& pairs, SphScratch<3>& s,
-                                                                 std::uint32_t i, double Vi, double factor, double dt,
-                                                                 double eps, double* block) {
+                                                                 const PairGeometry<3>& geometry, std::uint32_t i,
+                                                                 double Vi, double factor, double dt,
+                                                                 double* block) {
   __m256d row0 = _mm256_setzero_pd(), row1 = _mm256_setzero_pd(), row2 = _mm256_setzero_pd();
-  const std::uint32_t end = pairs.fluidEndOf(i);
-  for (std::uint32_t k = pairs.begin(i); k < end; ++k) {
-    const Vec<3> x = pairs.pair[k].xij();
-    const float w = fluidPairWeight<3>(pairs, s, i, k, x, Vi, factor, dt, eps);
+  const std::uint32_t begin = pairs.begin(i), end = pairs.fluidEndOf(i);
+  // Weiler's kernel of four pairs at a time (a square root and a division each), off the periodic box.
+  thread_local std::vector<double> kernels;
+  kernels.resize(end - begin + 4);
+  std::uint32_t k = begin;
+  if (!geometry.box.any()) {
+    using V4 = double __attribute__((vector_size(32)));
+    const WeilerKernel<3>& K = geometry.weiler;
+    const Vec<3>& xi = geometry.fluid[i];
+    const Vec<3>* xf = geometry.fluid.data();
+    const V4 h = {K.h, K.h, K.h, K.h}, sv = {K.s, K.s, K.s, K.s}, e = {K.eps, K.eps, K.eps, K.eps}, zero = {};
+    for (; k + 4 <= end; k += 4) {
+      const Vec<3>& a = xf[pairs.j(k)];
+      const Vec<3>& b = xf[pairs.j(k + 1)];
+      const Vec<3>& c = xf[pairs.j(k + 2)];
+      const Vec<3>& d = xf[pairs.j(k + 3)];
+      const V4 dx = V4{xi[0], xi[0], xi[0], xi[0]} - V4{a[0], b[0], c[0], d[0]};
+      const V4 dy = V4{xi[1], xi[1], xi[1], xi[1]} - V4{a[1], b[1], c[1], d[1]};
+      const V4 dz = V4{xi[2], xi[2], xi[2], xi[2]} - V4{a[2], b[2], c[2], d[2]};
+      const V4 r2 = dx * dx + dy * dy + dz * dz, r = __builtin_ia32_sqrtpd256(r2), q = r / h;
+      const V4 kernel = -(h * r) / (CubicSplineKernel<3>::slopeAt(sv, q) * (r2 + e));
+      const V4 out = ((q < 1.0) & (r >= 1e-12 * h)) ? kernel : zero;
+      __builtin_memcpy(&kernels[k - begin], &out, sizeof(V4));
+    }
+  }
+  for (; k < end; ++k) kernels[k - begin] = geometry.kernel(pairs, i, k);
+  for (k = begin; k < end; ++k) {
+    const Vec<3> g = pairs.pair[k].gradient();
+    const float w = fluidPairWeight<3>(pairs, s, i, k, kernels[k - begin], Vi, factor, dt);
     s.viscousWeight[k] = w;
-    const __m256d wx = _mm256_mul_pd(_mm256_set1_pd(double(w)), pairVectorAvx2(pairs.pair[k]));
-    row0 = _mm256_fmadd_pd(_mm256_set1_pd(x[0]), wx, row0);
-    row1 = _mm256_fmadd_pd(_mm256_set1_pd(x[1]), wx, row1);
-    row2 = _mm256_fmadd_pd(_mm256_set1_pd(x[2]), wx, row2);
+    const __m256d wg = _mm256_mul_pd(_mm256_set1_pd(double(w)), pairVectorAvx2(pairs.pair[k]));
+    row0 = _mm256_fmadd_pd(_mm256_set1_pd(g[0]), wg, row0);
+    row1 = _mm256_fmadd_pd(_mm256_set1_pd(g[1]), wg, row1);
+    row2 = _mm256_fmadd_pd(_mm256_set1_pd(g[2]), wg, row2);
   }
   alignas(32) double rows[3][4];
   _mm256_store_pd(rows[0], row0);
@@ -156,15 +218,18 @@ __attribute__((target("avx2,fma"))) std::uint32_t fluidBlockAvx2(const SphPairs<
 /// weights, so the fluid pairs still exchange equal and opposite forces), the right-hand side
 /// b = M v* + dt sum_b g_ib x_ib (x_ib . v_b) (into SphScratch::residual, which the CG turns into
 /// b - A v) and the diagonal blocks m_i I + dt sum_j g_ij x_ij x_ij^T
-/// with their inverses. Wall pairs use mu_b = friction mu_i (frozen particles: mu_i, at rest).
+/// with their inverses, all in the gradient form (weilerKernel). Wall pairs use mu_b = friction
+/// mu_i (frozen particles: mu_i, at rest).
 template <int D>
 void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
-                       std::span<const Collider<D>> colliders, SphScratch<D>& s, double h, double dt,
+                       std::span<const Collider<D>> colliders, SphScratch<D>& s, const ViscositySolve<D>& solve,
                        std::span<const Vec<D>> vStar) {
   const std::size_t n = pairs.fluidCount;
   const auto m = p.masses();
   const auto xi = p.positions();
-  const double eps = 0.01 * h * h, factor = 2.0 * (D + 2) * s.laplacianCalibration;
+  const double h = solve.radius, dt = solve.dt;
+  const PairGeometry<D> geometry{xi, boundary, solve.box, WeilerKernel<D>{h}};
+  const double factor = 2.0 * (D + 2) * s.laplacianCalibration;
   [[maybe_unused]] const bool wide = D == 3 && simd::avx2();  // the AVX2 kernel for the fluid pairs
   resizeForOverwrite(s.viscousWeight, pairs.size());
   s.diagonalBlock.resize(n * kPacked<D>);
@@ -182,17 +247,17 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
     std::uint32_t k = pairs.begin(std::uint32_t(i));
 #if defined(MOLTEN_AVX2_KERNELS)
     if constexpr (D == 3)
-      if (wide) k = fluidBlockAvx2(pairs, s, std::uint32_t(i), Vi, factor, dt, eps, block);
+      if (wide) k = fluidBlockAvx2(pairs, s, geometry, std::uint32_t(i), Vi, factor, dt, block);
 #endif
     for (; k < pairs.end(std::uint32_t(i)); ++k) {
       const std::uint32_t j = pairs.j(k);
-      const Vec<D> x = pairs.pair[k].xij();
+      const Vec<D> grad = pairs.pair[k].gradient();
+      const double kernel = geometry.kernel(pairs, std::uint32_t(i), k);
       if (!pairs.isBoundary(k)) {
-        s.viscousWeight[k] = fluidPairWeight<D>(pairs, s, std::uint32_t(i), k, x, Vi, factor, dt, eps);
-        outer.add(double(s.viscousWeight[k]), x);
+        s.viscousWeight[k] = fluidPairWeight<D>(pairs, s, std::uint32_t(i), k, kernel, Vi, factor, dt);
+        outer.add(double(s.viscousWeight[k]), grad);
         continue;
       }
-      const double kernel = -double(pairs.dWr[k]) / (squaredNorm(x) + eps);
       const std::uint32_t b = j - pairs.fluidCount;
       double g;
       if (boundary.frozen(b)) {
@@ -207,8 +272,8 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
         const double beta = morrisFactor(distance, boundary.depth[b]);
         g = factor * wall.friction * s.viscosity[i] * Vi * boundary.volume[b] * kernel * beta;
       }
-      rhs += x * (dt * g * dot(x, wallVelocity<D>(s, boundary, colliders, b)));
-      outer.add(dt * g, x);
+      rhs += grad * (dt * g * dot(grad, wallVelocity<D>(s, boundary, colliders, b)));
+      outer.add(dt * g, grad);
     }
     outer.addTo(block);
     for (int r = 0; r < D; ++r) block[r * D + r] += m[i];
@@ -333,8 +398,8 @@ __attribute__((target("avx2,fma"))) void directionAvx2(std::size_t begin, std::s
 #endif
 
 /// y = (M + dt L) x over fluid particles (boundary velocities live in the right-hand side):
-/// y_i = A_ii x_i - sum_{fluid j} w_ij x_ij (x_ij . x_j), A_ii the diagonal block (wall pairs only
-/// add to it). Returns sum_i x_i . y_i (the CG step's d . A d).
+/// y_i = A_ii x_i - sum_{fluid j} w_ij g_ij (g_ij . x_j) (g_ij = gradW_ij), A_ii the diagonal block
+/// (wall pairs only add to it). Returns sum_i x_i . y_i (the CG step's d . A d).
 template <int D>
 double multiply(const SphPairs<D>& pairs, const SphScratch<D>& s, const Direction<D>& x, std::span<Vec<D>> y) {
   return parallelSum<double>(pairs.fluidCount, 0.0, [&](std::size_t i) {
@@ -345,7 +410,7 @@ double multiply(const SphPairs<D>& pairs, const SphScratch<D>& s, const Directio
     const Vec<D> xi = x.get(i);
     Vec<D> sum = applyBlock<D>(&s.diagonalBlock[i * kPacked<D>], xi);
     for (std::uint32_t k = pairs.begin(std::uint32_t(i)); k < pairs.fluidEndOf(std::uint32_t(i)); ++k) {
-      const Vec<D> a = pairs.pair[k].xij();
+      const Vec<D> a = pairs.pair[k].gradient();
       sum -= a * (double(s.viscousWeight[k]) * dot(a, x.plain[pairs.j(k)]));
     }
     y[i] = sum;
@@ -380,22 +445,23 @@ Vec<D> wallVelocityDifference(const SphBoundary<D>& boundary, std::span<const Co
 
 template <int D>
 double strainRate(const SphPairs<D>& pairs, const SphBoundary<D>& boundary, std::span<const Collider<D>> colliders,
-                  const SphScratch<D>& s, std::span<const Vec<D>> x, std::span<const Vec<D>> v, std::uint32_t i) {
+                  const SphScratch<D>& s, const PairGeometry<D>& geometry, std::span<const Vec<D>> v, std::uint32_t i) {
   double grad[D][D] = {}, moment[D * D] = {};
   std::uint32_t distanceOf = ~std::uint32_t(0);
   double distance = 0.0;
+  const Vec<D>& xi = geometry.fluid[i];
   for (std::uint32_t k = pairs.begin(i); k < pairs.end(i); ++k) {
     const std::uint32_t j = pairs.j(k);
     const bool wall = pairs.isBoundary(k);
-    const double w = (wall ? s.volume[i] : s.volume[j] / s.density[j]) * double(pairs.dWr[k]);
-    const Vec<D> xij = pairs.pair[k].xij();
-    const Vec<D> dv = (wall ? wallVelocityDifference<D>(boundary, colliders, s, j - pairs.fluidCount, x[i], v[i],
+    const double V = wall ? s.volume[i] : s.volume[j] / s.density[j];
+    const Vec<D> g = pairs.pair[k].gradient(), xij = geometry.offset(pairs, i, k);
+    const Vec<D> dv = (wall ? wallVelocityDifference<D>(boundary, colliders, s, j - pairs.fluidCount, xi, v[i],
                                                         distanceOf, distance)
-                            : v[j] - v[i]) * w;
+                            : v[j] - v[i]) * V;
     for (int r = 0; r < D; ++r)
       for (int c = 0; c < D; ++c) {
-        grad[r][c] += dv[r] * xij[c];
-        moment[r * D + c] -= w * xij[r] * xij[c];
+        grad[r][c] += dv[r] * g[c];
+        moment[r * D + c] -= V * g[r] * xij[c];
       }
   }
   // Kernel-gradient correction (Bonet & Lok 1999): grad v B^-1, B = sum_j V_j x_ji gradW_ij^T, exact
@@ -430,12 +496,13 @@ void computeViscosities(const ParticleSet<D>& p, const SphPairs<D>& pairs, const
   const auto field = p.attribute(kViscosity);
   const auto yield = p.attribute(kYieldStress);  // tau0(T) of the thermal stage, per particle
   const auto x = p.positions();
+  const PairGeometry<D> geometry{x, boundary, periodicBoxOf<D>(st), WeilerKernel<D>{st.radius}};
   s.viscosity.resize(n);
   parallelFor(0, n, [&](std::size_t i) {
     double mu = field.empty() ? st.viscosity : double(field[i]);
     const double tau0 = yield.empty() ? st.yieldStress : double(yield[i]);
     if (tau0 > 0.0) {
-      const double rate = strainRate<D>(pairs, boundary, colliders, s, x, v, std::uint32_t(i)), mr = st.regularisation * rate;
+      const double rate = strainRate<D>(pairs, boundary, colliders, s, geometry, v, std::uint32_t(i)), mr = st.regularisation * rate;
       const double yieldTerm = mr > 1e-8 ? tau0 * (1.0 - std::exp(-mr)) / rate : tau0 * st.regularisation;
       mu = std::min(mu + yieldTerm, std::max(st.maxViscosity, mu));
     }
@@ -449,7 +516,7 @@ SolveResult solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, co
                            SphScratch<D>& s) {
   const std::size_t n = pairs.fluidCount;
   const std::span<Vec<D>> warm = solve.warm;
-  assembleViscosity(p, pairs, boundary, colliders, s, solve.radius, solve.dt, std::span<const Vec<D>>(v));
+  assembleViscosity(p, pairs, boundary, colliders, s, solve, std::span<const Vec<D>>(v));
   // Warm start (as SPlisHSPlasH's Weiler solver): v* plus the previous sub-step's viscous change.
   const bool warmStart = warm.size() == n;
   if (warmStart)  // warm holds v* until the solve is done

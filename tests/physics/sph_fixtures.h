@@ -63,11 +63,11 @@ PreparedViscosity<D> prepareViscosity(const ParticleSet<D>& p, const SphSettings
   PreparedViscosity<D> v;
   const CubicSplineKernel<D> W{settings.radius};
   PairBuilder<D> builder;
-  builder.build(p.positions(), v.boundary.x, PeriodicBox<D>{}, W, v.pairs);
   v.scratch.latticeSum = latticeKernelSum(W, spacing);
   for (std::size_t i = 0; i < p.size(); ++i)
     v.scratch.volume.push_back(p.masses()[i] / (density * v.scratch.latticeSum));
-  computeDensities(v.pairs, v.boundary, W, v.scratch);
+  builder.build(p.positions(), v.boundary.x, PeriodicBox<D>{}, W, v.pairs, v.scratch.volume, v.boundary.volume);
+  computeDensities(v.pairs, v.boundary, v.scratch);
   computeViscosities<D>(p, v.pairs, v.boundary, {}, settings, p.velocities(), v.scratch);
   return v;
 }

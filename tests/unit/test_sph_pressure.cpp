@@ -32,12 +32,12 @@ struct RestingBlock {
     test::fillBox<3>(particles, Vec3{}, Vec3{{0.4, 0.4, 0.4}}, kSpacing, 1000.0);
     sampleBoundary<3>(colliders, particles.positions(), settings, boundary);
     computeBoundaryVolumes(boundary, settings, W);
-    builder.build(particles.positions(), boundary.x, PeriodicBox<3>{}, W, pairs);
     scratch.latticeSum = latticeKernelSum(W, kSpacing);
     for (std::size_t i = 0; i < particles.size(); ++i)
       scratch.volume.push_back(particles.masses()[i] / (1000.0 * scratch.latticeSum));
+    builder.build(particles.positions(), boundary.x, PeriodicBox<3>{}, W, pairs, scratch.volume, boundary.volume);
     scratch.boundaryVelocity.assign(boundary.x.size(), Vec3{});
-    computeDensities(pairs, boundary, W, scratch);
+    computeDensities(pairs, boundary, scratch);
   }
   /// The density solve from velocities g dt and the warm start `warm` (out: the summed kappa).
   std::vector<Vec3> solve(std::vector<double>& warm, int& sweeps, double& error) {
@@ -88,8 +88,8 @@ TEST(SphPressure, GaussSeidelForgetsAnExcessiveWarmStart) {
   EXPECT_EQ(lastSweeps, 2);
 }
 
-// The AVX pair build (four candidates a vector, no FMA) gives the scalar build's bits: every x_ij,
-// W'(r)/r and the summed densities, on a jittered block (off the lattice) over a wall.
+// The AVX pair build (four candidates a vector, no FMA) gives the scalar build's bits: every
+// gradW_ij and the summed densities, on a jittered block (off the lattice) over a wall.
 TEST(SphPairs, AvxBuildHasTheBaselineBits) {
   if (!simd::avx2()) GTEST_SKIP() << "this CPU has no AVX2: only the scalar build exists here";
   RestingBlock block;
@@ -111,7 +111,6 @@ TEST(SphPairs, AvxBuildHasTheBaselineBits) {
   EXPECT_EQ(wide.offset, base.offset);
   EXPECT_EQ(wide.fluidEnd, base.fluidEnd);
   EXPECT_EQ(0, std::memcmp(wide.pair.data(), base.pair.data(), base.pair.size() * sizeof(SphPair<3>)));
-  EXPECT_EQ(0, std::memcmp(wide.dWr.data(), base.dWr.data(), base.dWr.size() * sizeof(float)));
   EXPECT_EQ(wide.density, base.density);
 }
 
