@@ -320,10 +320,11 @@ void NeighborGrid<D>::buildLists(const PointSpans<D>& x, std::size_t listed, Lis
   const std::size_t cells = occupied_.size();
   const std::size_t chunks = (cells + kCellChunk - 1) / kCellChunk;
   chunkLists_.resize(std::max<std::size_t>(chunks, 1));
-  listStart_.assign(n, 0);
-  listChunk_.assign(n, 0);
-  listCount_.assign(n, 0);
-  if (split) listHigher_.assign(n, 0);
+  // Per-point list arrays for the listed points only (neighbors() of the others is empty).
+  listStart_.assign(listed, 0);
+  listChunk_.assign(listed, 0);
+  listCount_.assign(listed, 0);
+  if (split) listHigher_.assign(listed, 0);
   else listHigher_.clear();
   // Coordinates in cell order (structure of arrays): a cell's candidates are then contiguous
   // copies instead of one indirect load per candidate and axis.

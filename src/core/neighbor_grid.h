@@ -50,7 +50,7 @@ class NeighborGrid {
   void build(const PointSpans<D>& x, double radius, std::size_t listed = kAllPoints,
              ListOrder order = ListOrder::Candidates);
 
-  /// Empty for a point without a list (a binning-only build keeps no per-point list arrays).
+  /// Empty for a point without a list (i >= listed: the per-point list arrays end at listed).
   std::span<const std::uint32_t> neighbors(std::uint32_t i) const {
     if (i >= listCount_.size()) return {};
     return {chunkLists_[listChunk_[i]].data() + listStart_[i], listCount_[i]};
@@ -58,6 +58,7 @@ class NeighborGrid {
   /// The neighbours j > i, in list order (built with ListOrder::HigherFirst only).
   std::span<const std::uint32_t> neighborsAbove(std::uint32_t i) const {
     assert(order_ == ListOrder::HigherFirst);
+    if (i >= listHigher_.size()) return {};
     return {chunkLists_[listChunk_[i]].data() + listStart_[i], listHigher_[i]};
   }
   std::size_t totalNeighbors() const { return totalNeighbors_; }
