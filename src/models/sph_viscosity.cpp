@@ -126,10 +126,17 @@ struct WeilerKernel {
   double h, s, eps;  ///< support, the spline's normalisation
   explicit WeilerKernel(double support)
       : h(support), s(CubicSplineKernel<D>{support}.normalisation()), eps(0.01 * support * support) {}
+  /// The kernel where the gradient does not vanish; T: double, or a GCC vector of doubles (the
+  /// AVX2 assembly), lane by lane.
+  template <class T>
+  T inside(T r, T r2) const {
+    const T splat = T{} + s;  // s in every lane
+    return -(h * r) / (CubicSplineKernel<D>::slopeAt(splat, r / h) * (r2 + eps));
+  }
   double operator()(double r2) const {
-    const double r = std::sqrt(r2), q = r / h;
-    if (q >= 1.0 || r < 1e-12 * h) return 0.0;
-    return -(h * r) / (CubicSplineKernel<D>::slopeAt(s, q) * (r2 + eps));
+    const double r = std::sqrt(r2);
+    if (r / h >= 1.0 || r < 1e-12 * h) return 0.0;
+    return inside(r, r2);
   }
 };
 
@@ -179,7 +186,7 @@ __attribute__((target("avx2,fma"))) std::uint32_t fluidBlockAvx2(const SphPairs<
     const WeilerKernel<3>& K = geometry.weiler;
     const Vec<3>& xi = geometry.fluid[i];
     const Vec<3>* xf = geometry.fluid.data();
-    const V4 h = {K.h, K.h, K.h, K.h}, sv = {K.s, K.s, K.s, K.s}, e = {K.eps, K.eps, K.eps, K.eps}, zero = {};
+    const V4 zero = {};
     for (; k + 4 <= end; k += 4) {
       const Vec<3>& a = xf[pairs.j(k)];
       const Vec<3>& b = xf[pairs.j(k + 1)];
@@ -188,9 +195,8 @@ __attribute__((target("avx2,fma"))) std::uint32_t fluidBlockAvx2(const SphPairs<
       const V4 dx = V4{xi[0], xi[0], xi[0], xi[0]} - V4{a[0], b[0], c[0], d[0]};
       const V4 dy = V4{xi[1], xi[1], xi[1], xi[1]} - V4{a[1], b[1], c[1], d[1]};
       const V4 dz = V4{xi[2], xi[2], xi[2], xi[2]} - V4{a[2], b[2], c[2], d[2]};
-      const V4 r2 = dx * dx + dy * dy + dz * dz, r = __builtin_ia32_sqrtpd256(r2), q = r / h;
-      const V4 kernel = -(h * r) / (CubicSplineKernel<3>::slopeAt(sv, q) * (r2 + e));
-      const V4 out = ((q < 1.0) & (r >= 1e-12 * h)) ? kernel : zero;
+      const V4 r2 = dx * dx + dy * dy + dz * dz, r = __builtin_ia32_sqrtpd256(r2);
+      const V4 out = ((r / K.h < 1.0) & (r >= 1e-12 * K.h)) ? K.inside(r, r2) : zero;
       __builtin_memcpy(&kernels[k - begin], &out, sizeof(V4));
     }
   }
@@ -218,7 +224,7 @@ __attribute__((target("avx2,fma"))) std::uint32_t fluidBlockAvx2(const SphPairs<
 /// weights, so the fluid pairs still exchange equal and opposite forces), the right-hand side
 /// b = M v* + dt sum_b g_ib x_ib (x_ib . v_b) (into SphScratch::residual, which the CG turns into
 /// b - A v) and the diagonal blocks m_i I + dt sum_j g_ij x_ij x_ij^T
-/// with their inverses, all in the gradient form (weilerKernel). Wall pairs use mu_b = friction
+/// with their inverses, all in the gradient form (WeilerKernel). Wall pairs use mu_b = friction
 /// mu_i (frozen particles: mu_i, at rest).
 template <int D>
 void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
