@@ -280,7 +280,7 @@ double relaxParticle(bool divergence, const SphPairs<D>& pairs, SphScratch<D>& s
 #if defined(MOLTEN_AVX2_KERNELS)
 
 /// The 3D PSOR step of relaxParticle for a block's particles with AVX2 + FMA: a velocity is one
-/// 256-bit vector (PaddedVec3, w = 0), a pair's x_ij one 128-bit load (x, then j in the fourth
+/// 256-bit vector (PaddedVec3, w = 0), a pair's gradW_ij one 128-bit load (g, then j in the fourth
 /// lane, which is masked to zero). Returns the sum of e_i met.
 __attribute__((target("avx2,fma"))) double relaxBlockAvx2(bool divergence, const SphPairs<3>& pairs,
                                                             SphScratch<3>& s, PaddedVec3* v, double dt,

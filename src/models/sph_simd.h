@@ -1,6 +1,6 @@
 #pragma once
 // The AVX2 layout the SPH kernels share (3D): a vector is 4 doubles, w = 0, 32-byte aligned, so a
-// neighbour's value is one 256-bit load; a pair's x_ij is one 128-bit load (SphPair: x, then j).
+// neighbour's value is one 256-bit load; a pair's gradW_ij is one 128-bit load (SphPair: g, then j).
 #include <cstddef>
 #include <cstdint>
 #if defined(__x86_64__) && defined(__GNUC__)

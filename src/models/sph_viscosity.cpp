@@ -316,7 +316,7 @@ struct Direction {
 };
 
 #if defined(MOLTEN_AVX2_KERNELS)
-/// sum + w x_ij (x_ij . x_j) of one pair, the dot product summed across the lanes in the vector.
+/// sum + w g_ij (g_ij . x_j) of one pair (g_ij = gradW_ij), the dot product summed across the lanes in the vector.
 __attribute__((target("avx2,fma"), always_inline)) inline __m256d pairTermAvx2(const SphPair<3>& q, float w,
                                                                                 const PaddedVec3* x, __m256d sum) {
   const __m256d a = pairVectorAvx2(q);
@@ -335,8 +335,8 @@ __attribute__((target("avx2,fma"), always_inline)) inline __m256d applyBlockAvx2
   return _mm256_fmadd_pd(_mm256_setr_pd(m[4], m[5], m[2], 0.0), _mm256_permute4x64_pd(x, 0b10101010), y);
 }
 
-/// Row i of the product with AVX2 + FMA: y_i = A_ii x_i - sum_{fluid j} w_ij x_ij (x_ij . x_j),
-/// x_ij and x_j one vector each, two accumulators for the FMA latency. Returns x_i . y_i.
+/// Row i of the product with AVX2 + FMA: y_i = A_ii x_i - sum_{fluid j} w_ij g_ij (g_ij . x_j),
+/// g_ij and x_j one vector each, two accumulators for the FMA latency. Returns x_i . y_i.
 __attribute__((target("avx2,fma"))) double productRowAvx2(const SphPairs<3>& pairs, const SphScratch<3>& s,
                                                           const PaddedVec3* x, std::uint32_t i, Vec<3>& y) {
   const SphPair<3>* pp = pairs.pair.data();
