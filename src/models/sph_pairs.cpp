@@ -58,34 +58,26 @@ void PairBuilder<D>::withImages(std::span<const Vec<D>> a, std::span<const Vec<D
 
 namespace {
 #if defined(MOLTEN_AVX2_KERNELS)
-using V4 = double __attribute__((vector_size(32)));
-
 /// PairValues::compute for 3D, four candidates at a time with AVX (no FMA: the sums and products
 /// of the scalar loop, one by one, so every value has the same bits; sqrt and division are exact
 /// in both). Returns how many candidates it did (a multiple of 4); the scalar loop does the rest.
 __attribute__((target("avx2"))) std::size_t pairValuesAvx(const PointSpans<3>& points, std::uint32_t i,
                                                           std::span<const std::uint32_t> list, double h, double s,
-                                                          double tiny, double* x, double* y, double* z, double* dWr,
+                                                          double tiny, double* gx, double* gy, double* gz,
                                                           double* w) {
   const Vec<3> xi = points[i];
   const V4 hv = {h, h, h, h}, sv = {s, s, s, s}, zero = {0.0, 0.0, 0.0, 0.0};
   std::size_t c = 0;
   for (; c + 4 <= list.size(); c += 4) {
-    const Vec<3>& a = points[list[c]];
-    const Vec<3>& b = points[list[c + 1]];
-    const Vec<3>& e = points[list[c + 2]];
-    const Vec<3>& f = points[list[c + 3]];
-    const V4 dx = V4{xi[0], xi[0], xi[0], xi[0]} - V4{a[0], b[0], e[0], f[0]};
-    const V4 dy = V4{xi[1], xi[1], xi[1], xi[1]} - V4{a[1], b[1], e[1], f[1]};
-    const V4 dz = V4{xi[2], xi[2], xi[2], xi[2]} - V4{a[2], b[2], e[2], f[2]};
-    const V4 r = __builtin_ia32_sqrtpd256(dx * dx + dy * dy + dz * dz), q = r / hv;
+    const FourOffsets o = fourOffsets(xi, points[list[c]], points[list[c + 1]], points[list[c + 2]], points[list[c + 3]]);
+    const V4 r = __builtin_ia32_sqrtpd256(o.x * o.x + o.y * o.y + o.z * o.z), q = r / hv;
     const auto inside = q < 1.0;
     const V4 slope = CubicSplineKernel<3>::slopeAt(sv, q) / (hv * r);
-    __builtin_memcpy(x + c, &dx, sizeof(V4));
-    __builtin_memcpy(y + c, &dy, sizeof(V4));
-    __builtin_memcpy(z + c, &dz, sizeof(V4));
     const V4 d = (inside & (r >= tiny)) ? slope : zero, v = inside ? CubicSplineKernel<3>::valueAt(sv, q) : zero;
-    __builtin_memcpy(dWr + c, &d, sizeof(V4));
+    const V4 g0 = d * o.x, g1 = d * o.y, g2 = d * o.z;
+    __builtin_memcpy(gx + c, &g0, sizeof(V4));
+    __builtin_memcpy(gy + c, &g1, sizeof(V4));
+    __builtin_memcpy(gz + c, &g2, sizeof(V4));
     __builtin_memcpy(w + c, &v, sizeof(V4));
   }
   return c;
@@ -110,34 +102,28 @@ void nearBoundary(std::span<const Vec<D>> fluid, std::span<const Vec<D>> boundar
 }
 }  // namespace
 
-/// x_ij, W'(r)/r and W of every candidate in one list (the grid's: all within h), before they are
-/// sorted into fluid and wall pairs.
+/// gradW_ij (W'(r)/r x_ij) and W of every candidate in one list (the grid's: all within h), before
+/// they are sorted into fluid and wall pairs.
 template <int D>
 struct PairValues {
-  std::array<std::vector<double>, D> x;
-  std::vector<double> dWr, w;
+  std::array<std::vector<double>, D> g;
+  std::vector<double> w;
 
   void compute(const PointSpans<D>& points, std::uint32_t i, std::span<const std::uint32_t> list, double h,
                double s, double tiny, [[maybe_unused]] bool wide) {
-    for (auto& c : x) c.resize(list.size());
-    dWr.resize(list.size());
+    for (auto& c : g) c.resize(list.size());
     w.resize(list.size());
     std::size_t c = 0;
 #if defined(MOLTEN_AVX2_KERNELS)
     if constexpr (D == 3)
-      if (wide) c = pairValuesAvx(points, i, list, h, s, tiny, x[0].data(), x[1].data(), x[2].data(),
-                                          dWr.data(), w.data());
+      if (wide) c = pairValuesAvx(points, i, list, h, s, tiny, g[0].data(), g[1].data(), g[2].data(), w.data());
 #endif
     for (; c < list.size(); ++c) {
       const Vec<D> d = points[i] - points[list[c]];
       const double r = norm(d), q = r / h;
-      for (int k = 0; k < D; ++k) x[k][c] = d[k];
-      dWr[c] = 0.0;
-      w[c] = 0.0;
-      if (q < 1.0) {
-        if (r >= tiny) dWr[c] = CubicSplineKernel<D>::slopeAt(s, q) / (h * r);
-        w[c] = CubicSplineKernel<D>::valueAt(s, q);
-      }
+      const double dWr = q < 1.0 && r >= tiny ? CubicSplineKernel<D>::slopeAt(s, q) / (h * r) : 0.0;
+      for (int k = 0; k < D; ++k) g[k][c] = dWr * d[k];
+      w[c] = q < 1.0 ? CubicSplineKernel<D>::valueAt(s, q) : 0.0;
     }
   }
 };
@@ -182,7 +168,7 @@ void PairBuilder<D>::build(std::span<const Vec<D>> fluid, std::span<const Vec<D>
     double sum = fluidVolume[i] * self;
     auto put = [&](std::size_t c) {
       SphPair<D>& p = out.pair[k];
-      for (int d = 0; d < D; ++d) p.g[d] = float(values.dWr[c] * values.x[d][c]);
+      for (int d = 0; d < D; ++d) p.g[d] = float(values.g[d][c]);
       p.j = source[list[c]];
       sum += (p.j < n ? fluidVolume[p.j] : boundaryVolume[p.j - n]) * values.w[c];
       ++k;

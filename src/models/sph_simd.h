@@ -33,6 +33,20 @@ __attribute__((target("avx2,fma"), always_inline)) inline __m256d pairVectorAvx2
   return _mm256_cvtps_pd(_mm_blend_ps(_mm_loadu_ps(q.g.data()), _mm_setzero_ps(), 0b1000));
 }
 
+/// Four doubles as a GCC vector (the kernels' arithmetic on four pairs, written as for one).
+using V4 = double __attribute__((vector_size(32)));
+/// x_i - x_a, ..., x_i - x_d of four points, one vector an axis.
+struct FourOffsets {
+  V4 x, y, z;
+};
+__attribute__((target("avx2"), always_inline)) inline FourOffsets fourOffsets(const Vec<3>& xi, const Vec<3>& a,
+                                                                              const Vec<3>& b, const Vec<3>& c,
+                                                                              const Vec<3>& d) {
+  return {V4{xi[0], xi[0], xi[0], xi[0]} - V4{a[0], b[0], c[0], d[0]},
+          V4{xi[1], xi[1], xi[1], xi[1]} - V4{a[1], b[1], c[1], d[1]},
+          V4{xi[2], xi[2], xi[2], xi[2]} - V4{a[2], b[2], c[2], d[2]}};
+}
+
 /// x + y + z of a padded vector (w = 0 is added too).
 __attribute__((target("avx2,fma"), always_inline)) inline double horizontalSumAvx2(__m256d v) {
   const __m128d half = _mm_add_pd(_mm256_castpd256_pd128(v), _mm256_extractf128_pd(v, 1));

@@ -182,20 +182,13 @@ __attribute__((target("avx2,fma"))) std::uint32_t fluidBlockAvx2(const SphPairs<
   kernels.resize(end - begin + 4);
   std::uint32_t k = begin;
   if (!geometry.box.any()) {
-    using V4 = double __attribute__((vector_size(32)));
     const WeilerKernel<3>& K = geometry.weiler;
     const Vec<3>& xi = geometry.fluid[i];
     const Vec<3>* xf = geometry.fluid.data();
     const V4 zero = {};
     for (; k + 4 <= end; k += 4) {
-      const Vec<3>& a = xf[pairs.j(k)];
-      const Vec<3>& b = xf[pairs.j(k + 1)];
-      const Vec<3>& c = xf[pairs.j(k + 2)];
-      const Vec<3>& d = xf[pairs.j(k + 3)];
-      const V4 dx = V4{xi[0], xi[0], xi[0], xi[0]} - V4{a[0], b[0], c[0], d[0]};
-      const V4 dy = V4{xi[1], xi[1], xi[1], xi[1]} - V4{a[1], b[1], c[1], d[1]};
-      const V4 dz = V4{xi[2], xi[2], xi[2], xi[2]} - V4{a[2], b[2], c[2], d[2]};
-      const V4 r2 = dx * dx + dy * dy + dz * dz, r = __builtin_ia32_sqrtpd256(r2);
+      const FourOffsets o = fourOffsets(xi, xf[pairs.j(k)], xf[pairs.j(k + 1)], xf[pairs.j(k + 2)], xf[pairs.j(k + 3)]);
+      const V4 r2 = o.x * o.x + o.y * o.y + o.z * o.z, r = __builtin_ia32_sqrtpd256(r2);
       const V4 out = ((r / K.h < 1.0) & (r >= 1e-12 * K.h)) ? K.inside(r, r2) : zero;
       __builtin_memcpy(&kernels[k - begin], &out, sizeof(V4));
     }
