@@ -51,22 +51,24 @@ std::vector<std::string> candidates() {
 Plugin open() {
   Plugin plugin;
   std::string tried;
+  auto refused = [&](const std::string& path, const std::string& why) {
+    tried += fmt::format("{}{} ({})", tried.empty() ? "" : ", ", path, why);
+  };
   for (const std::string& path : candidates()) {
     if (!std::filesystem::exists(path)) {
-      tried += fmt::format("{}{} (missing)", tried.empty() ? "" : ", ", path);
+      refused(path, "missing");
       continue;
     }
     void* handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
     if (!handle) {
-      tried += fmt::format("{}{} ({})", tried.empty() ? "" : ", ", path, dlerror());
+      refused(path, dlerror());
       continue;
     }
     using Entry = const VdbPluginApi* (*)();
     auto entry = reinterpret_cast<Entry>(dlsym(handle, kVdbPluginEntry));
     const VdbPluginApi* api = entry ? entry() : nullptr;
     if (!api || api->version != kVdbPluginVersion) {
-      tried += fmt::format("{}{} (not a molten VDB plug-in of version {})", tried.empty() ? "" : ", ", path,
-                           kVdbPluginVersion);
+      refused(path, fmt::format("not a molten VDB plug-in of version {}", kVdbPluginVersion));
       dlclose(handle);
       continue;
     }
