@@ -336,9 +336,10 @@ SphMemory SphModel<D>::memory() const {
   m.scratch = bytesOf(s.density, s.volume, s.pressureDenominator, s.paddedVelocity, s.boundaryGradient,
                       s.boundaryRate, s.kappa, s.kappaSum, s.pressureSum, s.blockError, s.boundaryVelocity,
                       s.viscosity, s.diagonalBlock, s.blockInverse, s.residual, s.direction, s.product);
-  // The grid: a neighbour per pair, and per point its cell, sorted slot and list start, chunk, count.
+  // The grid: a neighbour per pair, per point (one per source) its cell and sorted slot, and per
+  // listed (fluid) point its list's start, chunk and count.
   m.builder = bytesOf(builder_.points, builder_.source) + builder_.grid.totalNeighbors() * sizeof(std::uint32_t) +
-              builder_.points.size() * 5 * sizeof(std::uint32_t);
+              (builder_.source.size() * 2 + pairs_.fluidCount * 3) * sizeof(std::uint32_t);
   m.boundary = bytesOf(boundary_.x, boundary_.volume, boundary_.collider, boundary_.depth, boundary_.areaScale) +
                bytesOf(walls_.x, walls_.volume, walls_.collider, walls_.depth, walls_.areaScale);
   m.warm = bytesOf(warm_.pressure, warm_.divergence, warm_.viscousChange);
