@@ -160,7 +160,6 @@ void measureMatched(benchmark::State& state, std::vector<std::string> overrides)
   model.step(particles, sim.colliders(), g, 0.005);
   const molten::SphMemory m = model.memory();
   state.counters["B_pairs"] = double(m.pairs) / n;
-  state.counters["B_pair_scratch"] = double(m.pairScratch) / n;
   state.counters["B_scratch"] = double(m.scratch) / n;
   state.counters["B_builder"] = double(m.builder) / n;
   state.counters["B_boundary"] = double(m.boundary) / n;

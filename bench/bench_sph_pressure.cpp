@@ -105,12 +105,13 @@ void viscosityIterations(benchmark::State& state) {
   const Frozen& f = frozen(int(state.range(1)));
   ThreadLimit limit(int(state.range(0)));
   SphScratch<3> scratch = f.scratch;
+  PairBuilder<3> builder = f.builder;  // its lists take the CG's pair weights
   std::vector<Vec<3>> v;
   constexpr int kIterations = 10;
   long done = 0;
   for (auto _ : state) {
     v = f.v;
-    done += solveViscosity<3>(f.particles, f.pairs, f.boundary, f.colliders,
+    done += solveViscosity<3>(f.particles, f.pairs, builder.words(), f.boundary, f.colliders,
                               ViscositySolve<3>{f.settings.radius, 0.005, 0.0, kIterations}, v, scratch).iterations;
     benchmark::DoNotOptimize(v.data());
   }

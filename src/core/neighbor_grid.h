@@ -55,6 +55,12 @@ class NeighborGrid {
     if (i >= listCount_.size()) return {};
     return {chunkLists_[listChunk_[i]].data() + listStart_[i], listCount_[i]};
   }
+  /// Point i's list as writable words, for a caller done reading it that keeps one value per
+  /// neighbour there until the next build (neighbors(i) is then no longer the list).
+  std::span<std::uint32_t> listWords(std::uint32_t i) {
+    if (i >= listCount_.size()) return {};
+    return {chunkLists_[listChunk_[i]].data() + listStart_[i], listCount_[i]};
+  }
   /// The neighbours j > i, in list order (built with ListOrder::HigherFirst only).
   std::span<const std::uint32_t> neighborsAbove(std::uint32_t i) const {
     assert(order_ == ListOrder::HigherFirst);

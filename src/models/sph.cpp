@@ -194,7 +194,7 @@ SolveResult SphModel<D>::nonPressureForces(const ParticleSet<D>& p, const SphBou
   ViscositySolve<D> solve{s.radius, dt, s.viscosityTolerance, s.maxViscosityIterations};
   solve.box = periodicBoxOf<D>(s);
   if (s.warmStart) solve.warm = std::span<Vec<D>>(warm_.viscousChange).first(molten);
-  const SolveResult viscous = solveViscosity(p, pairs_, walls, colliders, solve, v, scratch_);
+  const SolveResult viscous = solveViscosity(p, pairs_, builder_.words(), walls, colliders, solve, v, scratch_);
   report.viscosityIterations += viscous.iterations;
   report.viscosityResidual = std::max(report.viscosityResidual, viscous.error);
   return viscous;
@@ -248,10 +248,10 @@ SolveResult SphModel<D>::pressureSolve(const PressureSolve& solve, std::span<Vec
 
 template <int D>
 void SphModel<D>::recordDensityError(StepReport& report) const {
-  const std::size_t n = scratch_.density.size();
+  const std::size_t n = pairs_.density.size();
   if (n == 0) return;
-  const double sum = parallelSum<double>(n, 0.0, [&](std::size_t i) { return std::max(scratch_.density[i] - 1.0, 0.0); });
-  const double top = parallelMax(n, 0.0, [&](std::size_t i) { return scratch_.density[i] - 1.0; });
+  const double sum = parallelSum<double>(n, 0.0, [&](std::size_t i) { return std::max(pairs_.density[i] - 1.0, 0.0); });
+  const double top = parallelMax(n, 0.0, [&](std::size_t i) { return pairs_.density[i] - 1.0; });
   report.maxDensityError = std::max(report.maxDensityError, top);
   report.meanDensityError = std::max(report.meanDensityError, sum / double(n));
 }
@@ -303,7 +303,7 @@ StepReport SphModel<D>::step(ParticleSet<D>& particles, std::span<const Collider
   if (report.subSteps > 0) {  // the last sub-step's density at its start, kg/m^3, into the cache
     auto rho = particles.addAttribute(kDensity, float(settings_.restDensity));
     parallelFor(0, particles.size(), [&](std::size_t i) {
-      rho[i] = float(settings_.restDensity * (i < molten ? scratch_.density[i] : 1.0));
+      rho[i] = float(settings_.restDensity * (i < molten ? pairs_.density[i] : 1.0));
     }, 4096);
   }
   // A frozen particle's warm starts are stale when it melts again.
@@ -332,8 +332,7 @@ SphMemory SphModel<D>::memory() const {
   SphMemory m;
   const SphScratch<D>& s = scratch_;
   m.pairs = bytesOf(pairs_.offset, pairs_.fluidEnd, pairs_.pair, pairs_.density);
-  m.pairScratch = bytesOf(s.viscousWeight);
-  m.scratch = bytesOf(s.density, s.volume, s.pressureDenominator, s.paddedVelocity, s.boundaryGradient,
+  m.scratch = bytesOf(s.volume, s.pressureDenominator, s.paddedVelocity, s.boundaryGradient,
                       s.boundaryRate, s.kappa, s.kappaSum, s.pressureSum, s.blockError, s.boundaryVelocity,
                       s.viscosity, s.diagonalBlock, s.blockInverse, s.residual, s.direction, s.product);
   // The grid: a neighbour per pair, per point (one per source) its cell and sorted slot, and per

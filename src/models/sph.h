@@ -100,7 +100,6 @@ template <int D>
 struct SphScratch {
   double latticeSum = 1.0;           ///< c of SphModel::latticeSum()
   double laplacianCalibration = 1.0; ///< of SphModel::laplacianCalibration()
-  std::vector<double> density;       ///< rho_i / rho0
   std::vector<double> volume;        ///< V_i = m_i / (rho0 c): rest volume, lattice-corrected
   std::vector<double> pressureDenominator;
   std::vector<double> paddedVelocity;    ///< PaddedVec3 storage of the AVX2 kernels: the sweeps' velocities, the CG's direction
@@ -111,7 +110,6 @@ struct SphScratch {
   std::vector<double> blockError;    ///< per cell block of one colour: the Gauss-Seidel sweep's error sum
   std::vector<Vec<D>> boundaryVelocity;  ///< per wall particle; empty where every wall is a collider at rest
   std::vector<double> viscosity;     ///< effective mu_i, Pa s
-  std::vector<float> viscousWeight;  ///< per fluid pair: dt g_ij (Weiler's pair weight times dt)
   std::vector<double> diagonalBlock; ///< D x D diagonal block of M + dt L per particle, symmetric: D(D+1)/2 entries
   std::vector<float> blockInverse;   ///< its inverse (the preconditioner), the same packing
   std::vector<Vec<D>> residual, direction, product;  ///< the CG's vectors (residual: b first)
@@ -121,12 +119,11 @@ struct SphScratch {
 /// lists and per-point arrays, estimated from their sizes).
 struct SphMemory {
   std::size_t pairs = 0;     ///< SphPairs: gradW_ij and j per pair, CSR offsets, densities
-  std::size_t pairScratch = 0;  ///< per-pair scratch (the viscosity weights)
   std::size_t scratch = 0;   ///< per-particle scratch of the solves
-  std::size_t builder = 0;   ///< the pair builder: points, sources, grid
+  std::size_t builder = 0;   ///< the pair builder: points, sources, grid (its lists also hold the CG's pair weights)
   std::size_t boundary = 0;  ///< boundary samples (and the walls' copy with frozen particles)
   std::size_t warm = 0;      ///< warm starts
-  std::size_t total() const { return pairs + pairScratch + scratch + builder + boundary + warm; }
+  std::size_t total() const { return pairs + scratch + builder + boundary + warm; }
 };
 
 /// Solver state carried from one sub-step to the next (warm starts), valid while the particle
@@ -301,9 +298,11 @@ template <int D>
 void computeViscosities(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
                         std::span<const Collider<D>> colliders, const SphSettings& s,
                         std::span<const Vec<D>> v, SphScratch<D>& scratch);
-/// Weiler 2018 implicit viscosity solve on v (in: v*, out: v^{n+1}).
+/// Weiler 2018 implicit viscosity solve on v (in: v*, out: v^{n+1}). Its pair weights (dt g_ij,
+/// float) are kept in `words`, those of the build that made `pairs`.
 template <int D>
-SolveResult solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
+SolveResult solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const PairWords<D>& words,
+                           const SphBoundary<D>& boundary,
                            std::span<const Collider<D>> colliders, const ViscositySolve<D>& solve, std::span<Vec<D>> v,
                            SphScratch<D>& scratch);
 

@@ -58,6 +58,16 @@ struct SphPairs {
   std::uint32_t fluidEndOf(std::uint32_t i) const { return fluidEnd[i]; }
 };
 
+/// One writable 32-bit word per pair of a build, row by row: pair k of fluid particle i is
+/// row(i)[k - begin(i)]. The words are the pair builder's grid lists, which the build has read
+/// (every list entry became a pair), so a solve keeps per-pair values there until the next build
+/// without memory of its own (the viscosity CG's weights).
+template <int D>
+struct PairWords {
+  NeighborGrid<D>* grid = nullptr;
+  std::uint32_t* row(std::uint32_t i) const { return grid->listWords(i).data(); }
+};
+
 /// Scratch of the pair build: the points' sources and the grid (and, periodic, the points with their images).
 template <int D>
 struct PairBuilder {
@@ -71,6 +81,8 @@ struct PairBuilder {
   void build(std::span<const Vec<D>> fluid, std::span<const Vec<D>> boundary, const PeriodicBox<D>& box,
              const CubicSplineKernel<D>& W, SphPairs<D>& out, std::span<const double> fluidVolume,
              std::span<const double> boundaryVolume);
+  /// The last build's pairs' words (PairWords).
+  PairWords<D> words() { return {&grid}; }
   /// Points plus their periodic images within h of the box faces; source[k] = original index.
   void withImages(std::span<const Vec<D>> a, std::span<const Vec<D>> b, const PeriodicBox<D>& box, double h);
 

@@ -62,7 +62,6 @@ void applyPressure(const SphPairs<D>& pairs, const SphScratch<D>& s, std::span<c
 template <int D>
 void computeDensities(const SphPairs<D>& pairs, const SphBoundary<D>& boundary, SphScratch<D>& s) {
   const std::size_t n = pairs.fluidCount;
-  s.density.resize(n);
   s.pressureDenominator.resize(n);
   s.boundaryGradient.resize(n);
   s.boundaryRate.resize(n);
@@ -83,7 +82,6 @@ void computeDensities(const SphPairs<D>& pairs, const SphBoundary<D>& boundary, 
         if (movingWalls) wallRate += dot(g, s.boundaryVelocity[pairs.j(k) - pairs.fluidCount]);
       }
     }
-    s.density[i] = pairs.density[i];
     s.pressureDenominator[i] = squaredNorm(sum) + self;
     s.pressureSum[i] = sum;
     s.boundaryGradient[i] = wall;
@@ -121,7 +119,7 @@ inline double compressionError(bool divergence, double density, double rate, dou
 template <int D>
 double predictedError(bool divergence, const SphPairs<D>& pairs, const SphScratch<D>& s,
                       std::span<const Vec<D>> v, double dt, std::size_t i) {
-  return compressionError(divergence, s.density[i], densityRate<D>(pairs, s, v, std::uint32_t(i)), dt);
+  return compressionError(divergence, pairs.density[i], densityRate<D>(pairs, s, v, std::uint32_t(i)), dt);
 }
 }  // namespace
 
@@ -250,7 +248,7 @@ template <int D>
 double relaxParticle(bool divergence, const SphPairs<D>& pairs, SphScratch<D>& s, std::span<Vec<D>> v, double dt,
                      double omega, std::uint32_t i) {
   const double rate = sweepDensityRate<D>(pairs, s, std::span<const Vec<D>>(v), i);
-  const double r = signedResidual(divergence, s.density[i], rate, dt), e = std::max(r, 0.0);
+  const double r = signedResidual(divergence, pairs.density[i], rate, dt), e = std::max(r, 0.0);
   const double delta = relaxationIncrement<D>(s, r, dt, omega, i);
   if (delta == 0.0) return e;
   const double scale = dt * delta;
@@ -301,7 +299,7 @@ __attribute__((target("avx2,fma"))) double relaxBlockAvx2(bool divergence, const
     const double V = s.volume[i];
     const double rate = V * horizontalSumAvx2(sum) +
                         (v[i].c[0] * G[0] + v[i].c[1] * G[1] + v[i].c[2] * G[2]) - s.boundaryRate[i];
-    const double r = signedResidual(divergence, s.density[i], rate, dt);
+    const double r = signedResidual(divergence, pairs.density[i], rate, dt);
     total += std::max(r, 0.0);
     const double delta = relaxationIncrement<3>(s, r, dt, omega, i);
     if (delta == 0.0) continue;

@@ -11,6 +11,7 @@
 // crosses a call whose ABI this note is about.
 #pragma GCC diagnostic ignored "-Wpsabi"
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 #include "core/attributes.h"
@@ -147,8 +148,12 @@ inline float fluidPairWeight(const SphPairs<D>& pairs, const SphScratch<D>& s, s
                              double kernel, double Vi, double factor, double dt) {
   const std::uint32_t j = pairs.j(k);
   const double mu = 0.5 * (s.viscosity[i] + s.viscosity[j]);  // pair average
-  return float(dt * (factor * mu * Vi * (s.volume[j] / s.density[j]) * kernel));
+  return float(dt * (factor * mu * Vi * (s.volume[j] / pairs.density[j]) * kernel));
 }
+
+/// The CG weight of a row's m-th pair, kept as its float's bits (PairWords).
+inline float weightAt(const std::uint32_t* row, std::uint32_t m) { return std::bit_cast<float>(row[m]); }
+inline void storeWeight(std::uint32_t* row, std::uint32_t m, float w) { row[m] = std::bit_cast<std::uint32_t>(w); }
 
 /// Where a pass reads the pairs' offsets from the positions (Weiler's kernel, the strain rate).
 template <int D>
@@ -168,13 +173,13 @@ struct PairGeometry {
 };
 
 #if defined(MOLTEN_AVX2_KERNELS)
-/// The fluid pairs of particle i in assembleViscosity with AVX2 + FMA: their weights, and
-/// sum_j w_ij gradW_ij gradW_ij^T added to block (row-major 3 x 3) as three row vectors. Returns
-/// the first wall pair, where the scalar loop goes on.
-__attribute__((target("avx2,fma"))) std::uint32_t fluidBlockAvx2(const SphPairs<3>& pairs, SphScratch<3>& s,
+/// The fluid pairs of particle i in assembleViscosity with AVX2 + FMA: their weights (into row,
+/// particle i's PairWords), and sum_j w_ij gradW_ij gradW_ij^T added to block (row-major 3 x 3) as
+/// three row vectors. Returns the first wall pair, where the scalar loop goes on.
+__attribute__((target("avx2,fma"))) std::uint32_t fluidBlockAvx2(const SphPairs<3>& pairs, const SphScratch<3>& s,
                                                                  const PairGeometry<3>& geometry, std::uint32_t i,
                                                                  double Vi, double factor, double dt,
-                                                                 double* block) {
+                                                                 std::uint32_t* row, double* block) {
   __m256d row0 = _mm256_setzero_pd(), row1 = _mm256_setzero_pd(), row2 = _mm256_setzero_pd();
   const std::uint32_t begin = pairs.begin(i), end = pairs.fluidEndOf(i);
   // Weiler's kernel of four pairs at a time (a square root and a division each), off the periodic box.
@@ -197,7 +202,7 @@ __attribute__((target("avx2,fma"))) std::uint32_t fluidBlockAvx2(const SphPairs<
   for (k = begin; k < end; ++k) {
     const Vec<3> g = pairs.pair[k].gradient();
     const float w = fluidPairWeight<3>(pairs, s, i, k, kernels[k - begin], Vi, factor, dt);
-    s.viscousWeight[k] = w;
+    storeWeight(row, k - begin, w);
     const __m256d wg = _mm256_mul_pd(_mm256_set1_pd(double(w)), pairVectorAvx2(pairs.pair[k]));
     row0 = _mm256_fmadd_pd(_mm256_set1_pd(g[0]), wg, row0);
     row1 = _mm256_fmadd_pd(_mm256_set1_pd(g[1]), wg, row1);
@@ -213,14 +218,15 @@ __attribute__((target("avx2,fma"))) std::uint32_t fluidBlockAvx2(const SphPairs<
 }
 #endif
 
-/// The CG pair weights w_ij = dt g_ij (single precision; the diagonal block sums the same rounded
+/// The CG pair weights w_ij = dt g_ij (single precision, into PairWords; the diagonal block sums the same rounded
 /// weights, so the fluid pairs still exchange equal and opposite forces), the right-hand side
 /// b = M v* + dt sum_b g_ib x_ib (x_ib . v_b) (into SphScratch::residual, which the CG turns into
 /// b - A v) and the diagonal blocks m_i I + dt sum_j g_ij x_ij x_ij^T
 /// with their inverses, all in the gradient form (WeilerKernel). Wall pairs use mu_b = friction
 /// mu_i (frozen particles: mu_i, at rest).
 template <int D>
-void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
+void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const PairWords<D>& words,
+                       const SphBoundary<D>& boundary,
                        std::span<const Collider<D>> colliders, SphScratch<D>& s, const ViscositySolve<D>& solve,
                        std::span<const Vec<D>> vStar) {
   const std::size_t n = pairs.fluidCount;
@@ -230,31 +236,33 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
   const PairGeometry<D> geometry{xi, boundary, solve.box, WeilerKernel<D>{h}};
   const double factor = 2.0 * (D + 2) * s.laplacianCalibration;
   [[maybe_unused]] const bool wide = D == 3 && simd::avx2();  // the AVX2 kernel for the fluid pairs
-  resizeForOverwrite(s.viscousWeight, pairs.size());
   s.diagonalBlock.resize(n * kPacked<D>);
   s.blockInverse.resize(n * kPacked<D>);
   s.residual.resize(n);
   // Wall depths are kept by sampleBoundary (SphBoundary::depth); the fluid particle's distance is
   // taken once per collider (not per pair). A periodic image of a wall particle has its original's depth.
   parallelFor(0, n, [&](std::size_t i) {
-    const double Vi = s.latticeSum * s.volume[i] / s.density[i];
+    const double Vi = s.latticeSum * s.volume[i] / pairs.density[i];
     OuterSum<D> outer;
     Vec<D> rhs = vStar[i] * m[i];
     std::uint32_t distanceOf = ~std::uint32_t(0);  // the collider whose distance to x_i is cached
     double distance = 0.0;
     double block[D * D] = {};
-    std::uint32_t k = pairs.begin(std::uint32_t(i));
+    const std::uint32_t begin = pairs.begin(std::uint32_t(i));
+    std::uint32_t* row = words.row(std::uint32_t(i));
+    std::uint32_t k = begin;
 #if defined(MOLTEN_AVX2_KERNELS)
     if constexpr (D == 3)
-      if (wide) k = fluidBlockAvx2(pairs, s, geometry, std::uint32_t(i), Vi, factor, dt, block);
+      if (wide) k = fluidBlockAvx2(pairs, s, geometry, std::uint32_t(i), Vi, factor, dt, row, block);
 #endif
     for (; k < pairs.end(std::uint32_t(i)); ++k) {
       const std::uint32_t j = pairs.j(k);
       const Vec<D> grad = pairs.pair[k].gradient();
       const double kernel = geometry.kernel(pairs, std::uint32_t(i), k);
       if (!pairs.isBoundary(k)) {
-        s.viscousWeight[k] = fluidPairWeight<D>(pairs, s, std::uint32_t(i), k, kernel, Vi, factor, dt);
-        outer.add(double(s.viscousWeight[k]), grad);
+        const float w = fluidPairWeight<D>(pairs, s, std::uint32_t(i), k, kernel, Vi, factor, dt);
+        storeWeight(row, k - begin, w);
+        outer.add(double(w), grad);
         continue;
       }
       const std::uint32_t b = j - pairs.fluidCount;
@@ -330,18 +338,20 @@ __attribute__((target("avx2,fma"), always_inline)) inline __m256d applyBlockAvx2
 
 /// Row i of the product with AVX2 + FMA: y_i = A_ii x_i - sum_{fluid j} w_ij g_ij (g_ij . x_j),
 /// g_ij and x_j one vector each, two accumulators for the FMA latency. Returns x_i . y_i.
-__attribute__((target("avx2,fma"))) double productRowAvx2(const SphPairs<3>& pairs, const SphScratch<3>& s,
-                                                          const PaddedVec3* x, std::uint32_t i, Vec<3>& y) {
-  const SphPair<3>* pp = pairs.pair.data();
-  const float* w = s.viscousWeight.data();
+__attribute__((target("avx2,fma"))) double productRowAvx2(const SphPairs<3>& pairs, const PairWords<3>& words,
+                                                          const SphScratch<3>& s, const PaddedVec3* x, std::uint32_t i,
+                                                          Vec<3>& y) {
+  const std::uint32_t begin = pairs.begin(i), end = pairs.fluidEndOf(i);
+  const SphPair<3>* pp = pairs.pair.data() + begin;
+  const std::uint32_t* w = words.row(i);
   __m256d sum0 = _mm256_setzero_pd(), sum1 = _mm256_setzero_pd();
-  const std::uint32_t end = pairs.fluidEndOf(i);
-  std::uint32_t k = pairs.begin(i);
-  for (; k + 1 < end; k += 2) {
-    sum0 = pairTermAvx2(pp[k], w[k], x, sum0);
-    sum1 = pairTermAvx2(pp[k + 1], w[k + 1], x, sum1);
+  const std::uint32_t count = end - begin;
+  std::uint32_t m = 0;
+  for (; m + 1 < count; m += 2) {
+    sum0 = pairTermAvx2(pp[m], weightAt(w, m), x, sum0);
+    sum1 = pairTermAvx2(pp[m + 1], weightAt(w, m + 1), x, sum1);
   }
-  if (k < end) sum0 = pairTermAvx2(pp[k], w[k], x, sum0);
+  if (m < count) sum0 = pairTermAvx2(pp[m], weightAt(w, m), x, sum0);
   const __m256d xi = _mm256_load_pd(x[i].c);
   const __m256d yi = _mm256_sub_pd(applyBlockAvx2(&s.diagonalBlock[i * kPacked<3>], xi), _mm256_add_pd(sum0, sum1));
   alignas(32) double out[4];
@@ -400,17 +410,20 @@ __attribute__((target("avx2,fma"))) void directionAvx2(std::size_t begin, std::s
 /// y_i = A_ii x_i - sum_{fluid j} w_ij g_ij (g_ij . x_j) (g_ij = gradW_ij), A_ii the diagonal block
 /// (wall pairs only add to it). Returns sum_i x_i . y_i (the CG step's d . A d).
 template <int D>
-double multiply(const SphPairs<D>& pairs, const SphScratch<D>& s, const Direction<D>& x, std::span<Vec<D>> y) {
+double multiply(const SphPairs<D>& pairs, const PairWords<D>& words, const SphScratch<D>& s, const Direction<D>& x,
+                std::span<Vec<D>> y) {
   return parallelSum<double>(pairs.fluidCount, 0.0, [&](std::size_t i) {
 #if defined(MOLTEN_AVX2_KERNELS)
     if constexpr (D == 3)
-      if (x.padded) return productRowAvx2(pairs, s, x.padded, std::uint32_t(i), y[i]);
+      if (x.padded) return productRowAvx2(pairs, words, s, x.padded, std::uint32_t(i), y[i]);
 #endif
     const Vec<D> xi = x.get(i);
     Vec<D> sum = applyBlock<D>(&s.diagonalBlock[i * kPacked<D>], xi);
-    for (std::uint32_t k = pairs.begin(std::uint32_t(i)); k < pairs.fluidEndOf(std::uint32_t(i)); ++k) {
+    const std::uint32_t begin = pairs.begin(std::uint32_t(i));
+    const std::uint32_t* w = words.row(std::uint32_t(i));
+    for (std::uint32_t k = begin; k < pairs.fluidEndOf(std::uint32_t(i)); ++k) {
       const Vec<D> a = pairs.pair[k].gradient();
-      sum -= a * (double(s.viscousWeight[k]) * dot(a, x.plain[pairs.j(k)]));
+      sum -= a * (double(weightAt(w, k - begin)) * dot(a, x.plain[pairs.j(k)]));
     }
     y[i] = sum;
     return dot(xi, sum);
@@ -452,7 +465,7 @@ double strainRate(const SphPairs<D>& pairs, const SphBoundary<D>& boundary, std:
   for (std::uint32_t k = pairs.begin(i); k < pairs.end(i); ++k) {
     const std::uint32_t j = pairs.j(k);
     const bool wall = pairs.isBoundary(k);
-    const double V = wall ? s.volume[i] : s.volume[j] / s.density[j];
+    const double V = wall ? s.volume[i] : s.volume[j] / pairs.density[j];
     const Vec<D> g = pairs.pair[k].gradient(), xij = geometry.offset(pairs, i, k);
     const Vec<D> dv = (wall ? wallVelocityDifference<D>(boundary, colliders, s, j - pairs.fluidCount, xi, v[i],
                                                         distanceOf, distance)
@@ -510,12 +523,12 @@ void computeViscosities(const ParticleSet<D>& p, const SphPairs<D>& pairs, const
 }
 
 template <int D>
-SolveResult solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const SphBoundary<D>& boundary,
-                           std::span<const Collider<D>> colliders, const ViscositySolve<D>& solve, std::span<Vec<D>> v,
-                           SphScratch<D>& s) {
+SolveResult solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const PairWords<D>& words,
+                           const SphBoundary<D>& boundary, std::span<const Collider<D>> colliders,
+                           const ViscositySolve<D>& solve, std::span<Vec<D>> v, SphScratch<D>& s) {
   const std::size_t n = pairs.fluidCount;
   const std::span<Vec<D>> warm = solve.warm;
-  assembleViscosity(p, pairs, boundary, colliders, s, solve, std::span<const Vec<D>>(v));
+  assembleViscosity(p, pairs, words, boundary, colliders, s, solve, std::span<const Vec<D>>(v));
   // Warm start (as SPlisHSPlasH's Weiler solver): v* plus the previous sub-step's viscous change.
   const bool warmStart = warm.size() == n;
   if (warmStart)  // warm holds v* until the solve is done
@@ -537,7 +550,7 @@ SolveResult solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, co
   auto precondition = [&](std::size_t i) { return applyBlock<D>(&s.blockInverse[i * kPacked<D>], r[i]); };
   const double bNorm = std::sqrt(dotAll<D>(r, r));  // r holds b until r = b - A v below
   parallelFor(0, n, [&](std::size_t i) { d.set(i, v[i]); }, 4096);  // d = v for the product A v
-  multiply<D>(pairs, s, d, q);
+  multiply<D>(pairs, words, s, d, q);
   parallelFor(0, n, [&](std::size_t i) {
     r[i] = r[i] - q[i];
     d.set(i, precondition(i));
@@ -550,7 +563,7 @@ SolveResult solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, co
   struct Dots { double rz = 0.0, rr = 0.0; };
   std::vector<Dots> partial;
   while (it < solve.maxIterations && residual > solve.tolerance && std::isfinite(residual)) {
-    const double alpha = rz / multiply<D>(pairs, s, d, q);
+    const double alpha = rz / multiply<D>(pairs, words, s, d, q);
     const auto sum = [](const Dots& a, const Dots& b) { return Dots{a.rz + b.rz, a.rr + b.rr}; };
     Dots dots;
 #if defined(MOLTEN_AVX2_KERNELS)
@@ -595,7 +608,8 @@ SolveResult solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, co
   template void computeViscosities<D>(const ParticleSet<D>&, const SphPairs<D>&, const SphBoundary<D>&,     \
                                       std::span<const Collider<D>>, const SphSettings&,                     \
                                       std::span<const Vec<D>>, SphScratch<D>&);                             \
-  template SolveResult solveViscosity<D>(const ParticleSet<D>&, const SphPairs<D>&, const SphBoundary<D>&,   \
+  template SolveResult solveViscosity<D>(const ParticleSet<D>&, const SphPairs<D>&, const PairWords<D>&,      \
+                                         const SphBoundary<D>&,                                              \
                                          std::span<const Collider<D>>, const ViscositySolve<D>&,             \
                                          std::span<Vec<D>>, SphScratch<D>&);
 

@@ -55,6 +55,7 @@ struct PreparedViscosity {
   SphPairs<D> pairs;
   SphBoundary<D> boundary;
   SphScratch<D> scratch;
+  PairBuilder<D> builder;  ///< the pairs' builder: its lists hold the viscosity CG's pair weights
 };
 
 template <int D>
@@ -62,7 +63,7 @@ PreparedViscosity<D> prepareViscosity(const ParticleSet<D>& p, const SphSettings
                                       double spacing) {
   PreparedViscosity<D> v;
   const CubicSplineKernel<D> W{settings.radius};
-  PairBuilder<D> builder;
+  PairBuilder<D>& builder = v.builder;
   v.scratch.latticeSum = latticeKernelSum(W, spacing);
   for (std::size_t i = 0; i < p.size(); ++i)
     v.scratch.volume.push_back(p.masses()[i] / (density * v.scratch.latticeSum));

@@ -23,7 +23,7 @@ void solveOnce(double tolerance, Vec2& dP, double& dL, double& scaleP, double& s
     p.velocities()[i] = Vec2{{std::sin(3.0 * x[1]) + x[0] * x[1], std::cos(2.0 * x[0]) - 0.5 * x[0]}};
   }
   p.masses()[3] *= 1.7;  // unequal masses too
-  auto [pairs, boundary, scratch] = test::prepareViscosity<2>(p, settings, 2700.0, s);
+  auto [pairs, boundary, scratch, builder] = test::prepareViscosity<2>(p, settings, 2700.0, s);
   const Vec2 P0 = linearMomentum(p);
   const double L0 = angularMomentum(p)[2];
   scaleP = 0.0;
@@ -32,7 +32,7 @@ void solveOnce(double tolerance, Vec2& dP, double& dL, double& scaleP, double& s
     scaleP += p.masses()[i] * norm(p.velocities()[i]);
     scaleL += p.masses()[i] * norm(p.positions()[i]) * norm(p.velocities()[i]);
   }
-  const SolveResult solved = solveViscosity<2>(p, pairs, boundary, {}, ViscositySolve<2>{settings.radius, 0.05, tolerance, 2000},
+  const SolveResult solved = solveViscosity<2>(p, pairs, builder.words(), boundary, {}, ViscositySolve<2>{settings.radius, 0.05, tolerance, 2000},
                                                p.velocities(), scratch);
   const int it = solved.iterations;
   residual = solved.error;
