@@ -47,7 +47,7 @@ std::uint32_t ParticleSet<D>::addWithId(const Vec<D>& x, const Vec<D>& v, double
   ++layoutVersion_;
   position_.push_back(x);
   velocity_.push_back(v);
-  previous_.push_back(x);
+  if (keepPrevious_) previous_.push_back(x);
   mass_.push_back(mass);
   age_.push_back(0.0f);
   id_.push_back(id);
@@ -60,7 +60,7 @@ template <int D>
 void ParticleSet<D>::reserve(std::size_t n) {
   position_.reserve(n);
   velocity_.reserve(n);
-  previous_.reserve(n);
+  if (keepPrevious_) previous_.reserve(n);
   mass_.reserve(n);
   age_.reserve(n);
   id_.reserve(n);
@@ -99,11 +99,18 @@ void ParticleSet<D>::gather(std::vector<T>& a, std::span<const std::uint32_t> or
 }
 
 template <int D>
+void ParticleSet<D>::keepPreviousPositions(bool keep) {
+  keepPrevious_ = keep;
+  if (keep && previous_.size() != position_.size()) previous_ = position_;
+  if (!keep) std::vector<Vec<D>>().swap(previous_);
+}
+
+template <int D>
 void ParticleSet<D>::reorder(std::span<const std::uint32_t> order, std::span<const std::uint32_t> newFromOld) {
   ++layoutVersion_;
   gather(position_, order);
   gather(velocity_, order);
-  gather(previous_, order);
+  if (keepPrevious_) gather(previous_, order);
   gather(mass_, order);
   gather(age_, order);
   gather(id_, order);

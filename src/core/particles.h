@@ -54,6 +54,8 @@ class ParticleSet {
   std::span<const Vec<D>> positions() const { return position_; }
   std::span<Vec<D>> velocities() { return velocity_; }
   std::span<const Vec<D>> velocities() const { return velocity_; }
+  /// The positions at the start of the step, for prediction-relaxation models (Clavet): empty
+  /// unless kept (keepPreviousPositions).
   std::span<Vec<D>> previousPositions() { return previous_; }
   std::span<const Vec<D>> previousPositions() const { return previous_; }
   std::span<double> masses() { return mass_; }
@@ -61,6 +63,11 @@ class ParticleSet {
   std::span<float> ages() { return age_; }                 ///< seconds since emission
   std::span<const float> ages() const { return age_; }
   std::span<const std::uint32_t> ids() const { return id_; }
+
+  /// Whether previous positions are kept (default: yes). Off, they take no memory (24 B a
+  /// particle in 3D); turned on, they start at the positions.
+  void keepPreviousPositions(bool keep);
+  bool keepsPreviousPositions() const { return keepPrevious_; }
 
   /// Adds (or returns) a scalar attribute, filled with defaultValue for existing particles.
   std::span<float> addAttribute(std::string_view name, float defaultValue);
@@ -100,6 +107,7 @@ class ParticleSet {
   SpringStore springs_;
   std::uint32_t nextId_ = 0;
   std::uint64_t layoutVersion_ = 0;
+  bool keepPrevious_ = true;
 };
 
 extern template class ParticleSet<2>;

@@ -132,15 +132,15 @@ Status Simulation<D>::loadCheckpoint(std::string_view bytes, const std::string& 
       !r.pod(nextId))
     return bad("truncated particle data");
   const std::size_t n = x.size();
-  if (v.size() != n || prev.size() != n || mass.size() != n || age.size() != n || id.size() != n)
+  // Previous positions are absent where the model keeps none (ParticleSet::keepPreviousPositions).
+  if (v.size() != n || (prev.size() != n && !prev.empty()) || mass.size() != n || age.size() != n || id.size() != n)
     return bad("inconsistent particle arrays");
   ParticleSet<D> p;
+  p.keepPreviousPositions(!prev.empty());
   p.reserve(n);
   for (std::size_t i = 0; i < n; ++i) p.addWithId(x[i], v[i], mass[i], id[i]);
-  for (std::size_t i = 0; i < n; ++i) {
-    p.previousPositions()[i] = prev[i];
-    p.ages()[i] = age[i];
-  }
+  if (!prev.empty()) std::copy(prev.begin(), prev.end(), p.previousPositions().begin());
+  for (std::size_t i = 0; i < n; ++i) p.ages()[i] = age[i];
   std::uint64_t attributes = 0;
   if (!r.pod(attributes)) return bad("truncated attributes");
   for (std::uint64_t k = 0; k < attributes; ++k) {
@@ -192,6 +192,7 @@ Status Simulation<D>::loadCheckpoint(std::string_view bytes, const std::string& 
   // Everything parsed: commit.
   p.reserveIds(nextId);  // ids of removed particles are never handed out again
   particles_ = std::move(p);
+  particles_.keepPreviousPositions(modelUsesPreviousPositions());
   for (std::size_t k = 0; k < emitters_.size(); ++k) emitters_[k].restore(states[k]);
   for (std::size_t k = 0; k < colliders_.size(); ++k) {
     colliders_[k].point = placed[k].first;

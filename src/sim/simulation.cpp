@@ -65,6 +65,7 @@ template <int D>
 Simulation<D>::Simulation(const Scene& scene)
     : scene_(scene), model_(makeModel<D>(scene)), thermal_(makeThermal<D>(scene)),
       gravity_(fromComponents<D>(scene.gravity)) {
+  particles_.keepPreviousPositions(modelUsesPreviousPositions());
   if (thermal_) thermal_->attach(particles_);
   for (const ColliderDesc& c : scene_.colliders) colliders_.push_back(makeCollider<D>(c));
   for (EmitterDesc& e : scene_.emitters) placeVentOnSurface<D>(e, colliders_);  // scene/vent.h

@@ -92,6 +92,9 @@ class Simulation {
  private:
   std::size_t removeOutsideDomain();
   void spatialSort();
+  /// Prediction-relaxation (Clavet, and the seed field's host, which steps the same way) needs
+  /// the step's start positions; SPH keeps none.
+  bool modelUsesPreviousPositions() const { return !std::holds_alternative<SphModel<D>>(model_); }
   void checkFinite(StepReport& report);
   void writeCheckpoint(ByteWriter& w) const;  // all but the closing CRC
 
