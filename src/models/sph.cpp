@@ -333,7 +333,7 @@ SphMemory SphModel<D>::memory() const {
   const SphScratch<D>& s = scratch_;
   m.pairs = bytesOf(pairs_.offset, pairs_.fluidEnd, pairs_.pair, pairs_.density);
   m.scratch = bytesOf(s.volume, s.pressureDenominator, s.paddedVelocity, s.boundaryGradient,
-                      s.boundaryRate, s.kappa, s.kappaSum, s.pressureSum, s.blockError, s.boundaryVelocity,
+                      s.boundaryRate, s.kappa, s.kappaSum, s.blockError, s.boundaryVelocity,
                       s.viscosity, s.diagonalBlock, s.blockInverse, s.residual, s.direction, s.product);
   // The grid: a neighbour per pair, per point (one per source) its cell and sorted slot, and per
   // listed (fluid) point its list's start, chunk and count.

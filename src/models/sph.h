@@ -106,7 +106,6 @@ struct SphScratch {
   std::vector<Vec<D>> boundaryGradient;  ///< per particle: sum over wall pairs of V_b gradW_ib
   std::vector<double> boundaryRate;      ///< per particle: sum over wall pairs of V_b gradW_ib . v_b
   std::vector<double> kappa, kappaSum;
-  std::vector<Vec<D>> pressureSum;   ///< per particle: sum over all pairs of V_j gradW_ij (d v_i / d kappa_i / -dt)
   std::vector<double> blockError;    ///< per cell block of one colour: the Gauss-Seidel sweep's error sum
   std::vector<Vec<D>> boundaryVelocity;  ///< per wall particle; empty where every wall is a collider at rest
   std::vector<double> viscosity;     ///< effective mu_i, Pa s

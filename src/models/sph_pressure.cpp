@@ -65,7 +65,6 @@ void computeDensities(const SphPairs<D>& pairs, const SphBoundary<D>& boundary, 
   s.pressureDenominator.resize(n);
   s.boundaryGradient.resize(n);
   s.boundaryRate.resize(n);
-  s.pressureSum.resize(n);
   const bool movingWalls = s.boundaryVelocity.size() == boundary.x.size();
   parallelFor(0, n, [&](std::size_t i) {
     double self = 0.0, wallRate = 0.0;
@@ -83,7 +82,6 @@ void computeDensities(const SphPairs<D>& pairs, const SphBoundary<D>& boundary, 
       }
     }
     s.pressureDenominator[i] = squaredNorm(sum) + self;
-    s.pressureSum[i] = sum;
     s.boundaryGradient[i] = wall;
     s.boundaryRate[i] = wallRate;
   }, 512);
@@ -251,11 +249,14 @@ double relaxParticle(bool divergence, const SphPairs<D>& pairs, SphScratch<D>& s
   const double r = signedResidual(divergence, pairs.density[i], rate, dt), e = std::max(r, 0.0);
   const double delta = relaxationIncrement<D>(s, r, dt, omega, i);
   if (delta == 0.0) return e;
+  // v_j += dt delta V g_ij for every fluid neighbour, and v_i -= dt delta (G_i + V sum_j g_ij),
+  // the fluid sum taken in the same loop.
   const double scale = dt * delta;
-  v[i] -= s.pressureSum[i] * scale;
   const double pairScale = scale * s.volume[i];  // equal volumes: V gradW_ji = -V gradW_ij
+  Vec<D> fluidSum{};
 #if defined(__SSE2__)
   if constexpr (D == 3) {  // the same access widths as sweepRate's reads
+    __m128d sum01 = _mm_setzero_pd(), sum2 = _mm_setzero_pd();
     for (std::uint32_t k = pairs.begin(i); k < pairs.fluidEndOf(i); ++k) {
       const SphPair<3>& q = pairs.pair[k];
       double* vj = v[q.j].c;
@@ -264,14 +265,23 @@ double relaxParticle(bool divergence, const SphPairs<D>& pairs, SphScratch<D>& s
       const __m128d x2 = _mm_cvtss_sd(_mm_setzero_pd(), _mm_load_ss(&q.g[2]));
       _mm_storeu_pd(vj, _mm_add_pd(_mm_loadu_pd(vj), _mm_mul_pd(f, x01)));
       _mm_store_sd(vj + 2, _mm_add_sd(_mm_load_sd(vj + 2), _mm_mul_sd(f, x2)));
+      sum01 = _mm_add_pd(sum01, x01);
+      sum2 = _mm_add_sd(sum2, x2);
     }
-    return e;
-  }
+    _mm_storeu_pd(fluidSum.c, sum01);
+    _mm_store_sd(fluidSum.c + 2, sum2);
+  } else
 #endif
-  for (std::uint32_t k = pairs.begin(i); k < pairs.fluidEndOf(i); ++k) {
-    const SphPair<D>& q = pairs.pair[k];
-    for (int c = 0; c < D; ++c) v[q.j][c] += pairScale * double(q.g[c]);
+  {
+    for (std::uint32_t k = pairs.begin(i); k < pairs.fluidEndOf(i); ++k) {
+      const SphPair<D>& q = pairs.pair[k];
+      for (int c = 0; c < D; ++c) {
+        v[q.j][c] += pairScale * double(q.g[c]);
+        fluidSum[c] += double(q.g[c]);
+      }
+    }
   }
+  v[i] -= (s.boundaryGradient[i] + fluidSum * s.volume[i]) * scale;
   return e;
 }
 
@@ -303,13 +313,17 @@ __attribute__((target("avx2,fma"))) double relaxBlockAvx2(bool divergence, const
     total += std::max(r, 0.0);
     const double delta = relaxationIncrement<3>(s, r, dt, omega, i);
     if (delta == 0.0) continue;
-    const __m256d f = _mm256_set1_pd(dt * delta);
-    _mm256_store_pd(v[i].c, _mm256_fnmadd_pd(_mm256_maskload_pd(s.pressureSum[i].c, xyz), f, vi));
+    // v_j += dt delta V g_ij, and v_i -= dt delta (G_i + V sum_j g_ij) with the sum from the same loop.
     const __m256d pairScale = _mm256_set1_pd(dt * delta * V);
+    __m256d fluidSum = _mm256_setzero_pd();
     for (std::uint32_t k = begin; k < end; ++k) {
       double* vj = v[pp[k].j].c;
-      _mm256_store_pd(vj, _mm256_fmadd_pd(pairScale, pairVectorAvx2(pp[k]), _mm256_load_pd(vj)));
+      const __m256d g = pairVectorAvx2(pp[k]);
+      _mm256_store_pd(vj, _mm256_fmadd_pd(pairScale, g, _mm256_load_pd(vj)));
+      fluidSum = _mm256_add_pd(fluidSum, g);
     }
+    const __m256d pressure = _mm256_fmadd_pd(fluidSum, _mm256_set1_pd(V), _mm256_maskload_pd(G.c, xyz));
+    _mm256_store_pd(v[i].c, _mm256_fnmadd_pd(pressure, _mm256_set1_pd(dt * delta), vi));
   }
   return total;
 }
