@@ -334,7 +334,7 @@ SphMemory SphModel<D>::memory() const {
   m.pairs = bytesOf(pairs_.offset, pairs_.fluidEnd, pairs_.pair, pairs_.density);
   m.scratch = bytesOf(s.volume, s.pressureDenominator, s.paddedVelocity, s.boundaryGradient,
                       s.boundaryRate, s.kappa, s.kappaSum, s.blockError, s.boundaryVelocity,
-                      s.viscosity, s.diagonalBlock, s.blockInverse, s.residual, s.direction, s.product);
+                      s.viscosity, s.wallBlockIndex, s.wallBlock, s.blockInverse, s.residual, s.direction, s.product);
   // The grid: a neighbour per pair, per point (one per source) its cell and sorted slot, and per
   // listed (fluid) point its list's start, chunk and count.
   m.builder = bytesOf(builder_.points, builder_.source) + builder_.grid.totalNeighbors() * sizeof(std::uint32_t) +

@@ -109,8 +109,12 @@ struct SphScratch {
   std::vector<double> blockError;    ///< per cell block of one colour: the Gauss-Seidel sweep's error sum
   std::vector<Vec<D>> boundaryVelocity;  ///< per wall particle; empty where every wall is a collider at rest
   std::vector<double> viscosity;     ///< effective mu_i, Pa s
-  std::vector<double> diagonalBlock; ///< D x D diagonal block of M + dt L per particle, symmetric: D(D+1)/2 entries
-  std::vector<float> blockInverse;   ///< its inverse (the preconditioner), the same packing
+  /// The walls' part of the D x D diagonal block of M + dt L (symmetric: D(D+1)/2 entries), for
+  /// the particles with wall pairs only: particle i's at wallBlockIndex[i] (kNoWallBlock: none).
+  static constexpr std::uint32_t kNoWallBlock = ~std::uint32_t(0);
+  std::vector<std::uint32_t> wallBlockIndex;
+  std::vector<double> wallBlock;
+  std::vector<float> blockInverse;   ///< the inverse of the whole diagonal block (the preconditioner), packed as wallBlock
   std::vector<Vec<D>> residual, direction, product;  ///< the CG's vectors (residual: b first)
 };
 

@@ -218,12 +218,13 @@ __attribute__((target("avx2,fma"))) std::uint32_t fluidBlockAvx2(const SphPairs<
 }
 #endif
 
-/// The CG pair weights w_ij = dt g_ij (single precision, into PairWords; the diagonal block sums the same rounded
-/// weights, so the fluid pairs still exchange equal and opposite forces), the right-hand side
+/// The CG pair weights w_ij = dt g_ij (single precision, into PairWords; the product takes each
+/// fluid pair's force from its rounded weight, equal and opposite at i and j), the right-hand side
 /// b = M v* + dt sum_b g_ib x_ib (x_ib . v_b) (into SphScratch::residual, which the CG turns into
-/// b - A v) and the diagonal blocks m_i I + dt sum_j g_ij x_ij x_ij^T
-/// with their inverses, all in the gradient form (WeilerKernel). Wall pairs use mu_b = friction
-/// mu_i (frozen particles: mu_i, at rest).
+/// b - A v), the diagonal blocks m_i I + dt sum_j g_ij x_ij x_ij^T inverted (the preconditioner)
+/// and their walls' part dt sum_b g_ib x_ib x_ib^T (the product takes the fluid part pair by
+/// pair), all in the gradient form (WeilerKernel). Wall pairs use mu_b = friction mu_i (frozen
+/// particles: mu_i, at rest).
 template <int D>
 void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const PairWords<D>& words,
                        const SphBoundary<D>& boundary,
@@ -236,14 +237,18 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
   const PairGeometry<D> geometry{xi, boundary, solve.box, WeilerKernel<D>{h}};
   const double factor = 2.0 * (D + 2) * s.laplacianCalibration;
   [[maybe_unused]] const bool wide = D == 3 && simd::avx2();  // the AVX2 kernel for the fluid pairs
-  s.diagonalBlock.resize(n * kPacked<D>);
   s.blockInverse.resize(n * kPacked<D>);
   s.residual.resize(n);
+  s.wallBlockIndex.resize(n);
+  std::uint32_t walled = 0;
+  for (std::uint32_t i = 0; i < n; ++i)
+    s.wallBlockIndex[i] = pairs.end(i) > pairs.fluidEndOf(i) ? walled++ : SphScratch<D>::kNoWallBlock;
+  s.wallBlock.resize(std::size_t(walled) * kPacked<D>);
   // Wall depths are kept by sampleBoundary (SphBoundary::depth); the fluid particle's distance is
   // taken once per collider (not per pair). A periodic image of a wall particle has its original's depth.
   parallelFor(0, n, [&](std::size_t i) {
     const double Vi = s.latticeSum * s.volume[i] / pairs.density[i];
-    OuterSum<D> outer;
+    OuterSum<D> outer, wallOuter;
     Vec<D> rhs = vStar[i] * m[i];
     std::uint32_t distanceOf = ~std::uint32_t(0);  // the collider whose distance to x_i is cached
     double distance = 0.0;
@@ -280,15 +285,19 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
         g = factor * wall.friction * s.viscosity[i] * Vi * boundary.volume[b] * kernel * beta;
       }
       rhs += grad * (dt * g * dot(grad, wallVelocity<D>(s, boundary, colliders, b)));
-      outer.add(dt * g, grad);
+      wallOuter.add(dt * g, grad);
     }
+    double walls[D * D] = {};
+    wallOuter.addTo(walls);
     outer.addTo(block);
-    for (int r = 0; r < D; ++r) block[r * D + r] += m[i];
+    for (int r = 0; r < D; ++r)
+      for (int c = 0; c < D; ++c) block[r * D + c] += walls[r * D + c] + (r == c ? m[i] : 0.0);
     double inverse[D * D];
     invertBlock<D>(block, inverse);
+    const std::uint32_t w = s.wallBlockIndex[i];
     for (int r = 0; r < D; ++r)
       for (int c = r; c < D; ++c) {
-        s.diagonalBlock[i * kPacked<D> + packedIndex<D>(r, c)] = block[r * D + c];
+        if (w != SphScratch<D>::kNoWallBlock) s.wallBlock[w * kPacked<D> + packedIndex<D>(r, c)] = walls[r * D + c];
         s.blockInverse[i * kPacked<D> + packedIndex<D>(r, c)] = float(inverse[r * D + c]);
       }
     s.residual[i] = rhs;
@@ -317,11 +326,11 @@ struct Direction {
 };
 
 #if defined(MOLTEN_AVX2_KERNELS)
-/// sum + w g_ij (g_ij . x_j) of one pair (g_ij = gradW_ij), the dot product summed across the lanes in the vector.
-__attribute__((target("avx2,fma"), always_inline)) inline __m256d pairTermAvx2(const SphPair<3>& q, float w,
+/// sum + w g_ij (g_ij . (x_i - x_j)) of one pair (g_ij = gradW_ij), the dot product summed across the lanes in the vector.
+__attribute__((target("avx2,fma"), always_inline)) inline __m256d pairTermAvx2(const SphPair<3>& q, float w, __m256d xi,
                                                                                 const PaddedVec3* x, __m256d sum) {
   const __m256d a = pairVectorAvx2(q);
-  const __m256d p = _mm256_mul_pd(a, _mm256_load_pd(x[q.j].c));
+  const __m256d p = _mm256_mul_pd(a, _mm256_sub_pd(xi, _mm256_load_pd(x[q.j].c)));
   const __m256d half = _mm256_add_pd(p, _mm256_permute_pd(p, 0b0101));
   const __m256d dot = _mm256_add_pd(half, _mm256_permute2f128_pd(half, half, 1));
   return _mm256_fmadd_pd(a, _mm256_mul_pd(dot, _mm256_set1_pd(double(w))), sum);
@@ -336,24 +345,27 @@ __attribute__((target("avx2,fma"), always_inline)) inline __m256d applyBlockAvx2
   return _mm256_fmadd_pd(_mm256_setr_pd(m[4], m[5], m[2], 0.0), _mm256_permute4x64_pd(x, 0b10101010), y);
 }
 
-/// Row i of the product with AVX2 + FMA: y_i = A_ii x_i - sum_{fluid j} w_ij g_ij (g_ij . x_j),
-/// g_ij and x_j one vector each, two accumulators for the FMA latency. Returns x_i . y_i.
+/// Row i of the product with AVX2 + FMA: y_i = (m_i + W_i) x_i + sum_{fluid j} w_ij g_ij (g_ij .
+/// (x_i - x_j)) (W_i: the walls' block), g_ij and x_j one vector each, two accumulators for the
+/// FMA latency. Returns x_i . y_i.
 __attribute__((target("avx2,fma"))) double productRowAvx2(const SphPairs<3>& pairs, const PairWords<3>& words,
-                                                          const SphScratch<3>& s, const PaddedVec3* x, std::uint32_t i,
-                                                          Vec<3>& y) {
+                                                          const SphScratch<3>& s, double mass, const PaddedVec3* x,
+                                                          std::uint32_t i, Vec<3>& y) {
   const std::uint32_t begin = pairs.begin(i), end = pairs.fluidEndOf(i);
   const SphPair<3>* pp = pairs.pair.data() + begin;
   const std::uint32_t* w = words.row(i);
+  const __m256d xi = _mm256_load_pd(x[i].c);
   __m256d sum0 = _mm256_setzero_pd(), sum1 = _mm256_setzero_pd();
   const std::uint32_t count = end - begin;
   std::uint32_t m = 0;
   for (; m + 1 < count; m += 2) {
-    sum0 = pairTermAvx2(pp[m], weightAt(w, m), x, sum0);
-    sum1 = pairTermAvx2(pp[m + 1], weightAt(w, m + 1), x, sum1);
+    sum0 = pairTermAvx2(pp[m], weightAt(w, m), xi, x, sum0);
+    sum1 = pairTermAvx2(pp[m + 1], weightAt(w, m + 1), xi, x, sum1);
   }
-  if (m < count) sum0 = pairTermAvx2(pp[m], weightAt(w, m), x, sum0);
-  const __m256d xi = _mm256_load_pd(x[i].c);
-  const __m256d yi = _mm256_sub_pd(applyBlockAvx2(&s.diagonalBlock[i * kPacked<3>], xi), _mm256_add_pd(sum0, sum1));
+  if (m < count) sum0 = pairTermAvx2(pp[m], weightAt(w, m), xi, x, sum0);
+  __m256d yi = _mm256_fmadd_pd(_mm256_set1_pd(mass), xi, _mm256_add_pd(sum0, sum1));
+  if (const std::uint32_t b = s.wallBlockIndex[i]; b != SphScratch<3>::kNoWallBlock)
+    yi = _mm256_add_pd(yi, applyBlockAvx2(&s.wallBlock[b * kPacked<3>], xi));
   alignas(32) double out[4];
   _mm256_store_pd(out, yi);
   y = {out[0], out[1], out[2]};
@@ -407,24 +419,28 @@ __attribute__((target("avx2,fma"))) void directionAvx2(std::size_t begin, std::s
 #endif
 
 /// y = (M + dt L) x over fluid particles (boundary velocities live in the right-hand side):
-/// y_i = A_ii x_i - sum_{fluid j} w_ij g_ij (g_ij . x_j) (g_ij = gradW_ij), A_ii the diagonal block
-/// (wall pairs only add to it). Returns sum_i x_i . y_i (the CG step's d . A d).
+/// y_i = (m_i + W_i) x_i + sum_{fluid j} w_ij g_ij (g_ij . (x_i - x_j)) (g_ij = gradW_ij; W_i the
+/// walls' part of the diagonal block, the fluid pairs' part taken pair by pair, so that a uniform
+/// x gives exactly m_i x_i away from walls). Returns sum_i x_i . y_i (the CG step's d . A d).
 template <int D>
-double multiply(const SphPairs<D>& pairs, const PairWords<D>& words, const SphScratch<D>& s, const Direction<D>& x,
-                std::span<Vec<D>> y) {
+double multiply(const SphPairs<D>& pairs, const PairWords<D>& words, const SphScratch<D>& s,
+                std::span<const double> mass, const Direction<D>& x, std::span<Vec<D>> y) {
   return parallelSum<double>(pairs.fluidCount, 0.0, [&](std::size_t i) {
 #if defined(MOLTEN_AVX2_KERNELS)
     if constexpr (D == 3)
-      if (x.padded) return productRowAvx2(pairs, words, s, x.padded, std::uint32_t(i), y[i]);
+      if (x.padded) return productRowAvx2(pairs, words, s, mass[i], x.padded, std::uint32_t(i), y[i]);
 #endif
     const Vec<D> xi = x.get(i);
-    Vec<D> sum = applyBlock<D>(&s.diagonalBlock[i * kPacked<D>], xi);
+    Vec<D> sum{};
     const std::uint32_t begin = pairs.begin(std::uint32_t(i));
     const std::uint32_t* w = words.row(std::uint32_t(i));
     for (std::uint32_t k = begin; k < pairs.fluidEndOf(std::uint32_t(i)); ++k) {
       const Vec<D> a = pairs.pair[k].gradient();
-      sum -= a * (double(weightAt(w, k - begin)) * dot(a, x.plain[pairs.j(k)]));
+      sum += a * (double(weightAt(w, k - begin)) * dot(a, xi - x.plain[pairs.j(k)]));
     }
+    sum += xi * mass[i];
+    if (const std::uint32_t b = s.wallBlockIndex[i]; b != SphScratch<D>::kNoWallBlock)
+      sum += applyBlock<D>(&s.wallBlock[b * kPacked<D>], xi);
     y[i] = sum;
     return dot(xi, sum);
   });
@@ -550,7 +566,7 @@ SolveResult solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, co
   auto precondition = [&](std::size_t i) { return applyBlock<D>(&s.blockInverse[i * kPacked<D>], r[i]); };
   const double bNorm = std::sqrt(dotAll<D>(r, r));  // r holds b until r = b - A v below
   parallelFor(0, n, [&](std::size_t i) { d.set(i, v[i]); }, 4096);  // d = v for the product A v
-  multiply<D>(pairs, words, s, d, q);
+  multiply<D>(pairs, words, s, p.masses(), d, q);
   parallelFor(0, n, [&](std::size_t i) {
     r[i] = r[i] - q[i];
     d.set(i, precondition(i));
@@ -563,7 +579,7 @@ SolveResult solveViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, co
   struct Dots { double rz = 0.0, rr = 0.0; };
   std::vector<Dots> partial;
   while (it < solve.maxIterations && residual > solve.tolerance && std::isfinite(residual)) {
-    const double alpha = rz / multiply<D>(pairs, words, s, d, q);
+    const double alpha = rz / multiply<D>(pairs, words, s, p.masses(), d, q);
     const auto sum = [](const Dots& a, const Dots& b) { return Dots{a.rz + b.rz, a.rr + b.rr}; };
     Dots dots;
 #if defined(MOLTEN_AVX2_KERNELS)
