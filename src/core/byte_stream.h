@@ -21,6 +21,12 @@ class ByteWriter {
   static constexpr std::size_t kChunk = std::size_t(1) << 20;
   ByteWriter() = default;
   explicit ByteWriter(Sink sink) : sink_(std::move(sink)) {}
+  /// A writer that keeps no bytes and only counts them (size()).
+  static ByteWriter counter() {
+    ByteWriter w;
+    w.counting_ = true;
+    return w;
+  }
   template <class T>
   void pod(const T& v) {
     static_assert(std::is_trivially_copyable_v<T>);
@@ -45,6 +51,10 @@ class ByteWriter {
 
  private:
   void put(const char* data, std::size_t n) {
+    if (counting_) {
+      sunk_ += n;
+      return;
+    }
     if (!sink_) {
       out.append(data, n);
       return;
@@ -55,11 +65,12 @@ class ByteWriter {
       sunk_ += n;
       return;
     }
+    if (out.size() + n > kChunk) flush();  // the buffer never grows past one chunk
     out.append(data, n);
-    if (out.size() >= kChunk) flush();
   }
   Sink sink_;
   std::uint64_t sunk_ = 0;
+  bool counting_ = false;
 };
 
 class ByteReader {

@@ -70,9 +70,8 @@ void Simulation<D>::writeCheckpoint(ByteWriter& w) const {
   // a model that writes into a ByteWriter is measured by a first pass that only counts.
   std::visit([&](const auto& m) {
     if constexpr (requires { m.saveState(w); }) {
-      ByteWriter count([](std::string_view) {});
+      ByteWriter count = ByteWriter::counter();
       m.saveState(count);
-      count.flush();
       w.pod<std::uint64_t>(count.size());
       m.saveState(w);
     } else {

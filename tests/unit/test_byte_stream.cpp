@@ -61,6 +61,34 @@ TEST(ByteStream, SinkReceivesTheSameBytesInChunks) {
   EXPECT_EQ(largest, big.size() * sizeof(double));
 }
 
+// Small values and arrays below a chunk never grow the buffer past one chunk (a checkpoint holds
+// at most that much besides the state), and a counter keeps no bytes at all.
+TEST(ByteStream, BufferStaysWithinAChunkAndACounterKeepsNothing) {
+  const std::vector<float> medium(200000, 1.5f);  // 800 kB: buffered, not passed through
+  auto write = [&](ByteWriter& w) {
+    for (std::uint32_t k = 0; k < 300000; ++k) w.pod(k);  // 1.2 MB of small values
+    w.array<float>(medium);
+    w.array<float>(medium);
+  };
+  ByteWriter memory;
+  write(memory);
+  std::string sunk;
+  std::size_t largest = 0;
+  ByteWriter streamed([&](std::string_view b) {
+    sunk.append(b);
+    largest = std::max(largest, b.size());
+  });
+  write(streamed);
+  streamed.flush();
+  EXPECT_TRUE(sunk == memory.out);
+  EXPECT_LE(largest, ByteWriter::kChunk);
+  EXPECT_GT(largest, ByteWriter::kChunk / 2);
+  ByteWriter count = ByteWriter::counter();
+  write(count);
+  EXPECT_EQ(count.size(), memory.out.size());
+  EXPECT_TRUE(count.out.empty());
+}
+
 // Every --resume read empty arrays (a model without springs, a scene without attributes) into
 // empty vectors: memcpy(nullptr, ..., 0) is undefined (UBSan: "null pointer passed as argument 1").
 // This test fails in the sanitizer build (scripts/sanitize.sh) without the n > 0 guard.
