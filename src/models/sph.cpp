@@ -331,10 +331,10 @@ template <int D>
 SphMemory SphModel<D>::memory() const {
   SphMemory m;
   const SphScratch<D>& s = scratch_;
-  m.pairs = bytesOf(pairs_.offset, pairs_.fluidEnd, pairs_.pair, pairs_.density);
+  m.pairs = bytesOf(pairs_.offset, pairs_.fluidEnd, pairs_.pair, pairs_.density, pairs_.wallIndex);
   m.scratch = bytesOf(s.volume, s.pressureDenominator, s.paddedVelocity, s.boundaryGradient,
                       s.boundaryRate, s.kappa, s.kappaSum, s.blockError, s.boundaryVelocity,
-                      s.viscosity, s.wallBlockIndex, s.wallBlock, s.blockInverse, s.residual, s.direction, s.product);
+                      s.viscosity, s.wallBlock, s.blockInverse, s.residual, s.direction, s.product);
   // The grid: a neighbour per pair, per point (one per source) its cell and sorted slot, and per
   // listed (fluid) point its list's start, chunk and count.
   m.builder = bytesOf(builder_.points, builder_.source) + builder_.grid.totalNeighbors() * sizeof(std::uint32_t) +

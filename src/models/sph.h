@@ -103,16 +103,26 @@ struct SphScratch {
   std::vector<double> volume;        ///< V_i = m_i / (rho0 c): rest volume, lattice-corrected
   std::vector<double> pressureDenominator;
   std::vector<double> paddedVelocity;    ///< PaddedVec3 storage of the AVX2 kernels: the sweeps' velocities, the CG's direction
-  std::vector<Vec<D>> boundaryGradient;  ///< per particle: sum over wall pairs of V_b gradW_ib
-  std::vector<double> boundaryRate;      ///< per particle: sum over wall pairs of V_b gradW_ib . v_b
+  std::vector<Vec<D>> boundaryGradient;  ///< per particle with wall pairs (SphPairs::wallIndex): sum over them of V_b gradW_ib
+  std::vector<double> boundaryRate;      ///< the same particles: sum over wall pairs of V_b gradW_ib . v_b
+  /// G_i (boundaryGradient) of fluid particle i, zero without wall pairs.
+  template <class Pairs>
+  Vec<D> wallGradient(const Pairs& pairs, std::uint32_t i) const {
+    const std::uint32_t b = pairs.wallIndex[i];
+    return b == Pairs::kNoWalls ? Vec<D>{} : boundaryGradient[b];
+  }
+  /// c_i (boundaryRate) of fluid particle i, zero without wall pairs.
+  template <class Pairs>
+  double wallVelocityRate(const Pairs& pairs, std::uint32_t i) const {
+    const std::uint32_t b = pairs.wallIndex[i];
+    return b == Pairs::kNoWalls ? 0.0 : boundaryRate[b];
+  }
   std::vector<double> kappa, kappaSum;
   std::vector<double> blockError;    ///< per cell block of one colour: the Gauss-Seidel sweep's error sum
   std::vector<Vec<D>> boundaryVelocity;  ///< per wall particle; empty where every wall is a collider at rest
   std::vector<double> viscosity;     ///< effective mu_i, Pa s
   /// The walls' part of the D x D diagonal block of M + dt L (symmetric: D(D+1)/2 entries), for
-  /// the particles with wall pairs only: particle i's at wallBlockIndex[i] (kNoWallBlock: none).
-  static constexpr std::uint32_t kNoWallBlock = ~std::uint32_t(0);
-  std::vector<std::uint32_t> wallBlockIndex;
+  /// the particles with wall pairs only (at SphPairs::wallIndex).
   std::vector<double> wallBlock;
   std::vector<float> blockInverse;   ///< the inverse of the whole diagonal block (the preconditioner), packed as wallBlock
   std::vector<Vec<D>> residual, direction, product;  ///< the CG's vectors (residual: b first)

@@ -181,6 +181,9 @@ void PairBuilder<D>::build(std::span<const Vec<D>> fluid, std::span<const Vec<D>
       if (source[list[c]] >= n) put(c);
     out.density[i] = sum;
   }, 512);
+  out.wallIndex.resize(n);
+  out.walled = 0;
+  for (std::uint32_t i = 0; i < n; ++i) out.wallIndex[i] = out.end(i) > out.fluidEnd[i] ? out.walled++ : SphPairs<D>::kNoWalls;
 }
 
 template struct PeriodicBox<2>;

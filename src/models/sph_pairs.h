@@ -50,6 +50,11 @@ struct SphPairs {
   /// would leave ~1e-8 of noise in it, and the pressure solves answer that noise with velocities
   /// of ~1e-8 h / dt.
   std::vector<double> density;
+  /// Per fluid particle: its rank among those with wall pairs (their per-particle wall sums are
+  /// kept for them alone, at this index), or kNoWalls; walled of them.
+  static constexpr std::uint32_t kNoWalls = ~std::uint32_t(0);
+  std::vector<std::uint32_t> wallIndex;
+  std::uint32_t walled = 0;
   std::uint32_t j(std::uint32_t k) const { return pair[k].j; }
   std::size_t size() const { return pair.size(); }
   bool isBoundary(std::uint32_t k) const { return pair[k].j >= fluidCount; }

@@ -35,7 +35,7 @@ Vec<D> pairGradient(const SphPairs<D>& pairs, const SphScratch<D>& s, std::uint3
 /// the fluid pairs from the pair list, the boundary pairs folded into G_i . v_i - c_i.
 template <int D>
 double densityRate(const SphPairs<D>& pairs, const SphScratch<D>& s, std::span<const Vec<D>> v, std::uint32_t i) {
-  double rate = dot(v[i], s.boundaryGradient[i]) - s.boundaryRate[i];
+  double rate = dot(v[i], s.wallGradient(pairs, i)) - s.wallVelocityRate(pairs, i);
   for (std::uint32_t k = pairs.begin(i); k < pairs.fluidEndOf(i); ++k)
     rate += dot(pairGradient<D>(pairs, s, k), v[i] - v[pairs.j(k)]);
   return rate;
@@ -47,7 +47,7 @@ template <int D>
 void applyPressure(const SphPairs<D>& pairs, const SphScratch<D>& s, std::span<const double> kappa,
                    std::span<Vec<D>> v, double dt) {
   parallelFor(0, pairs.fluidCount, [&](std::size_t i) {
-    Vec<D> dv = s.boundaryGradient[i] * kappa[i];
+    Vec<D> dv = s.wallGradient(pairs, std::uint32_t(i)) * kappa[i];
     for (std::uint32_t k = pairs.begin(std::uint32_t(i)); k < pairs.fluidEndOf(std::uint32_t(i)); ++k)
       dv += pairGradient<D>(pairs, s, k) * (kappa[i] + kappa[pairs.j(k)]);
     v[i] -= dv * dt;
@@ -57,14 +57,14 @@ void applyPressure(const SphPairs<D>& pairs, const SphScratch<D>& s, std::span<c
 }  // namespace
 
 // BK17 eq. 6 and the factor alpha_i (eq. 11) in volume form: denominator
-// |sum_j V_j gradW_ij|^2 + sum_{fluid j} V_i V_j |gradW_ij|^2. Also stores, per particle, the
-// boundary sums G_i = sum_b V_b gradW_ib and c_i = sum_b V_b gradW_ib . v_b.
+// |sum_j V_j gradW_ij|^2 + sum_{fluid j} V_i V_j |gradW_ij|^2. Also stores, per particle with
+// wall pairs, the boundary sums G_i = sum_b V_b gradW_ib and c_i = sum_b V_b gradW_ib . v_b.
 template <int D>
 void computeDensities(const SphPairs<D>& pairs, const SphBoundary<D>& boundary, SphScratch<D>& s) {
   const std::size_t n = pairs.fluidCount;
   s.pressureDenominator.resize(n);
-  s.boundaryGradient.resize(n);
-  s.boundaryRate.resize(n);
+  s.boundaryGradient.resize(pairs.walled);
+  s.boundaryRate.resize(pairs.walled);
   const bool movingWalls = s.boundaryVelocity.size() == boundary.x.size();
   parallelFor(0, n, [&](std::size_t i) {
     double self = 0.0, wallRate = 0.0;
@@ -82,8 +82,10 @@ void computeDensities(const SphPairs<D>& pairs, const SphBoundary<D>& boundary, 
       }
     }
     s.pressureDenominator[i] = squaredNorm(sum) + self;
-    s.boundaryGradient[i] = wall;
-    s.boundaryRate[i] = wallRate;
+    if (const std::uint32_t b = pairs.wallIndex[i]; b != SphPairs<D>::kNoWalls) {
+      s.boundaryGradient[b] = wall;
+      s.boundaryRate[b] = wallRate;
+    }
   }, 512);
 }
 
@@ -215,7 +217,7 @@ inline double sweepRate(const SphPairs<3>& pairs, const SphScratch<3>& s, std::s
     acc2 = _mm_add_sd(acc2, _mm_mul_sd(x2, _mm_sub_sd(vi2, _mm_load_sd(vj.c + 2))));
   }
   const __m128d sum = _mm_add_sd(_mm_add_sd(acc01, _mm_unpackhi_pd(acc01, acc01)), acc2);
-  return s.volume[i] * _mm_cvtsd_f64(sum) + dot(v[i], s.boundaryGradient[i]) - s.boundaryRate[i];
+  return s.volume[i] * _mm_cvtsd_f64(sum) + dot(v[i], s.wallGradient(pairs, i)) - s.wallVelocityRate(pairs, i);
 }
 #endif
 
@@ -281,7 +283,7 @@ double relaxParticle(bool divergence, const SphPairs<D>& pairs, SphScratch<D>& s
       }
     }
   }
-  v[i] -= (s.boundaryGradient[i] + fluidSum * s.volume[i]) * scale;
+  v[i] -= (s.wallGradient(pairs, i) + fluidSum * s.volume[i]) * scale;
   return e;
 }
 
@@ -295,7 +297,6 @@ __attribute__((target("avx2,fma"))) double relaxBlockAvx2(bool divergence, const
                                                             double omega, std::span<const std::uint32_t> particles) {
   const SphPair<3>* pp = pairs.pair.data();
   const std::uint32_t n = pairs.fluidCount;
-  const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
   double total = 0.0;
   for (const std::uint32_t i : particles) {
     if (i >= n) continue;
@@ -305,10 +306,11 @@ __attribute__((target("avx2,fma"))) double relaxBlockAvx2(bool divergence, const
     for (std::uint32_t k = begin; k < end; ++k) {
       sum = _mm256_fmadd_pd(pairVectorAvx2(pp[k]), _mm256_sub_pd(vi, _mm256_load_pd(v[pp[k].j].c)), sum);
     }
-    const Vec<3>& G = s.boundaryGradient[i];
+    const std::uint32_t wall = pairs.wallIndex[i];
+    const Vec<3> G = wall == SphPairs<3>::kNoWalls ? Vec<3>{} : s.boundaryGradient[wall];
+    const double c = wall == SphPairs<3>::kNoWalls ? 0.0 : s.boundaryRate[wall];
     const double V = s.volume[i];
-    const double rate = V * horizontalSumAvx2(sum) +
-                        (v[i].c[0] * G[0] + v[i].c[1] * G[1] + v[i].c[2] * G[2]) - s.boundaryRate[i];
+    const double rate = V * horizontalSumAvx2(sum) + (v[i].c[0] * G[0] + v[i].c[1] * G[1] + v[i].c[2] * G[2]) - c;
     const double r = signedResidual(divergence, pairs.density[i], rate, dt);
     total += std::max(r, 0.0);
     const double delta = relaxationIncrement<3>(s, r, dt, omega, i);
@@ -322,7 +324,7 @@ __attribute__((target("avx2,fma"))) double relaxBlockAvx2(bool divergence, const
       _mm256_store_pd(vj, _mm256_fmadd_pd(pairScale, g, _mm256_load_pd(vj)));
       fluidSum = _mm256_add_pd(fluidSum, g);
     }
-    const __m256d pressure = _mm256_fmadd_pd(fluidSum, _mm256_set1_pd(V), _mm256_maskload_pd(G.c, xyz));
+    const __m256d pressure = _mm256_fmadd_pd(fluidSum, _mm256_set1_pd(V), _mm256_setr_pd(G[0], G[1], G[2], 0.0));
     _mm256_store_pd(v[i].c, _mm256_fnmadd_pd(pressure, _mm256_set1_pd(dt * delta), vi));
   }
   return total;

@@ -239,11 +239,7 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
   [[maybe_unused]] const bool wide = D == 3 && simd::avx2();  // the AVX2 kernel for the fluid pairs
   s.blockInverse.resize(n * kPacked<D>);
   s.residual.resize(n);
-  s.wallBlockIndex.resize(n);
-  std::uint32_t walled = 0;
-  for (std::uint32_t i = 0; i < n; ++i)
-    s.wallBlockIndex[i] = pairs.end(i) > pairs.fluidEndOf(i) ? walled++ : SphScratch<D>::kNoWallBlock;
-  s.wallBlock.resize(std::size_t(walled) * kPacked<D>);
+  s.wallBlock.resize(std::size_t(pairs.walled) * kPacked<D>);
   // Wall depths are kept by sampleBoundary (SphBoundary::depth); the fluid particle's distance is
   // taken once per collider (not per pair). A periodic image of a wall particle has its original's depth.
   parallelFor(0, n, [&](std::size_t i) {
@@ -294,10 +290,10 @@ void assembleViscosity(const ParticleSet<D>& p, const SphPairs<D>& pairs, const 
       for (int c = 0; c < D; ++c) block[r * D + c] += walls[r * D + c] + (r == c ? m[i] : 0.0);
     double inverse[D * D];
     invertBlock<D>(block, inverse);
-    const std::uint32_t w = s.wallBlockIndex[i];
+    const std::uint32_t w = pairs.wallIndex[i];
     for (int r = 0; r < D; ++r)
       for (int c = r; c < D; ++c) {
-        if (w != SphScratch<D>::kNoWallBlock) s.wallBlock[w * kPacked<D> + packedIndex<D>(r, c)] = walls[r * D + c];
+        if (w != SphPairs<D>::kNoWalls) s.wallBlock[w * kPacked<D> + packedIndex<D>(r, c)] = walls[r * D + c];
         s.blockInverse[i * kPacked<D> + packedIndex<D>(r, c)] = float(inverse[r * D + c]);
       }
     s.residual[i] = rhs;
@@ -364,7 +360,7 @@ __attribute__((target("avx2,fma"))) double productRowAvx2(const SphPairs<3>& pai
   }
   if (m < count) sum0 = pairTermAvx2(pp[m], weightAt(w, m), xi, x, sum0);
   __m256d yi = _mm256_fmadd_pd(_mm256_set1_pd(mass), xi, _mm256_add_pd(sum0, sum1));
-  if (const std::uint32_t b = s.wallBlockIndex[i]; b != SphScratch<3>::kNoWallBlock)
+  if (const std::uint32_t b = pairs.wallIndex[i]; b != SphPairs<3>::kNoWalls)
     yi = _mm256_add_pd(yi, applyBlockAvx2(&s.wallBlock[b * kPacked<3>], xi));
   alignas(32) double out[4];
   _mm256_store_pd(out, yi);
@@ -439,7 +435,7 @@ double multiply(const SphPairs<D>& pairs, const PairWords<D>& words, const SphSc
       sum += a * (double(weightAt(w, k - begin)) * dot(a, xi - x.plain[pairs.j(k)]));
     }
     sum += xi * mass[i];
-    if (const std::uint32_t b = s.wallBlockIndex[i]; b != SphScratch<D>::kNoWallBlock)
+    if (const std::uint32_t b = pairs.wallIndex[i]; b != SphPairs<D>::kNoWalls)
       sum += applyBlock<D>(&s.wallBlock[b * kPacked<D>], xi);
     y[i] = sum;
     return dot(xi, sum);
