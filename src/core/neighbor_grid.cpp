@@ -336,9 +336,10 @@ void NeighborGrid<D>::buildLists(const PointSpans<D>& x, std::size_t listed, Lis
   parallelFor(0, chunks, [&](std::size_t chunk) {
     std::vector<std::uint32_t>& out = chunkLists_[chunk];
     out.clear();
-    std::vector<std::uint32_t> candidate, higher, lower;
-    std::vector<double> cx[D];
-    std::vector<double> d2;
+    // Per-thread scratch, kept between chunks and builds (no allocation per chunk).
+    thread_local std::vector<std::uint32_t> candidate, higher, lower;
+    thread_local std::vector<double> cx[D];
+    thread_local std::vector<double> d2;
     const std::size_t end = std::min(cells, (chunk + 1) * kCellChunk);
     for (std::size_t c = chunk * kCellChunk; c < end; ++c) {
       const std::uint32_t cell = occupied_[c];
