@@ -314,7 +314,6 @@ void NeighborGrid<D>::buildLists(const PointSpans<D>& x, std::size_t listed, Lis
   // Per cell: gather the candidates of the 3^D surrounding cells once into contiguous arrays, then
   // test every particle of the cell against them (a tight loop the compiler vectorises). Lists stay
   // in per-chunk arrays (no second copy: at 1M particles the lists are the largest allocation).
-  const std::size_t n = x.size();
   const double r2 = radius_ * radius_;
   const bool split = order == ListOrder::HigherFirst;
   const std::size_t cells = occupied_.size();
@@ -326,13 +325,6 @@ void NeighborGrid<D>::buildLists(const PointSpans<D>& x, std::size_t listed, Lis
   listCount_.assign(listed, 0);
   if (split) listHigher_.assign(listed, 0);
   else listHigher_.clear();
-  // Coordinates in cell order (structure of arrays): a cell's candidates are then contiguous
-  // copies instead of one indirect load per candidate and axis.
-  std::vector<double> sortedX[D];
-  for (auto& a : sortedX) a.resize(n);
-  parallelFor(0, n, [&](std::size_t s) {
-    for (int k = 0; k < D; ++k) sortedX[k][s] = x[sorted_[s]][k];
-  }, 4096);
   parallelFor(0, chunks, [&](std::size_t chunk) {
     std::vector<std::uint32_t>& out = chunkLists_[chunk];
     out.clear();
@@ -345,7 +337,7 @@ void NeighborGrid<D>::buildLists(const PointSpans<D>& x, std::size_t listed, Lis
       const std::uint32_t cell = occupied_[c];
       const auto members = particlesInCell(cell);  // ascending: the listed points first
       if (members.front() >= listed) continue;
-      gatherCandidates(sortedX, cell, candidate, cx);
+      gatherCandidates(x, cell, candidate, cx);
       const std::size_t m = candidate.size();
       d2.resize(m);
       higher.resize(m + 8);  // the vector compactions store 4 or 8 entries at a time
@@ -376,7 +368,7 @@ void NeighborGrid<D>::buildLists(const PointSpans<D>& x, std::size_t listed, Lis
 // the cell can accept them (the stencil's corners and edges, about a quarter of it when cells are
 // one radius wide), so the lists are the same, in the same order, from fewer distance tests.
 template <int D>
-void NeighborGrid<D>::gatherCandidates(const std::vector<double> (&sortedX)[D], std::uint32_t cell,
+void NeighborGrid<D>::gatherCandidates(const PointSpans<D>& x, std::uint32_t cell,
                                        std::vector<std::uint32_t>& candidate,
                                        std::vector<double> (&cx)[D]) const {
   int at[D], lo[D], hi[D], c[D];
@@ -419,14 +411,17 @@ void NeighborGrid<D>::gatherCandidates(const std::vector<double> (&sortedX)[D], 
     if (offAxis <= 1) {
       // The cell itself and its face neighbours: nearly all of a face cell is within the radius
       // of the cell's face, so all are kept untested.
-      std::copy_n(sorted_.data() + first, count, out + m);
-      for (int k = 0; k < D; ++k) std::copy_n(sortedX[k].data() + first, count, px[k] + m);
-      m += count;
+      for (std::uint32_t s = first; s < first + count; ++s, ++m) {
+        const Vec<D>& p = x[sorted_[s]];
+        out[m] = sorted_[s];
+        for (int k = 0; k < D; ++k) px[k][m] = p[k];
+      }
     } else {
       for (std::uint32_t s = first; s < first + count; ++s) {
+        const Vec<D>& p = x[sorted_[s]];
         double d2 = 0.0;
         for (int k = 0; k < D; ++k) {
-          const double a = sortedX[k][s];
+          const double a = p[k];
           px[k][m] = a;
           // Distance from the cell's (widened) box along axis k; NaN is kept (!(NaN >= r2)).
           const double e = std::max(std::max(lower[k] - a, a - upper[k]) - margin[k], 0.0);

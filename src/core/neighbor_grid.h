@@ -68,6 +68,8 @@ class NeighborGrid {
     return {chunkLists_[listChunk_[i]].data() + listStart_[i], listHigher_[i]};
   }
   std::size_t totalNeighbors() const { return totalNeighbors_; }
+  /// Points of the last build.
+  std::size_t pointCount() const { return sorted_.size(); }
   ListOrder listOrder() const { return order_; }
   /// Particle indices in cell order (the spatial-sort permutation, stable within a cell).
   std::span<const std::uint32_t> sortedOrder() const { return sorted_; }
@@ -97,7 +99,7 @@ class NeighborGrid {
   int cellCoord(double value, int axis) const;
   std::uint32_t cellIndex(const int (&c)[D]) const;
   void cellCoords(std::uint32_t cell, int (&c)[D]) const;
-  void gatherCandidates(const std::vector<double> (&sortedX)[D], std::uint32_t cell,
+  void gatherCandidates(const PointSpans<D>& x, std::uint32_t cell,
                         std::vector<std::uint32_t>& candidate, std::vector<double> (&cx)[D]) const;
 
   double radius_ = 0.0, cellSize_ = 0.0;

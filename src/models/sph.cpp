@@ -189,7 +189,7 @@ SolveResult SphModel<D>::nonPressureForces(const ParticleSet<D>& p, const SphBou
   // viscosity step then no longer carries the fluid's weight on the no-slip walls only for the
   // density solve to move it back (noise of about g dt at the walls).
   if (s.warmStart)
-    warmStartPressure<D>(false, pairs_, v, dt, scratch_, std::span<const double>(warm_.pressure).first(molten),
+    warmStartPressure<D>(false, pairs_, v, dt, scratch_, std::span<double>(warm_.pressure).first(molten),
                          gaussSeidel_ ? WarmStartMode::Full : WarmStartMode::Halved);
   ViscositySolve<D> solve{s.radius, dt, s.viscosityTolerance, s.maxViscosityIterations};
   solve.box = periodicBoxOf<D>(s);
@@ -333,12 +333,12 @@ SphMemory SphModel<D>::memory() const {
   const SphScratch<D>& s = scratch_;
   m.pairs = bytesOf(pairs_.offset, pairs_.fluidEnd, pairs_.pair, pairs_.density, pairs_.wallIndex);
   m.scratch = bytesOf(s.volume, s.pressureDenominator, s.paddedVelocity, s.boundaryGradient,
-                      s.boundaryRate, s.kappa, s.kappaSum, s.blockError, s.boundaryVelocity,
+                      s.boundaryRate, s.kappa, s.ownKappaSum, s.blockError, s.boundaryVelocity,
                       s.viscosity, s.wallBlock, s.blockInverse, s.residual, s.direction, s.product);
-  // The grid: a neighbour per pair, per point (one per source) its cell and sorted slot, and per
+  // The grid: a neighbour per pair, per point its cell and sorted slot, and per
   // listed (fluid) point its list's start, chunk and count.
   m.builder = bytesOf(builder_.points, builder_.source) + builder_.grid.totalNeighbors() * sizeof(std::uint32_t) +
-              (builder_.source.size() * 2 + pairs_.fluidCount * 3) * sizeof(std::uint32_t);
+              (builder_.grid.pointCount() * 2 + pairs_.fluidCount * 3) * sizeof(std::uint32_t);
   m.boundary = bytesOf(boundary_.x, boundary_.volume, boundary_.collider, boundary_.depth, boundary_.areaScale) +
                bytesOf(walls_.x, walls_.volume, walls_.collider, walls_.depth, walls_.areaScale);
   m.warm = bytesOf(warm_.pressure, warm_.divergence, warm_.viscousChange);

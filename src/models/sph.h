@@ -117,7 +117,11 @@ struct SphScratch {
     const std::uint32_t b = pairs.wallIndex[i];
     return b == Pairs::kNoWalls ? 0.0 : boundaryRate[b];
   }
-  std::vector<double> kappa, kappaSum;
+  std::vector<double> kappa;         ///< a Jacobi iteration's kappa
+  /// The solve's summed kappa: the warm start's array itself (in kappa's form during the solve,
+  /// stored back in the warm start's at its end), or ownKappaSum where there is no warm start.
+  std::span<double> kappaSum;
+  std::vector<double> ownKappaSum;
   std::vector<double> blockError;    ///< per cell block of one colour: the Gauss-Seidel sweep's error sum
   std::vector<Vec<D>> boundaryVelocity;  ///< per wall particle; empty where every wall is a collider at rest
   std::vector<double> viscosity;     ///< effective mu_i, Pa s
@@ -299,11 +303,12 @@ SolveResult solvePressureGS(const SphPairs<D>& pairs, const NeighborGrid<D>& gri
 /// kappa >= 0 and so lower it again where it is too large (accumulated impulses, as in contact
 /// solvers).
 enum class WarmStartMode { Halved, Full };
-/// The warm start of a pressure solve on its own (scratch.kappaSum = the applied kappa), so that a
-/// step can apply the last pressure before other sub-steps; then solvePressure(..., warmApplied).
+/// The warm start of a pressure solve on its own (scratch.kappaSum = the applied kappa, in `warm`
+/// itself), so that a step can apply the last pressure before other sub-steps; then
+/// solvePressure(..., warmApplied) with the same `warm`.
 template <int D>
 void warmStartPressure(bool divergence, const SphPairs<D>& pairs, std::span<Vec<D>> v, double dt,
-                       SphScratch<D>& scratch, std::span<const double> warm, WarmStartMode mode);
+                       SphScratch<D>& scratch, std::span<double> warm, WarmStartMode mode);
 /// Effective viscosity per particle: the "viscosity" attribute or the constant, plus the yield term
 /// of the "yield_stress" attribute or the constant, at the strain rate of the velocities v (wall
 /// pairs with the velocities the viscosity solve gives the boundary particles).

@@ -139,15 +139,15 @@ void PairBuilder<D>::build(std::span<const Vec<D>> fluid, std::span<const Vec<D>
     withImages(fluid, boundary, box, h);
     all = {points, {}, {}};
   } else {
-    // The fluid, then the boundary samples near it, read in place; source[m] = n + b names
-    // boundary sample b, as withImages does for the whole set.
+    // The fluid, then the boundary samples near it, read in place (their sources: sourceOf).
     nearBoundary<D>(fluid, boundary, h, near_);
     std::vector<Vec<D>>().swap(points);
+    std::vector<std::uint32_t>().swap(source);
     all = {fluid, boundary, near_};
-    source.resize(n + near_.size());
-    for (std::uint32_t k = 0; k < n; ++k) source[k] = k;
-    for (std::size_t q = 0; q < near_.size(); ++q) source[n + q] = n + near_[q];
   }
+  // The particle or sample a grid point stands for: n + b names boundary sample b.
+  const bool periodic = box.any();
+  auto sourceOf = [&](std::uint32_t m) { return periodic ? source[m] : m < n ? m : n + near_[m - n]; };
   grid.build(all, h, fluid.size());  // lists for the fluid particles only
   out.fluidCount = n;
   out.offset.assign(n + 1, 0);
@@ -169,16 +169,16 @@ void PairBuilder<D>::build(std::span<const Vec<D>> fluid, std::span<const Vec<D>
     auto put = [&](std::size_t c) {
       SphPair<D>& p = out.pair[k];
       for (int d = 0; d < D; ++d) p.g[d] = float(values.g[d][c]);
-      p.j = source[list[c]];
+      p.j = sourceOf(list[c]);
       sum += (p.j < n ? fluidVolume[p.j] : boundaryVolume[p.j - n]) * values.w[c];
       ++k;
     };
     // Fluid neighbours (and their periodic images) first: the solver iterations run over these only.
     for (std::size_t c = 0; c < list.size(); ++c)
-      if (source[list[c]] < n) put(c);
+      if (sourceOf(list[c]) < n) put(c);
     out.fluidEnd[i] = k;
     for (std::size_t c = 0; c < list.size(); ++c)
-      if (source[list[c]] >= n) put(c);
+      if (sourceOf(list[c]) >= n) put(c);
     out.density[i] = sum;
   }, 512);
   out.wallIndex.resize(n);

@@ -78,7 +78,7 @@ template <int D>
 struct PairBuilder {
   NeighborGrid<D> grid;
   std::vector<Vec<D>> points;          ///< withImages' points (periodic builds; the others read theirs in place)
-  std::vector<std::uint32_t> source;
+  std::vector<std::uint32_t> source;   ///< withImages' sources (periodic builds)
 
   /// Lists every pair i (fluid) - j (fluid or boundary) with |x_ij| < h, fluid neighbours first,
   /// and the densities sum_j V_j W_ij (the volumes: one per fluid particle and boundary sample).

@@ -124,28 +124,33 @@ double predictedError(bool divergence, const SphPairs<D>& pairs, const SphScratc
 }  // namespace
 
 namespace {
-/// The solve's summed kappa into the warm start (kappa dt for the divergence solve).
+/// The solve's summed kappa, held in the warm start itself, back into the warm start's form
+/// (kappa dt for the divergence solve).
 template <int D>
 void storeWarmStart(bool divergence, double dt, const SphScratch<D>& s, std::span<double> warm) {
-  if (warm.size() != s.kappaSum.size()) return;
-  const double scale = divergence ? dt : 1.0;
-  parallelFor(0, warm.size(), [&](std::size_t i) { warm[i] = s.kappaSum[i] * scale; }, 4096);
+  if (warm.empty() || s.kappaSum.data() != warm.data() || !divergence) return;
+  parallelFor(0, warm.size(), [&](std::size_t i) { warm[i] = warm[i] * dt; }, 4096);
 }
 }  // namespace
 
 template <int D>
 void warmStartPressure(bool divergence, const SphPairs<D>& pairs, std::span<Vec<D>> v, double dt,
-                       SphScratch<D>& s, std::span<const double> warm, WarmStartMode mode) {
+                       SphScratch<D>& s, std::span<double> warm, WarmStartMode mode) {
   const std::size_t n = pairs.fluidCount;
   const double scale = divergence ? dt : 1.0;
-  s.kappaSum.assign(n, 0.0);
-  if (warm.size() != n || n == 0) return;
+  if (warm.size() != n || n == 0) {  // no warm start: the sum starts at zero in the scratch
+    s.ownKappaSum.assign(n, 0.0);
+    s.kappaSum = s.ownKappaSum;
+    return;
+  }
+  s.kappaSum = warm;  // summed in place, in kappa's form until storeWarmStart
+  std::vector<double>().swap(s.ownKappaSum);
   if (mode == WarmStartMode::Full) {
-    parallelFor(0, n, [&](std::size_t i) { s.kappaSum[i] = warm[i] / scale; }, 4096);
+    if (divergence) parallelFor(0, n, [&](std::size_t i) { warm[i] = warm[i] / scale; }, 4096);
   } else {
     parallelFor(0, n, [&](std::size_t i) {
       const bool compressed = predictedError<D>(divergence, pairs, s, std::span<const Vec<D>>(v), dt, i) > 0.0;
-      s.kappaSum[i] = compressed ? kHalvedWarmStart * warm[i] / scale : 0.0;
+      warm[i] = compressed ? kHalvedWarmStart * warm[i] / scale : 0.0;
     }, 512);
   }
   applyPressure<D>(pairs, s, s.kappaSum, v, dt);
@@ -408,7 +413,7 @@ SolveResult solvePressureGS(const SphPairs<D>& pairs, const NeighborGrid<D>& gri
   template SolveResult solvePressure<D>(const SphPairs<D>&, const PressureSolve&, std::span<Vec<D>>,          \
                                         SphScratch<D>&);                                                     \
   template void warmStartPressure<D>(bool, const SphPairs<D>&, std::span<Vec<D>>, double, SphScratch<D>&,        \
-                                     std::span<const double>, WarmStartMode);                               \
+                                     std::span<double>, WarmStartMode);                               \
   template SolveResult solvePressureGS<D>(const SphPairs<D>&, const NeighborGrid<D>&, bool, const PressureSolve&, \
                                           std::span<Vec<D>>, SphScratch<D>&);
 
