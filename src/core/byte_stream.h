@@ -18,7 +18,7 @@ namespace molten {
 class ByteWriter {
  public:
   using Sink = std::function<void(std::string_view)>;
-  static constexpr std::size_t kChunk = std::size_t(1) << 20;
+  static constexpr std::size_t kChunk = std::size_t(1) << 18;
   ByteWriter() = default;
   explicit ByteWriter(Sink sink) : sink_(std::move(sink)) {}
   /// A writer that keeps no bytes and only counts them (size()).

@@ -38,7 +38,7 @@ TEST(ByteStream, SinkReceivesTheSameBytesInChunks) {
   std::vector<double> big(ByteWriter::kChunk / sizeof(double) + 3, 0.0);
   for (std::size_t k = 0; k < big.size(); ++k) big[k] = double(k) * 0.5;
   auto write = [&](ByteWriter& w) {
-    for (std::uint32_t k = 0; k < 100000; ++k) w.pod(k);  // 400 kB of small values
+    for (std::uint32_t k = 0; k < ByteWriter::kChunk / 10; ++k) w.pod(k);  // 0.4 chunk of small values
     w.array<double>(big);
     w.text("crust");
     w.array<double>(std::span<const double>(big.data(), 1000));
@@ -57,16 +57,16 @@ TEST(ByteStream, SinkReceivesTheSameBytesInChunks) {
   streamed.flush();
   EXPECT_TRUE(streamed.out.empty());
   EXPECT_TRUE(sunk == memory.out);
-  EXPECT_EQ(calls, 3u);  // the 400 kB before the big array, the array, the rest
+  EXPECT_EQ(calls, 3u);  // the small values before the big array, the array, the rest
   EXPECT_EQ(largest, big.size() * sizeof(double));
 }
 
 // Small values and arrays below a chunk never grow the buffer past one chunk (a checkpoint holds
 // at most that much besides the state), and a counter keeps no bytes at all.
 TEST(ByteStream, BufferStaysWithinAChunkAndACounterKeepsNothing) {
-  const std::vector<float> medium(200000, 1.5f);  // 800 kB: buffered, not passed through
+  const std::vector<float> medium(ByteWriter::kChunk / 5, 1.5f);  // 0.8 chunk: buffered, not passed through
   auto write = [&](ByteWriter& w) {
-    for (std::uint32_t k = 0; k < 300000; ++k) w.pod(k);  // 1.2 MB of small values
+    for (std::uint32_t k = 0; k < 3 * ByteWriter::kChunk / 10; ++k) w.pod(k);  // 1.2 chunks of small values
     w.array<float>(medium);
     w.array<float>(medium);
   };
