@@ -174,7 +174,7 @@ SolveResult solvePressure(const SphPairs<D>& pairs, const PressureSolve& solve, 
       return e;
     });
     error = n ? sumError / double(n) : 0.0;
-    if (!std::isfinite(error)) return {it, error};
+    if (!std::isfinite(error)) break;  // the warm start still goes back into its form
     if (it >= minIterations && error <= solve.tolerance) break;
     applyPressure<D>(pairs, s, s.kappa, v, dt);
     parallelFor(0, n, [&](std::size_t i) { s.kappaSum[i] += s.kappa[i]; }, 4096);
