@@ -106,16 +106,14 @@ struct SphScratch {
   std::vector<Vec<D>> boundaryGradient;  ///< per particle with wall pairs (SphPairs::wallIndex): sum over them of V_b gradW_ib
   std::vector<double> boundaryRate;      ///< the same particles: sum over wall pairs of V_b gradW_ib . v_b
   /// G_i (boundaryGradient) of fluid particle i, zero without wall pairs.
-  template <class Pairs>
-  Vec<D> wallGradient(const Pairs& pairs, std::uint32_t i) const {
+  Vec<D> wallGradient(const SphPairs<D>& pairs, std::uint32_t i) const {
     const std::uint32_t b = pairs.wallIndex[i];
-    return b == Pairs::kNoWalls ? Vec<D>{} : boundaryGradient[b];
+    return b == SphPairs<D>::kNoWalls ? Vec<D>{} : boundaryGradient[b];
   }
   /// c_i (boundaryRate) of fluid particle i, zero without wall pairs.
-  template <class Pairs>
-  double wallVelocityRate(const Pairs& pairs, std::uint32_t i) const {
+  double wallVelocityRate(const SphPairs<D>& pairs, std::uint32_t i) const {
     const std::uint32_t b = pairs.wallIndex[i];
-    return b == Pairs::kNoWalls ? 0.0 : boundaryRate[b];
+    return b == SphPairs<D>::kNoWalls ? 0.0 : boundaryRate[b];
   }
   std::vector<double> kappa;         ///< a Jacobi iteration's kappa
   /// The solve's summed kappa: the warm start's array itself (in kappa's form during the solve,

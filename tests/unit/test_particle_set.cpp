@@ -55,9 +55,10 @@ TEST(ParticleSet, SimulationKeepsPreviousPositionsForClavetOnlyAndCheckpointsCar
     Simulation<3> back(scene.value());
     ASSERT_TRUE(back.loadCheckpoint(sim.saveCheckpoint(), file).ok()) << file;
     EXPECT_EQ(back.particles().previousPositions().size(), keeps ? sim.particles().size() : 0u) << file;
-    if (keeps)
+    if (keeps) {
       for (std::size_t i = 0; i < sim.particles().size(); ++i)
         EXPECT_EQ(back.particles().previousPositions()[i], sim.particles().previousPositions()[i]) << i;
+    }
   }
 }
 
