@@ -166,19 +166,19 @@ void PairBuilder<D>::build(std::span<const Vec<D>> fluid, std::span<const Vec<D>
     values.compute(all, std::uint32_t(i), list, h, s, tiny, wide);
     std::uint32_t k = out.offset[i];
     double sum = fluidVolume[i] * self;
-    auto put = [&](std::size_t c) {
+    auto put = [&](std::size_t c, std::uint32_t j) {
       SphPair<D>& p = out.pair[k];
       for (int d = 0; d < D; ++d) p.g[d] = float(values.g[d][c]);
-      p.j = sourceOf(list[c]);
-      sum += (p.j < n ? fluidVolume[p.j] : boundaryVolume[p.j - n]) * values.w[c];
+      p.j = j;
+      sum += (j < n ? fluidVolume[j] : boundaryVolume[j - n]) * values.w[c];
       ++k;
     };
     // Fluid neighbours (and their periodic images) first: the solver iterations run over these only.
     for (std::size_t c = 0; c < list.size(); ++c)
-      if (sourceOf(list[c]) < n) put(c);
+      if (const std::uint32_t j = sourceOf(list[c]); j < n) put(c, j);
     out.fluidEnd[i] = k;
     for (std::size_t c = 0; c < list.size(); ++c)
-      if (sourceOf(list[c]) >= n) put(c);
+      if (const std::uint32_t j = sourceOf(list[c]); j >= n) put(c, j);
     out.density[i] = sum;
   }, 512);
   out.wallIndex.resize(n);
