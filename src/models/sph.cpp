@@ -79,6 +79,17 @@ double SphModel<D>::cflTimeStep(const ParticleSet<D>& p, const Vec<D>& g, double
   return remaining / std::max(pieces, 1.0);
 }
 
+// Akinci 2012's walls, sampled ahead of the fluid and again when it nears the sampled region's
+// edge: a flow that travels keeps its walls, and a tank is sampled only where the fluid goes.
+template <int D>
+void SphModel<D>::sampleWallsAhead(const ParticleSet<D>& p, std::span<const Collider<D>> colliders) {
+  const auto x = p.positions();
+  if (boundary_.sampled && (colliders.empty() ? boundary_.x.empty() : boundaryCoversFluid<D>(colliders, x, settings_, boundary_)))
+    return;
+  sampleBoundary<D>(colliders, x, settings_, boundary_);
+  computeBoundaryVolumes(boundary_, settings_, kernel_);
+}
+
 // Frozen particles wall the molten ones in with the rest volume they had as fluid, so the density
 // sum across the molten-solid contact is that of the fluid's own lattice (no compression step).
 template <int D>
@@ -123,6 +134,7 @@ template <int D>
 void SphModel<D>::subStep(ParticleSet<D>& p, std::size_t molten, std::span<const Collider<D>> colliders,
                           const Vec<D>& g, double dt, StepReport& report) {
   const auto v = p.velocities().first(molten);
+  sampleWallsAhead(p, colliders);
   const SphBoundary<D>& walls = densitiesAndFactors(p, molten, colliders, report);
   chooseSolver();
   warm_.prepare(p.layoutVersion(), p.size());
@@ -260,10 +272,7 @@ template <int D>
 StepReport SphModel<D>::step(ParticleSet<D>& particles, std::span<const Collider<D>> colliders,
                              const Vec<D>& gravity, double dt) {
   StepReport report;
-  if (!boundary_.sampled || boundary_.x.empty() != colliders.empty()) {
-    sampleBoundary<D>(colliders, particles.positions(), settings_, boundary_);
-    computeBoundaryVolumes(boundary_, settings_, kernel_);
-  }
+  sampleWallsAhead(particles, colliders);
   if (boundary_.depth.size() != boundary_.x.size()) {  // a checkpoint written before depths were kept
     boundary_.depth.resize(boundary_.x.size());
     for (std::size_t b = 0; b < boundary_.x.size(); ++b)
@@ -355,6 +364,9 @@ void SphModel<D>::saveState(ByteWriter& w) const {
   w.array(std::span<const double>(warm_.divergence));
   w.array(std::span<const Vec<D>>(warm_.viscousChange));
   w.array(std::span<const double>(boundary_.depth));
+  w.pod<std::uint8_t>(boundary_.regionGrows);
+  w.pod(boundary_.regionLo);
+  w.pod(boundary_.regionHi);
 }
 
 template <int D>
@@ -367,7 +379,12 @@ bool SphModel<D>::loadState(std::string_view bytes, std::size_t particles, std::
   if (!r.pod(sampled) || !r.array(boundary.x) || !r.array(boundary.volume) || !r.array(boundary.collider) ||
       !r.array(warm.pressure) || !r.array(warm.divergence) || !r.array(warm.viscousChange))
     return false;
-  if (!r.done() && (!r.array(boundary.depth) || !r.done())) return false;  // older states have no depths
+  // Older states have no depths, and then no regions (their walls stay as sampled).
+  std::uint8_t grows = 0;
+  if (!r.done() && !r.array(boundary.depth)) return false;
+  if (!r.done() && (!r.pod(grows) || !r.pod(boundary.regionLo) || !r.pod(boundary.regionHi))) return false;
+  if (!r.done() || grows > 1) return false;
+  boundary.regionGrows = grows != 0;
   if (!boundary.depth.empty() && boundary.depth.size() != boundary.x.size()) return false;
   const std::size_t nb = boundary.x.size();
   if (boundary.volume.size() != nb || boundary.collider.size() != nb) return false;

@@ -47,7 +47,7 @@ struct SphSettings {
   double viscosityTolerance = 1e-4;  ///< CG relative residual |r| / |b| (SPlisHSPlasH: 1e-2)
   int maxViscosityIterations = 1000;
   bool calibrateLaplacian = true;    ///< scale Weiler's Laplacian to be exact on the rest lattice
-  double boundaryMargin = 0.5;       ///< m: infinite colliders are sampled this far around the fluid
+  double boundaryMargin = 0.5;       ///< m: the walls are sampled this far ahead of the fluid (they grow with it)
   double yieldStress = 0.0;          ///< tau0, Pa, >= 0: Bingham yield stress (0 = Newtonian)
   double regularisation = 100.0;     ///< Papanastasiou exponent m, s, > 0
   double maxViscosity = 1e7;         ///< Pa s: cap of the regularised effective viscosity
@@ -92,6 +92,9 @@ struct SphBoundary {
   std::vector<double> areaScale;     ///< surface per lattice area a sample stands for (heightfield columns: > 1);
                                      ///< computeBoundaryVolumes folds it into the volumes and releases it
   bool sampled = false;
+  Vec<D> regionLo{}, regionHi{};     ///< the lattice region sampled (sampleBoundary)
+  bool regionGrows = false;          ///< the region follows the fluid (boundaryCoversFluid); false: the scene's
+                                     ///< boundary_min/max, or a checkpoint of before the region was kept
   bool frozen(std::size_t b) const { return collider[b] == kFrozenParticle; }
 };
 
@@ -252,6 +255,7 @@ class SphModel {
   SolveResult densitySolve(std::span<Vec<D>> v, double dt, StepReport& report);
   void advect(ParticleSet<D>& particles, std::size_t molten, std::span<const Collider<D>> colliders, double dt);
   void classifyFailure(const SolveResult& viscous, const SolveResult& density, StepReport& report) const;
+  void sampleWallsAhead(const ParticleSet<D>& particles, std::span<const Collider<D>> colliders);
   /// The walls of this sub-step: the collider samples, and the prescribed particles [molten, size)
   /// at their velocities (solids at rest, inlets at the exit velocity).
   const SphBoundary<D>& gatherWalls(const ParticleSet<D>& particles, std::size_t molten,
@@ -273,10 +277,16 @@ class SphModel {
 
 // Sub-steps (free functions, exposed for tests and other compositions).
 
-/// Samples the colliders' solid side within h of their surfaces on layers at (l + 1/2) spacing.
+/// Samples the colliders' solid side within h of their surfaces on layers at (l + 1/2) spacing,
+/// within boundary_margin of the fluid and of the region sampled before (the walls only grow).
 template <int D>
 void sampleBoundary(std::span<const Collider<D>> colliders, std::span<const Vec<D>> fluid,
                     const SphSettings& s, SphBoundary<D>& boundary);
+/// Whether the sampled region holds every wall sample that the fluid's kernels reach and the
+/// samples those reach in turn (their volumes' neighbourhoods); false: sample again.
+template <int D>
+bool boundaryCoversFluid(std::span<const Collider<D>> colliders, std::span<const Vec<D>> fluid,
+                         const SphSettings& s, const SphBoundary<D>& boundary);
 /// Akinci 2012 eq. 4: V_b = 1 / sum_k W_bk over boundary particles (periodic images included).
 template <int D>
 void computeBoundaryVolumes(SphBoundary<D>& boundary, const SphSettings& s, const CubicSplineKernel<D>& W);

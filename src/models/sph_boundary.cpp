@@ -12,23 +12,89 @@
 namespace molten {
 namespace {
 
-/// Region to sample: the fluid's bounding box grown by the margin, grown to hold every bounded
-/// collider; on periodic axes exactly the period. A scene may give the region instead.
+/// A collider that moves during the run: it can meet the fluid anywhere on its path, so it is
+/// sampled whole (its samples move with it).
 template <int D>
-void samplingRegion(std::span<const Collider<D>> colliders, std::span<const Vec<D>> fluid,
-                    const SphSettings& s, Vec<D>& lo, Vec<D>& hi) {
+bool movesDuringRun(const Collider<D>& c) {
+  return c.velocity != Vec<D>{} || !c.motion.keys.empty();
+}
+
+/// Where a collider can have samples: its bounding box grown by the kernel's reach; false where
+/// that is not known from its parameters (anywhere for a plane; a mesh's or heightfield's extent
+/// lies in its grid).
+template <int D>
+bool colliderReach(const Collider<D>& c, const SphSettings& s, Vec<D>& lo, Vec<D>& hi) {
+  if (c.shape == ColliderShape::Plane || c.shape == ColliderShape::Mesh || c.shape == ColliderShape::Heightfield)
+    return false;
+  const double reach = c.radius + s.radius;
+  for (int k = 0; k < D; ++k) {
+    const double a = std::min(c.point[k], c.shape == ColliderShape::Capsule ? c.pointB[k] : c.point[k]);
+    const double b = std::max(c.point[k], c.shape == ColliderShape::Capsule ? c.pointB[k] : c.point[k]);
+    lo[k] = a - c.halfExtents[k] - reach;
+    hi[k] = b + c.halfExtents[k] + reach;
+  }
+  return true;
+}
+
+template <int D>
+void emptyBox(Vec<D>& lo, Vec<D>& hi) {
   for (int k = 0; k < D; ++k) { lo[k] = 1e300; hi[k] = -1e300; }
-  for (const Vec<D>& x : fluid)
-    for (int k = 0; k < D; ++k) { lo[k] = std::min(lo[k], x[k] - s.boundaryMargin); hi[k] = std::max(hi[k], x[k] + s.boundaryMargin); }
+}
+
+template <int D>
+void growBox(Vec<D>& lo, Vec<D>& hi, const Vec<D>& a, const Vec<D>& b) {
+  for (int k = 0; k < D; ++k) { lo[k] = std::min(lo[k], a[k]); hi[k] = std::max(hi[k], b[k]); }
+}
+
+/// The fluid's bounding box grown by `by` (empty without fluid: lo > hi).
+template <int D>
+void fluidBox(std::span<const Vec<D>> fluid, double by, Vec<D>& lo, Vec<D>& hi) {
+  emptyBox(lo, hi);
+  for (const Vec<D>& x : fluid) growBox(lo, hi, x, x);
+  if (fluid.empty()) return;
+  for (int k = 0; k < D; ++k) { lo[k] -= by; hi[k] += by; }
+}
+
+/// The box that holds every sample of the colliders at rest: the union of their reaches, or all
+/// of space where a plane is among them.
+template <int D>
+void restingReach(std::span<const Collider<D>> colliders, const SphSettings& s, Vec<D>& lo, Vec<D>& hi) {
+  emptyBox(lo, hi);
   for (const Collider<D>& c : colliders) {
-    if (c.shape == ColliderShape::Plane) continue;
-    const double reach = c.radius + s.radius;
-    for (int k = 0; k < D; ++k) {
-      const double a = std::min(c.point[k], c.shape == ColliderShape::Capsule ? c.pointB[k] : c.point[k]);
-      const double b = std::max(c.point[k], c.shape == ColliderShape::Capsule ? c.pointB[k] : c.point[k]);
-      lo[k] = std::min(lo[k], a - c.halfExtents[k] - reach);
-      hi[k] = std::max(hi[k], b + c.halfExtents[k] + reach);
+    if (movesDuringRun(c)) continue;
+    Vec<D> a, b;
+    if (c.motion.moved || !colliderReach(c, s, a, b)) {  // a posed shape's box is not in world coordinates
+      for (int k = 0; k < D; ++k) { lo[k] = -1e300; hi[k] = 1e300; }
+      return;
     }
+    growBox(lo, hi, a, b);
+  }
+}
+
+/// How far from the fluid a wall sample matters: its kernel reaches h, and its volume (Akinci's
+/// 1 / sum W over the samples within h of it) needs its own neighbours; a sample lies up to a
+/// spacing from the lattice point it came from.
+double wallReach(const SphSettings& s) { return 2.0 * (s.radius + s.particleSpacing); }
+
+/// The region to sample: the fluid's bounding box grown by the margin, and the region sampled
+/// before (the walls only grow), cut to the reach of the colliders at rest; the whole reach of
+/// each moving collider; on periodic axes exactly the period. A scene may give the region instead.
+/// The margin is at least twice the reach that boundaryCoversFluid checks, so that the walls are
+/// sampled again only after the fluid has travelled a few kernel radii.
+template <int D>
+void samplingRegion(std::span<const Collider<D>> colliders, std::span<const Vec<D>> fluid, const SphSettings& s,
+                    const SphBoundary<D>& before, Vec<D>& lo, Vec<D>& hi) {
+  fluidBox(fluid, std::max(s.boundaryMargin, 2.0 * wallReach(s)), lo, hi);
+  if (before.sampled && before.regionGrows) growBox(lo, hi, before.regionLo, before.regionHi);
+  Vec<D> restLo, restHi;
+  restingReach(colliders, s, restLo, restHi);
+  for (int k = 0; k < D; ++k) {
+    lo[k] = std::max(lo[k], restLo[k]);
+    hi[k] = std::min(hi[k], restHi[k]);
+  }
+  for (const Collider<D>& c : colliders) {
+    Vec<D> a, b;
+    if (movesDuringRun(c) && colliderReach(c, s, a, b)) growBox(lo, hi, a, b);
   }
   for (int k = 0; k < D; ++k) {
     if (s.boundaryRegionSet) { lo[k] = s.boundaryMin[k]; hi[k] = s.boundaryMax[k]; }
@@ -98,13 +164,15 @@ void samplePlaneSurface(const Collider<D>& c, std::uint32_t index, const Vec<D>&
     t1 = t1 / norm(t1);
     t2 = cross(n, t1);
   }
-  Vec<D> centre = (lo + hi) * 0.5;
-  centre -= n * dot(centre - c.point, n);  // onto the plane
-  const int reach = int(std::ceil(norm(hi - lo) / a)) + 1;
-  for (int i = -reach; i <= reach; ++i)
-    for (int j = (D == 3 ? -reach : 0); j <= (D == 3 ? reach : 0); ++j)
+  // The plane's own lattice about c.point, around the region's centre: a region grown with the
+  // fluid computes the same points bit for bit.
+  const Vec<D> middle = (lo + hi) * 0.5;
+  const long ci = std::lround(dot(middle - c.point, t1) / a), cj = D == 3 ? std::lround(dot(middle - c.point, t2) / a) : 0;
+  const long reach = long(std::ceil(norm(hi - lo) / a)) + 1;
+  for (long i = ci - reach; i <= ci + reach; ++i)
+    for (long j = (D == 3 ? cj - reach : 0); j <= (D == 3 ? cj + reach : 0); ++j)
       for (int l = 0; l < layers; ++l) {
-        const Vec<D> x = centre + t1 * (i * a) + t2 * (j * a) - n * ((l + 0.5) * a);
+        const Vec<D> x = c.point + t1 * (double(i) * a) + t2 * (double(j) * a) - n * ((l + 0.5) * a);
         if (!inRegion(x, lo, hi)) continue;
         boundary.x.push_back(x);
         boundary.collider.push_back(index);
@@ -120,9 +188,9 @@ template <int D>
 void sampleHeightfieldSurface(const Collider<D>& c, std::uint32_t index, const Vec<D>& lo, const Vec<D>& hi,
                               double a, int layers, SphBoundary<D>& boundary) {
   if constexpr (D == 3) {
-    const double x0 = std::floor(lo[0] / a) * a, y0 = std::floor(lo[1] / a) * a;
-    for (double x = x0 + 0.5 * a; x <= hi[0]; x += a)
-      for (double y = y0 + 0.5 * a; y <= hi[1]; y += a) {
+    for (double i = std::floor(lo[0] / a); (i + 0.5) * a <= hi[0]; ++i)  // the global lattice (k + 1/2) a
+      for (double j = std::floor(lo[1] / a); (j + 0.5) * a <= hi[1]; ++j) {
+        const double x = (i + 0.5) * a, y = (j + 0.5) * a;
         const auto g = c.terrain->slope(x, y);
         const double stretch = std::sqrt(1.0 + g[0] * g[0] + g[1] * g[1]);
         const Vec3 n{{-g[0] / stretch, -g[1] / stretch, 1.0 / stretch}}, top{{x, y, c.terrain->height(x, y)}};
@@ -147,27 +215,39 @@ void sampleHeightfieldSurface(const Collider<D>& c, std::uint32_t index, const V
 template <int D>
 void sampleBoundary(std::span<const Collider<D>> colliders, std::span<const Vec<D>> fluid,
                     const SphSettings& s, SphBoundary<D>& boundary) {
+  Vec<D> lo, hi;
+  samplingRegion(colliders, fluid, s, boundary, lo, hi);
   boundary = SphBoundary<D>{};
   boundary.sampled = true;
-  if (colliders.empty()) return;
-  Vec<D> lo, hi;
-  samplingRegion(colliders, fluid, s, lo, hi);
+  boundary.regionGrows = !s.boundaryRegionSet;
+  boundary.regionLo = lo;
+  boundary.regionHi = hi;
+  bool empty = colliders.empty();
+  for (int k = 0; k < D; ++k) empty = empty || !(lo[k] <= hi[k]);
+  if (empty) return;
   const double a = s.particleSpacing;
   int dims[D];
+  double first[D];  // the region's first lattice point: an integer on non-periodic axes
   long total = 1;
   for (int k = 0; k < D; ++k) {
     // On the global lattice (k + 1/2) a, as the emitters fill boxes with corners on it: wall
-    // samples then sit mid-layer, away from the bin edges. Periodic axes keep the exact period.
-    if (!s.periodic[k]) lo[k] = std::floor(lo[k] / a) * a;
+    // samples then sit mid-layer, away from the bin edges, and a region grown with the fluid
+    // computes the same points bit for bit. Periodic axes keep the exact period.
+    first[k] = s.periodic[k] ? 0.0 : std::floor(lo[k] / a);
+    if (!s.periodic[k]) lo[k] = first[k] * a;
     dims[k] = std::max(1, int(std::floor((hi[k] - lo[k]) / a + 1e-9)));
     total *= dims[k];
+    if (!s.periodic[k]) {  // the lattice's own extent, which the next sampling grows from
+      boundary.regionLo[k] = lo[k];
+      boundary.regionHi[k] = lo[k] + dims[k] * a;
+    }
   }
   const int layers = std::max(1, int(std::ceil(s.radius / a - 1e-9)));
   for (long cell = 0; cell < total; ++cell) {
     Vec<D> x;
     long rest = cell;
     for (int k = 0; k < D; ++k) {
-      x[k] = lo[k] + (double(rest % dims[k]) + 0.5) * a;
+      x[k] = s.periodic[k] ? lo[k] + (double(rest % dims[k]) + 0.5) * a : (first[k] + double(rest % dims[k]) + 0.5) * a;
       rest /= dims[k];
     }
     // One sample per lattice point, of the collider whose surface is nearest: where solids overlap
@@ -235,6 +315,27 @@ void sampleBoundary(std::span<const Collider<D>> colliders, std::span<const Vec<
   boundary.areaScale.shrink_to_fit();
 }
 
+template <int D>
+bool boundaryCoversFluid(std::span<const Collider<D>> colliders, std::span<const Vec<D>> fluid,
+                         const SphSettings& s, const SphBoundary<D>& boundary) {
+  if (!boundary.sampled) return false;
+  if (!boundary.regionGrows) return true;
+  Vec<D> lo, hi, restLo, restHi;
+  fluidBox(fluid, wallReach(s), lo, hi);
+  restingReach(colliders, s, restLo, restHi);  // moving colliders are sampled whole
+  for (int k = 0; k < D; ++k) {
+    lo[k] = std::max(lo[k], restLo[k]);
+    hi[k] = std::min(hi[k], restHi[k]);
+    if (!(lo[k] <= hi[k])) return true;  // no wall at rest within reach of the fluid
+  }
+  // Half a spacing of slack: the lattice's extent and the colliders' reach differ by rounding, and
+  // wallReach already counts two spacings more than the kernels need.
+  const double slack = 0.5 * s.particleSpacing;
+  for (int k = 0; k < D; ++k)
+    if (!s.periodic[k] && (lo[k] < boundary.regionLo[k] - slack || hi[k] > boundary.regionHi[k] + slack)) return false;
+  return true;
+}
+
 // Akinci 2012 eq. 4, capped (see below).
 template <int D>
 void computeBoundaryVolumes(SphBoundary<D>& boundary, const SphSettings& s, const CubicSplineKernel<D>& W) {
@@ -259,6 +360,8 @@ void computeBoundaryVolumes(SphBoundary<D>& boundary, const SphSettings& s, cons
 #define MOLTEN_INSTANTIATE_SPH_BOUNDARY(D)                                                                  \
   template void sampleBoundary<D>(std::span<const Collider<D>>, std::span<const Vec<D>>, const SphSettings&, \
                                   SphBoundary<D>&);                                                         \
+  template bool boundaryCoversFluid<D>(std::span<const Collider<D>>, std::span<const Vec<D>>, const SphSettings&, \
+                                       const SphBoundary<D>&);                                                    \
   template void computeBoundaryVolumes<D>(SphBoundary<D>&, const SphSettings&, const CubicSplineKernel<D>&);
 
 MOLTEN_INSTANTIATE_SPH_BOUNDARY(2)

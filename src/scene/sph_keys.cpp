@@ -25,7 +25,7 @@ const std::vector<FieldSpec<SphSettings>>& sphKeys() {
       {"viscosity_tolerance", &S::viscosityTolerance, "1", Range{1e-12, 0.1}, "CG relative residual"},
       {"max_viscosity_iterations", &S::maxViscosityIterations, "", Range{1, 100000}, "CG iterations per sub-step"},
       {"calibrate_laplacian", &S::calibrateLaplacian, "", kAny, "scale Weiler's Laplacian to be exact on the rest lattice"},
-      {"boundary_margin", &S::boundaryMargin, "m", kNonNegative, "infinite colliders (planes) are sampled this far around the fluid"},
+      {"boundary_margin", &S::boundaryMargin, "m", kNonNegative, "the walls are sampled this far ahead of the fluid, and again as it nears their edge (at least 4 (h + spacing))"},
       {"yield_stress", &S::yieldStress, "Pa", kNonNegative, "Bingham yield stress tau0 (Papanastasiou); 0 = Newtonian; with a thermal section tau0(T) per particle instead (an error here)"},
       {"regularisation", &S::regularisation, "s", kPositive, "Papanastasiou exponent m"},
       {"max_viscosity", &S::maxViscosity, "Pa s", kPositive, "cap of the effective (yield) viscosity"},

@@ -38,10 +38,10 @@ TEST(PinnedResults, EveryShippedModelReproducesItsStateHash) {
       {"seed_lava.json", {}, 10, 0x346bca3a7c317766ull},  // the seed field
       {"lava_cooling.json", {}, 10, 0xc72b863c46e1972full},  // Clavet + thermal, 2D
       {"lava_flow.json", {}, 20, 0xe4118777f73ee6f8ull},  // the main job
-      {"lava_dam_break_sph.json", {"particle_spacing=0.06"}, 4, 0x6dd8c21bf7b3b1dfull},  // SPH, 3D
-      {"lava_release_2d.json", {}, 4, 0x32ec947ffe09f698ull},  // SPH, 2D
-      {"bingham_slump_2d.json", {}, 6, 0x7c6bb79209f7c078ull},  // SPH with a yield stress
-      {"volcano_lava_sph.json", {"particle_spacing=0.03"}, 30, 0x1ddc148477a8fb89ull},  // SPH + thermal + vent + DEM
+      {"lava_dam_break_sph.json", {"particle_spacing=0.06"}, 4, 0xfa8f00d8fca99ab2ull},  // SPH, 3D
+      {"lava_release_2d.json", {}, 4, 0x0d7cd01ee9a6af1dull},  // SPH, 2D
+      {"bingham_slump_2d.json", {}, 6, 0x2f5ef995c9c6061eull},  // SPH with a yield stress
+      {"volcano_lava_sph.json", {"particle_spacing=0.03"}, 30, 0xd7495caf7c186fe6ull},  // SPH + thermal + vent + DEM
   };
   for (const Pin& pin : pins) {
     auto scene = loadScene(std::string(MOLTEN_SOURCE_DIR) + "/scenes/" + pin.scene, pin.sets);

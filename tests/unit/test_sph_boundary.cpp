@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <numbers>
 #include <set>
@@ -130,6 +131,104 @@ TEST(SphBoundary, HeightfieldSlopesGiveTheFlatFloorsWallDensity) {
   EXPECT_NEAR(flat.lo / flat.mean, 1.0, 0.02);
   EXPECT_NEAR(r.lo / flat.mean, 1.0, 0.02);
   EXPECT_NEAR(r.hi / flat.mean, 1.0, 0.02);
+}
+
+
+bool sameBits(const Vec3& a, const Vec3& b) { return std::memcmp(&a, &b, sizeof(Vec3)) == 0; }
+
+/// The index of the sample of `boundary` at exactly x, or -1.
+long sampleAt(const SphBoundary<3>& boundary, const Vec3& x) {
+  for (std::size_t b = 0; b < boundary.x.size(); ++b)
+    if (sameBits(boundary.x[b], x)) return long(b);
+  return -1;
+}
+
+// A tank is sampled where the fluid is, not whole: around a 1 m block in the corner of a 4 x 1.5 x 3 m
+// tank, within boundary_margin (0.5 m) of it. The samples that the fluid's kernels reach (within h
+// of its bounding box) are those of the whole tank's sampling bit for bit, volumes included.
+TEST(SphBoundary, ATankIsSampledNearTheFluidOnly) {
+  const double a = 0.05;
+  SphSettings s;
+  s.particleSpacing = a;
+  s.radius = 2.0 * a;
+  Collider<3> tank;
+  tank.shape = ColliderShape::Box;
+  tank.inside = true;
+  tank.point = Vec3{{2.0, 0.75, 1.5}};
+  tank.halfExtents = Vec3{{2.0, 0.75, 1.5}};
+  const std::vector<Collider<3>> colliders = {tank};
+  const std::vector<Vec3> fluid = {Vec3{{0.025, 0.025, 0.025}}, Vec3{{0.975, 0.975, 0.975}}};
+  const CubicSplineKernel<3> W{s.radius};
+  SphBoundary<3> near, whole;
+  sampleBoundary<3>(colliders, fluid, s, near);
+  computeBoundaryVolumes(near, s, W);
+  SphSettings all = s;
+  all.boundaryRegionSet = true;
+  all.boundaryMin = {-0.5, -0.5, -0.5};
+  all.boundaryMax = {4.5, 2.0, 3.5};
+  sampleBoundary<3>(colliders, fluid, all, whole);
+  computeBoundaryVolumes(whole, all, W);
+  std::printf("tank: %zu samples near the fluid, %zu for the whole tank\n", near.x.size(), whole.x.size());
+  EXPECT_LT(double(near.x.size()), 0.3 * double(whole.x.size()));
+  std::size_t reached = 0;
+  for (std::size_t b = 0; b < whole.x.size(); ++b) {
+    bool inReach = true;
+    for (int k = 0; k < 3; ++k) inReach = inReach && whole.x[b][k] > 0.025 - s.radius && whole.x[b][k] < 0.975 + s.radius;
+    if (!inReach) continue;
+    ++reached;
+    const long m = sampleAt(near, whole.x[b]);
+    ASSERT_GE(m, 0) << "a sample within h of the fluid is missing";
+    EXPECT_EQ(near.volume[std::size_t(m)], whole.volume[b]);
+    EXPECT_EQ(near.depth[std::size_t(m)], whole.depth[b]);
+  }
+  EXPECT_GT(reached, std::size_t(1000));
+}
+
+// The walls grow ahead of the fluid: a fluid that moves on along a floor plane leaves the sampled
+// region's reach (boundaryCoversFluid turns false), and sampling again keeps every earlier sample bit
+// for bit and gives the moved fluid the same wall density it had. A scene's own region never grows.
+TEST(SphBoundary, WallsGrowAheadOfTheFluid) {
+  const double a = 0.05;
+  SphSettings s;
+  s.particleSpacing = a;
+  s.radius = 2.0 * a;
+  Collider<3> floor;
+  floor.normal = Vec3{{0.0, 0.0, 1.0}};
+  const std::vector<Collider<3>> colliders = {floor};
+  const CubicSplineKernel<3> W{s.radius};
+  auto wallDensityAt = [&](const SphBoundary<3>& boundary, const Vec3& q) {
+    double sum = 0.0;
+    for (std::size_t b = 0; b < boundary.x.size(); ++b) sum += boundary.volume[b] * W.W(norm(boundary.x[b] - q));
+    return sum;
+  };
+  std::vector<Vec3> fluid = {Vec3{{0.025, 0.025, 0.025}}, Vec3{{0.225, 0.225, 0.225}}};
+  SphBoundary<3> first;
+  sampleBoundary<3>(colliders, fluid, s, first);
+  computeBoundaryVolumes(first, s, W);
+  EXPECT_TRUE(boundaryCoversFluid<3>(colliders, fluid, s, first));
+  const double before = wallDensityAt(first, fluid[0]);
+  EXPECT_GT(before, 0.1);
+  for (Vec3& x : fluid) x[0] += 0.4;  // nearer the region's edge (0.725 m) than two kernel radii and spacings
+  EXPECT_FALSE(boundaryCoversFluid<3>(colliders, fluid, s, first));
+  SphBoundary<3> grown = first;
+  sampleBoundary<3>(colliders, fluid, s, grown);
+  computeBoundaryVolumes(grown, s, W);
+  EXPECT_TRUE(boundaryCoversFluid<3>(colliders, fluid, s, grown));
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_LE(grown.regionLo[k], first.regionLo[k]);
+    EXPECT_GE(grown.regionHi[k], first.regionHi[k]);
+  }
+  EXPECT_GE(grown.regionHi[0], 0.625 + 0.5);
+  for (const Vec3& x : first.x) ASSERT_GE(sampleAt(grown, x), 0) << "an earlier sample is gone";
+  EXPECT_NEAR(wallDensityAt(grown, fluid[0]), before, 1e-12 * before);  // the same lattice, 8 spacings on
+
+  SphSettings given = s;
+  given.boundaryRegionSet = true;
+  given.boundaryMin = {-0.5, -0.5, -0.5};
+  given.boundaryMax = {0.5, 0.5, 0.5};
+  SphBoundary<3> fixed;
+  sampleBoundary<3>(colliders, fluid, given, fixed);
+  EXPECT_TRUE(boundaryCoversFluid<3>(colliders, fluid, given, fixed));
 }
 
 }  // namespace

@@ -1,0 +1,100 @@
+// The SPH model's walls follow the fluid (Akinci 2012 samples, sampled ahead of the flow): a gravity
+// current that runs past the first sampling's reach gets the result of walls sampled whole.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <string_view>
+#include <vector>
+
+#include "core/byte_stream.h"
+
+#include "sph_fixtures.h"
+
+namespace molten {
+namespace {
+
+struct Current {
+  std::vector<Vec2> x;
+  double front = 0.0;
+  int regions = 0;  ///< how many sampled regions the walls went through
+};
+
+// A 2D gravity current (0.2 m block, rho 1000, mu 10 Pa s) on a no-slip floor against a no-slip wall,
+// 0.8 s; the walls sampled 0.1 m ahead of the fluid (at least 2 (h + s) + 2 (h + s) = 0.12 m: the
+// margin keeps twice the reach that boundaryCoversFluid checks), or in a given region.
+Current runCurrent(bool given, double regionHi) {
+  const double s = 0.01, rho = 1000.0;
+  SphSettings st = test::sphSettings(s, rho, 10.0, 2.0);
+  st.maxTimeStep = 0.005;
+  st.viscosityTolerance = 1e-6;
+  st.boundaryMargin = 0.1;
+  if (given) {
+    st.boundaryRegionSet = true;
+    st.boundaryMin = {-0.1, -0.1};
+    st.boundaryMax = {regionHi, 0.5};
+  }
+  SphModel<2> model(st);
+  ParticleSet<2> p;
+  test::fillBox<2>(p, Vec2{{0.0, 0.0}}, Vec2{{0.2, 0.2}}, s, rho);
+  const std::vector<Collider<2>> walls = {test::plane<2>(Vec2{}, Vec2{{0.0, 1.0}}, 1.0),
+                                          test::plane<2>(Vec2{}, Vec2{{1.0, 0.0}}, 1.0)};
+  Current r;
+  double lastHi = -1e300;
+  for (int step = 0; step < 80; ++step) {
+    const StepReport report = model.step(p, walls, Vec2{{0.0, -9.81}}, 0.01);
+    EXPECT_TRUE(report.finite) << (report.failure ? report.failure : "non-finite");
+    if (!report.finite) break;
+    if (model.boundary().regionHi[0] != lastHi) ++r.regions;
+    lastHi = model.boundary().regionHi[0];
+  }
+  r.x.assign(p.positions().begin(), p.positions().end());
+  for (const Vec2& x : r.x) r.front = std::max(r.front, x[0]);
+  return r;
+}
+
+TEST(SphWalls, WallsSampledAheadOfTheFlowGiveTheWholeWallsResult) {
+  const Current ahead = runCurrent(false, 0.0), whole = runCurrent(true, 2.0), stale = runCurrent(true, 0.3);
+  std::printf("gravity current at 0.8 s: front %.4f m with the walls sampled ahead (%d regions), %.4f m with "
+              "them sampled whole, %.4f m with the walls of a region that ends at 0.3 m\n",
+              ahead.front, ahead.regions, whole.front, stale.front);
+  EXPECT_GE(ahead.regions, 3);
+  EXPECT_GT(ahead.front, 0.3 + 0.1);  // the flow left the first sampling's reach
+  ASSERT_EQ(ahead.x.size(), whole.x.size());
+  EXPECT_EQ(std::memcmp(ahead.x.data(), whole.x.data(), ahead.x.size() * sizeof(Vec2)), 0)
+      << "the walls sampled ahead differ from the walls sampled whole";
+  // Without walls past 0.3 m the floor there is free-slip (only the collision projection holds the
+  // fluid up): the front runs ahead, so the check above is not vacuous.
+  EXPECT_GT(stale.front - whole.front, 2.0 * 0.01);
+}
+
+
+// A checkpoint keeps the sampled region and whether it grows; a state written before the region was
+// kept (it ends after the depths) still loads, and its walls stay as they were sampled.
+TEST(SphWalls, CheckpointsKeepTheSampledRegion) {
+  const double s = 0.01, rho = 1000.0;
+  SphSettings st = test::sphSettings(s, rho, 10.0, 2.0);
+  SphModel<2> model(st);
+  ParticleSet<2> p;
+  test::fillBox<2>(p, Vec2{{0.0, 0.0}}, Vec2{{0.1, 0.1}}, s, rho);
+  const std::vector<Collider<2>> walls = {test::plane<2>(Vec2{}, Vec2{{0.0, 1.0}}, 1.0)};
+  ASSERT_TRUE(model.step(p, walls, Vec2{{0.0, -9.81}}, 0.005).finite);
+  ByteWriter w;
+  model.saveState(w);
+  SphModel<2> resumed(st);
+  ASSERT_TRUE(resumed.loadState(w.out, p.size(), p.layoutVersion()));
+  EXPECT_TRUE(resumed.boundary().regionGrows);
+  EXPECT_EQ(resumed.boundary().regionLo, model.boundary().regionLo);
+  EXPECT_EQ(resumed.boundary().regionHi, model.boundary().regionHi);
+  EXPECT_EQ(resumed.boundary().x.size(), model.boundary().x.size());
+  const std::size_t region = 1 + 2 * sizeof(Vec2);  // the flag and the two corners
+  SphModel<2> older(st);
+  ASSERT_TRUE(older.loadState(std::string_view(w.out).substr(0, w.out.size() - region), p.size(), p.layoutVersion()));
+  EXPECT_FALSE(older.boundary().regionGrows);
+  EXPECT_EQ(older.boundary().x.size(), model.boundary().x.size());
+  EXPECT_FALSE(older.loadState(std::string_view(w.out).substr(0, w.out.size() - 1), p.size(), p.layoutVersion()));
+}
+
+}  // namespace
+}  // namespace molten
