@@ -74,6 +74,8 @@ void ThermalStage<D>::initialise(ParticleSet<D>& p, std::size_t begin, double T)
 template <int D>
 void ThermalStage<D>::beforeModelStep(const ParticleSet<D>& p) {
   startPositions_.assign(p.positions().begin(), p.positions().end());
+  startIds_.assign(p.ids().begin(), p.ids().end());
+  startLayout_ = p.layoutVersion();
 }
 
 // Solid particles are static: whatever the model did to them this step is undone. Models that
@@ -81,12 +83,29 @@ void ThermalStage<D>::beforeModelStep(const ParticleSet<D>& p) {
 template <int D>
 void ThermalStage<D>::holdSolids(ParticleSet<D>& p) const {
   const auto state = p.attribute(kState);
-  if (startPositions_.size() != p.size()) return;  // particles were added or removed mid-step
   auto x = p.positions();
   auto v = p.velocities();
+  if (p.layoutVersion() == startLayout_ && startPositions_.size() == p.size()) {
+    parallelFor(0, p.size(), [&](std::size_t i) {
+      if (state[i] < 0.5f) return;
+      x[i] = startPositions_[i];
+      v[i] = Vec<D>{};
+    }, 4096);
+    return;
+  }
+  // The model reordered, added or removed particles (the SPH model puts prescribed particles last
+  // for a caller without Simulation's sort): each solid goes back to its own start by id; one
+  // added during the step has none and stays.
+  std::vector<std::uint32_t> byId(startIds_.size());
+  for (std::uint32_t k = 0; k < byId.size(); ++k) byId[k] = k;
+  std::sort(byId.begin(), byId.end(), [&](std::uint32_t a, std::uint32_t b) { return startIds_[a] < startIds_[b]; });
+  const auto ids = p.ids();
   parallelFor(0, p.size(), [&](std::size_t i) {
     if (state[i] < 0.5f) return;
-    x[i] = startPositions_[i];
+    const auto at = std::lower_bound(byId.begin(), byId.end(), ids[i],
+                                     [&](std::uint32_t k, std::uint32_t id) { return startIds_[k] < id; });
+    if (at == byId.end() || startIds_[*at] != ids[i]) return;
+    x[i] = startPositions_[*at];
     v[i] = Vec<D>{};
   }, 4096);
 }

@@ -64,7 +64,8 @@ class ThermalStage {
   void attach(ParticleSet<D>& p) const;
   /// Sets the particles [begin, size) to temperature T (emission) and their derived state.
   void initialise(ParticleSet<D>& p, std::size_t begin, double T) const;
-  /// Remembers positions before the model step, so that solid particles can be held in place.
+  /// Remembers positions before the model step, so that solid particles can be held in place
+  /// (by id where the model step reordered, added or removed particles).
   void beforeModelStep(const ParticleSet<D>& p);
   /// Holds solids, transfers heat over dt (times timeScale), updates state, mu and coefficients.
   ThermalReport afterModelStep(ParticleSet<D>& p, std::span<const Collider<D>> colliders, double dt);
@@ -83,6 +84,8 @@ class ThermalStage {
   double spacing_, kernelRadius_;
   NeighborGrid<D> grid_;
   std::vector<Vec<D>> startPositions_;  // per-step scratch
+  std::vector<std::uint32_t> startIds_;  // and the particles' ids, for a model that reorders them
+  std::uint64_t startLayout_ = 0;
   std::vector<double> rho_, exposure_, heat_, before_;
 };
 

@@ -83,5 +83,35 @@ TEST(ThermalCoupling, AgeCurvesAndAgeDrivenFreezing) {
   EXPECT_GT(p.attribute(kTemperature)[0], s.material.solidusTemperature);
 }
 
+
+// A model step that reorders the particles (the SPH model puts prescribed particles last for a
+// caller without Simulation's sort) still gets each solid back to its own start position and at
+// rest, by id; a molten particle keeps the model's move.
+TEST(ThermalCoupling, SolidsAreHeldByIdWhenTheModelReordersParticles) {
+  ThermalSettings s;
+  s.surface.radiation = false;
+  s.surface.convection = 0.0;
+  ThermalStage<2> stage(s, 0.02, 0.05);
+  ParticleSet<2> p;
+  stage.attach(p);
+  for (int k = 0; k < 4; ++k) p.add(Vec<2>{{0.1 * k, 0.0}}, Vec<2>{}, 1.0);
+  stage.initialise(p, 0, s.material.eruptionTemperature);
+  p.attribute(kState)[1] = 1.0f;  // solid, at x = 0.1
+  p.attribute(kState)[2] = 1.0f;  // solid, at x = 0.2
+  stage.beforeModelStep(p);
+  for (Vec<2>& x : p.positions()) x[1] += 0.5;  // the model moves everything
+  for (Vec<2>& v : p.velocities()) v[1] = 1.0;
+  const std::vector<std::uint32_t> order = {3, 2, 1, 0};
+  p.permute(order);
+  (void)stage.afterModelStep(p, {}, 0.01);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const std::uint32_t id = p.ids()[i];
+    const bool solid = id == 1 || id == 2;
+    EXPECT_EQ(p.positions()[i][0], 0.1 * id) << "id " << id;
+    EXPECT_EQ(p.positions()[i][1], solid ? 0.0 : 0.5) << "id " << id;
+    EXPECT_EQ(p.velocities()[i][1], solid ? 0.0 : 1.0) << "id " << id;
+  }
+}
+
 }  // namespace
 }  // namespace molten
