@@ -57,6 +57,10 @@ struct SphSettings {
   std::array<double, 3> boundaryMin{}, boundaryMax{};
 };
 
+/// The most lattice points of the particle spacing that the walls' sampled region may hold
+/// (sampleBoundary; seconds of sampling): beyond it the region does not grow.
+inline constexpr double kMaxWallRegionPoints = 2147483648.0;
+
 /// SOR omega of the Gauss-Seidel pressure sweeps. Converges for any omega in (0, 2) (the system is
 /// symmetric positive semi-definite); near SOR's optimum 2 / (1 + sin(pi / N)) for columns N = 30-60
 /// particles deep (docs/sph.md: sweeps per sub-step against omega).

@@ -217,6 +217,19 @@ void sampleBoundary(std::span<const Collider<D>> colliders, std::span<const Vec<
                     const SphSettings& s, SphBoundary<D>& boundary) {
   Vec<D> lo, hi;
   samplingRegion(colliders, fluid, s, boundary, lo, hi);
+  // A region of more lattice points than kMaxWallRegionPoints (a particle that diverged and flew
+  // off, or one at an infinite position) is not sampled: the walls sampled so far stay.
+  double points = 1.0;
+  for (int k = 0; k < D; ++k)
+    if (lo[k] <= hi[k]) points *= (hi[k] - lo[k]) / s.particleSpacing + 2.0;
+  if (!(points <= kMaxWallRegionPoints)) {
+    if (!boundary.sampled) {  // none yet: an empty region, which the next sub-step tries to grow
+      boundary.sampled = true;
+      boundary.regionGrows = !s.boundaryRegionSet;
+      emptyBox(boundary.regionLo, boundary.regionHi);
+    }
+    return;
+  }
   boundary = SphBoundary<D>{};
   boundary.sampled = true;
   boundary.regionGrows = !s.boundaryRegionSet;
@@ -243,7 +256,10 @@ void sampleBoundary(std::span<const Collider<D>> colliders, std::span<const Vec<
     }
   }
   const int layers = std::max(1, int(std::ceil(s.radius / a - 1e-9)));
-  for (long cell = 0; cell < total; ++cell) {
+  const bool latticeSampled = std::any_of(colliders.begin(), colliders.end(), [](const Collider<D>& c) {
+    return !surfaceSampled(c);
+  });
+  for (long cell = 0; latticeSampled && cell < total; ++cell) {
     Vec<D> x;
     long rest = cell;
     for (int k = 0; k < D; ++k) {

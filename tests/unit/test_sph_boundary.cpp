@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <numbers>
 #include <set>
@@ -11,6 +12,7 @@
 
 #include "core/height_grid.h"
 #include "models/sph.h"
+#include "scene/scene.h"
 
 namespace molten {
 namespace {
@@ -229,6 +231,45 @@ TEST(SphBoundary, WallsGrowAheadOfTheFluid) {
   SphBoundary<3> fixed;
   sampleBoundary<3>(colliders, fluid, given, fixed);
   EXPECT_TRUE(boundaryCoversFluid<3>(colliders, fluid, given, fixed));
+}
+
+
+// A particle that diverged and flew off (or sits at an infinite position) does not make the walls
+// sample a region of billions of lattice points: they stay as they were. A scene's own region that
+// large is an error naming the key.
+TEST(SphBoundary, AFarParticleDoesNotGrowTheWallsBeyondTheLimit) {
+  const double a = 0.05;
+  SphSettings s;
+  s.particleSpacing = a;
+  s.radius = 2.0 * a;
+  Collider<3> floor;
+  floor.normal = Vec3{{0.0, 0.0, 1.0}};
+  const std::vector<Collider<3>> colliders = {floor};
+  std::vector<Vec3> fluid = {Vec3{{0.025, 0.025, 0.025}}, Vec3{{0.225, 0.225, 0.225}}};
+  SphBoundary<3> walls;
+  sampleBoundary<3>(colliders, fluid, s, walls);
+  const std::vector<Vec3> before = walls.x;
+  const Vec3 lo = walls.regionLo, hi = walls.regionHi;
+  for (const double far : {1e7, std::numeric_limits<double>::infinity()}) {
+    std::vector<Vec3> flown = fluid;
+    flown.push_back(Vec3{{far, 0.0, 0.025}});
+    EXPECT_FALSE(boundaryCoversFluid<3>(colliders, flown, s, walls));
+    sampleBoundary<3>(colliders, flown, s, walls);
+    EXPECT_EQ(walls.x.size(), before.size()) << far;
+    EXPECT_EQ(walls.regionLo, lo);
+    EXPECT_EQ(walls.regionHi, hi);
+  }
+  SphBoundary<3> none;
+  sampleBoundary<3>(colliders, std::vector<Vec3>{Vec3{{1e9, 0.0, 0.0}}, Vec3{{-1e9, 0.0, 0.0}}}, s, none);
+  EXPECT_TRUE(none.x.empty());
+  EXPECT_TRUE(none.regionGrows);
+  EXPECT_FALSE(boundaryCoversFluid<3>(colliders, fluid, s, none));  // a later sub-step samples again
+
+  const std::string scene = std::string(MOLTEN_SOURCE_DIR) + "/scenes/lava_release_3d.json";
+  const Result<Scene> huge = loadScene(scene, {"model.boundary_min=[-1000,-1000,-1]", "model.boundary_max=[1000,1000,1]"});
+  ASSERT_FALSE(huge.ok());
+  EXPECT_NE(huge.error().message.find("boundary_max"), std::string::npos) << huge.error().message;
+  EXPECT_NE(huge.error().message.find("lattice points"), std::string::npos) << huge.error().message;
 }
 
 }  // namespace
