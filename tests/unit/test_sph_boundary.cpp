@@ -17,6 +17,31 @@
 namespace molten {
 namespace {
 
+/// Settings of spacing a and support h = 2a.
+SphSettings latticeSettings(double a) {
+  SphSettings s;
+  s.particleSpacing = a;
+  s.radius = 2.0 * a;
+  return s;
+}
+
+/// A box container (the fluid inside) of the given centre and half sizes.
+Collider<3> boxTank(const Vec3& centre, const Vec3& half) {
+  Collider<3> tank;
+  tank.shape = ColliderShape::Box;
+  tank.inside = true;
+  tank.point = centre;
+  tank.halfExtents = half;
+  return tank;
+}
+
+/// The floor z = 0 (a plane's default point is the origin).
+std::vector<Collider<3>> floorPlane() {
+  Collider<3> floor;
+  floor.normal = Vec3{{0.0, 0.0, 1.0}};
+  return {floor};
+}
+
 // A box container with faces on the lattice is sampled as the lattice's own continuation outside
 // it, corners included: around the corner (0, 0, 0) of a [0, 1]^3 tank, the samples with all
 // three coordinates negative are exactly the layers^3 points (-(i + 1/2) a, -(j + 1/2) a,
@@ -24,16 +49,9 @@ namespace {
 // towards the corner, and at 197k particles the 3D dam break's corner particles left the tank.
 TEST(SphBoundary, BoxContainerCornersAreTheLatticeContinuation) {
   const double a = 0.05;
-  SphSettings s;
-  s.particleSpacing = a;
-  s.radius = 2.0 * a;
+  SphSettings s = latticeSettings(a);
   s.boundaryMargin = 0.2;
-  Collider<3> tank;
-  tank.shape = ColliderShape::Box;
-  tank.inside = true;
-  tank.point = Vec3{{0.5, 0.5, 0.5}};
-  tank.halfExtents = Vec3{{0.5, 0.5, 0.5}};
-  const std::vector<Collider<3>> colliders = {tank};
+  const std::vector<Collider<3>> colliders = {boxTank(Vec3{{0.5, 0.5, 0.5}}, Vec3{{0.5, 0.5, 0.5}})};
   const std::vector<Vec3> fluid = {Vec3{{0.025, 0.025, 0.025}}, Vec3{{0.975, 0.975, 0.975}}};
   SphBoundary<3> boundary;
   sampleBoundary<3>(colliders, fluid, s, boundary);
@@ -149,16 +167,8 @@ long sampleAt(const SphBoundary<3>& boundary, const Vec3& x) {
 // tank, within boundary_margin (0.5 m) of it. The samples that the fluid's kernels reach (within h
 // of its bounding box) are those of the whole tank's sampling bit for bit, volumes included.
 TEST(SphBoundary, ATankIsSampledNearTheFluidOnly) {
-  const double a = 0.05;
-  SphSettings s;
-  s.particleSpacing = a;
-  s.radius = 2.0 * a;
-  Collider<3> tank;
-  tank.shape = ColliderShape::Box;
-  tank.inside = true;
-  tank.point = Vec3{{2.0, 0.75, 1.5}};
-  tank.halfExtents = Vec3{{2.0, 0.75, 1.5}};
-  const std::vector<Collider<3>> colliders = {tank};
+  const SphSettings s = latticeSettings(0.05);
+  const std::vector<Collider<3>> colliders = {boxTank(Vec3{{2.0, 0.75, 1.5}}, Vec3{{2.0, 0.75, 1.5}})};
   const std::vector<Vec3> fluid = {Vec3{{0.025, 0.025, 0.025}}, Vec3{{0.975, 0.975, 0.975}}};
   const CubicSplineKernel<3> W{s.radius};
   SphBoundary<3> near, whole;
@@ -190,13 +200,8 @@ TEST(SphBoundary, ATankIsSampledNearTheFluidOnly) {
 // region's reach (boundaryCoversFluid turns false), and sampling again keeps every earlier sample bit
 // for bit and gives the moved fluid the same wall density it had. A scene's own region never grows.
 TEST(SphBoundary, WallsGrowAheadOfTheFluid) {
-  const double a = 0.05;
-  SphSettings s;
-  s.particleSpacing = a;
-  s.radius = 2.0 * a;
-  Collider<3> floor;
-  floor.normal = Vec3{{0.0, 0.0, 1.0}};
-  const std::vector<Collider<3>> colliders = {floor};
+  const SphSettings s = latticeSettings(0.05);
+  const std::vector<Collider<3>> colliders = floorPlane();
   const CubicSplineKernel<3> W{s.radius};
   auto wallDensityAt = [&](const SphBoundary<3>& boundary, const Vec3& q) {
     double sum = 0.0;
@@ -238,13 +243,8 @@ TEST(SphBoundary, WallsGrowAheadOfTheFluid) {
 // sample a region of billions of lattice points: they stay as they were. A scene's own region that
 // large is an error naming the key.
 TEST(SphBoundary, AFarParticleDoesNotGrowTheWallsBeyondTheLimit) {
-  const double a = 0.05;
-  SphSettings s;
-  s.particleSpacing = a;
-  s.radius = 2.0 * a;
-  Collider<3> floor;
-  floor.normal = Vec3{{0.0, 0.0, 1.0}};
-  const std::vector<Collider<3>> colliders = {floor};
+  const SphSettings s = latticeSettings(0.05);
+  const std::vector<Collider<3>> colliders = floorPlane();
   std::vector<Vec3> fluid = {Vec3{{0.025, 0.025, 0.025}}, Vec3{{0.225, 0.225, 0.225}}};
   SphBoundary<3> walls;
   sampleBoundary<3>(colliders, fluid, s, walls);
