@@ -187,12 +187,20 @@ void wide(benchmark::State& state) {
                          "colliders.0.center=" + triple(2.0 * S, 0.75 * S, 1.5)});
 }
 
+// The same over 20 sub-steps (0.1 s after the release frame): the first three hold the start-up
+// of the hydrostatic pressure, whose iterations grow with the block's width, and weigh less here.
+void wideLonger(benchmark::State& state) { wide(state); }
+
 // One size per process run for a clean peak RSS (--benchmark_filter=matched/side:100/), 3 frames
 // (sub-steps) each.
 BENCHMARK(wide)
     ->ArgNames({"percent", "threads"})
     ->Args({41, 2})->Args({130, 2})->Args({410, 2})
     ->Unit(benchmark::kSecond)->Iterations(3)->UseRealTime();
+BENCHMARK(wideLonger)
+    ->ArgNames({"percent", "threads"})
+    ->Args({130, 2})->Args({410, 2})
+    ->Unit(benchmark::kSecond)->Iterations(20)->UseRealTime();
 BENCHMARK(matched)
     ->ArgNames({"side", "threads"})
     ->Args({22, 2})->Args({39, 1})->Args({39, 2})->Args({46, 2})->Args({100, 2})

@@ -99,6 +99,16 @@ def sph_wide_rows(build, quick):
         print(f"| {b['particles']:,.0f} | {b['s_per_sub_step']:.3f} | {b['ns_per_particle_step']:,.0f} | "
               f"{b['ns_per_particle_step'] / base:.2f} | {b['cg_its']:.1f} / {b['pressure_its']:.1f} | "
               f"{b['B_model']:,.0f} | {b['peak_rss_MB']:.1f} |")
+    print("\nThe same over 20 timed sub-steps (0.1 s after the release frame; `wideLonger`):\n")
+    print("| particles | s per sub-step | ns per particle-step | vs ~100k | CG / density its a sub-step |")
+    print("|---:|---:|---:|---:|---:|")
+    rows = []
+    for percent in [130] + ([] if quick else [410]):
+        rows += list(bench_json(f"{build}/bench/bench_sph", f"wideLonger/percent:{percent}/threads:2/", 1).values())
+    base = rows[0]["ns_per_particle_step"]
+    for b in rows:
+        print(f"| {b['particles']:,.0f} | {b['s_per_sub_step']:.3f} | {b['ns_per_particle_step']:,.0f} | "
+              f"{b['ns_per_particle_step'] / base:.2f} | {b['cg_its']:.1f} / {b['pressure_its']:.1f} |")
 
 
 def cli_rows(build, quick):
