@@ -64,7 +64,7 @@ EmissionEstimate estimateEmission(const EmitterDesc& e, int dim, double duration
 double bytesPerParticle(const Scene& scene) {
   // Measured peak resident memory per particle, rounded up (docs/reliability.md): SPH keeps its
   // pair lists and solver fields, Clavet and the seed field a neighbour grid and springs.
-  return std::holds_alternative<SphSettings>(scene.model) ? 3500.0 : 650.0;
+  return std::holds_alternative<SphSettings>(scene.model) ? 1500.0 : 650.0;
 }
 
 namespace {
