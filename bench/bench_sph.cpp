@@ -201,6 +201,13 @@ BENCHMARK(wideLonger)
     ->ArgNames({"percent", "threads"})
     ->Args({130, 2})->Args({410, 2})
     ->Unit(benchmark::kSecond)->Iterations(20)->UseRealTime();
+// The same over 20 sub-steps (0.1 s after the release frame), as wideLonger.
+void matchedLonger(benchmark::State& state) { matched(state); }
+
+BENCHMARK(matchedLonger)
+    ->ArgNames({"side", "threads"})
+    ->Args({46, 2})->Args({100, 2})
+    ->Unit(benchmark::kSecond)->Iterations(20)->UseRealTime();
 BENCHMARK(matched)
     ->ArgNames({"side", "threads"})
     ->Args({22, 2})->Args({39, 1})->Args({39, 2})->Args({46, 2})->Args({100, 2})

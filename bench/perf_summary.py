@@ -6,7 +6,7 @@ break through the CLI (wall time per simulated second, peak memory, compression,
     python3 bench/perf_summary.py [--build build] [--quick]
 
 Speed figures need an idle machine (`uptime` is printed first and last); every ratio is taken
-within this one run. --quick skips the 1M and 3M rows (about 2 minutes instead of 9).
+within this one run. --quick skips the 1M and 3M rows (about half a minute instead of 5).
 """
 import argparse
 import json
@@ -85,6 +85,21 @@ def sph_rows(build, quick):
         print(f"| {b['particles']:,.0f} | {t} | {b['s_per_sub_step']:.3f} | {b['ns_per_particle_step']:,.0f} | "
               f"{b['ns_per_particle_step'] / base:.2f} | {b['cg_its']:.1f} / {b['pressure_its']:.1f} | "
               f"{b['B_model']:,.0f} | {b['peak_rss_MB']:.1f} |")
+    longer_rows(build, "matchedLonger", ["side:46/"] + ([] if quick else ["side:100/"]))
+
+
+def longer_rows(build, family, sizes):
+    """The same rows over 20 timed sub-steps (0.1 s after the release frame), relative to the first size."""
+    print(f"\nThe same over 20 timed sub-steps (0.1 s after the release frame; `{family}`):\n")
+    print("| particles | s per sub-step | ns per particle-step | vs ~100k | CG / density its a sub-step |")
+    print("|---:|---:|---:|---:|---:|")
+    rows = []
+    for size in sizes:
+        rows += list(bench_json(f"{build}/bench/bench_sph", f"{family}/{size}threads:2/", 1).values())
+    base = rows[0]["ns_per_particle_step"]
+    for b in rows:
+        print(f"| {b['particles']:,.0f} | {b['s_per_sub_step']:.3f} | {b['ns_per_particle_step']:,.0f} | "
+              f"{b['ns_per_particle_step'] / base:.2f} | {b['cg_its']:.1f} / {b['pressure_its']:.1f} |")
 
 
 def sph_wide_rows(build, quick):
@@ -99,16 +114,7 @@ def sph_wide_rows(build, quick):
         print(f"| {b['particles']:,.0f} | {b['s_per_sub_step']:.3f} | {b['ns_per_particle_step']:,.0f} | "
               f"{b['ns_per_particle_step'] / base:.2f} | {b['cg_its']:.1f} / {b['pressure_its']:.1f} | "
               f"{b['B_model']:,.0f} | {b['peak_rss_MB']:.1f} |")
-    print("\nThe same over 20 timed sub-steps (0.1 s after the release frame; `wideLonger`):\n")
-    print("| particles | s per sub-step | ns per particle-step | vs ~100k | CG / density its a sub-step |")
-    print("|---:|---:|---:|---:|---:|")
-    rows = []
-    for percent in [130] + ([] if quick else [410]):
-        rows += list(bench_json(f"{build}/bench/bench_sph", f"wideLonger/percent:{percent}/threads:2/", 1).values())
-    base = rows[0]["ns_per_particle_step"]
-    for b in rows:
-        print(f"| {b['particles']:,.0f} | {b['s_per_sub_step']:.3f} | {b['ns_per_particle_step']:,.0f} | "
-              f"{b['ns_per_particle_step'] / base:.2f} | {b['cg_its']:.1f} / {b['pressure_its']:.1f} |")
+    longer_rows(build, "wideLonger", ["percent:130/"] + ([] if quick else ["percent:410/"]))
 
 
 def cli_rows(build, quick):
