@@ -206,6 +206,49 @@ void sampleHeightfieldSurface(const Collider<D>& c, std::uint32_t index, const V
   }
 }
 
+/// Lattice points per axis of the blocks that sampleBoundary skips whole.
+constexpr int kSkipBlock = 8;
+
+/// Per block of kSkipBlock^D lattice points (x fastest), whether a collider's surface may come
+/// within the sampled layers of one of its points. Exact signed distances change by at most the
+/// distance moved, so a block whose centre is farther from every surface than its half-diagonal
+/// plus the layers cannot hold a sample; a mesh's or a moving heightfield's distance is not
+/// exact, and with one of those every block is kept.
+template <int D, class Coordinate>
+std::vector<std::uint8_t> blocksNearSurfaces(std::span<const Collider<D>> colliders, const int (&dims)[D], int layers,
+                                             double a, Coordinate coordinate) {
+  int blocks[D];
+  std::size_t total = 1;
+  for (int k = 0; k < D; ++k) {
+    blocks[k] = (dims[k] + kSkipBlock - 1) / kSkipBlock;
+    total *= std::size_t(blocks[k]);
+  }
+  std::vector<std::uint8_t> near(total, 1);
+  const bool exact = std::all_of(colliders.begin(), colliders.end(), [](const Collider<D>& c) {
+    return surfaceSampled(c) || (c.shape != ColliderShape::Mesh && c.shape != ColliderShape::Heightfield);
+  });
+  if (!exact) return near;
+  // A box container keeps points up to `layers` spacings beyond each face it lies beyond (up to
+  // sqrt(D) layers from the box); the others within `layers` of the surface.
+  const double reach = std::sqrt(double(D)) * (0.5 * kSkipBlock + layers + 1) * a;
+  parallelFor(0, total, [&](std::size_t b) {
+    Vec<D> centre;
+    std::size_t rest = b;
+    for (int k = 0; k < D; ++k) {
+      centre[k] = coordinate(k, double(rest % std::size_t(blocks[k])) * kSkipBlock + 0.5 * (kSkipBlock - 1));
+      rest /= std::size_t(blocks[k]);
+    }
+    bool any = false;
+    for (const Collider<D>& c : colliders) {
+      if (surfaceSampled(c)) continue;
+      const double scale = c.shape == ColliderShape::Plane ? norm(c.normal) : 1.0;  // a plane's distance is along its normal
+      any = any || std::abs(c.distance(centre)) <= reach * scale;
+    }
+    near[b] = any;
+  }, 256);
+  return near;
+}
+
 }  // namespace
 
 // Lattice points of the region inside a collider's solid within h of its surface, projected onto
@@ -259,13 +302,22 @@ void sampleBoundary(std::span<const Collider<D>> colliders, std::span<const Vec<
   const bool latticeSampled = std::any_of(colliders.begin(), colliders.end(), [](const Collider<D>& c) {
     return !surfaceSampled(c);
   });
+  auto coordinate = [&](int k, double i) {  // lattice point i on axis k (fractional: between points)
+    return s.periodic[k] ? lo[k] + (i + 0.5) * a : (first[k] + i + 0.5) * a;
+  };
+  const std::vector<std::uint8_t> nearBlocks = latticeSampled ? blocksNearSurfaces(colliders, dims, layers, a, coordinate)
+                                                              : std::vector<std::uint8_t>{};
   for (long cell = 0; latticeSampled && cell < total; ++cell) {
     Vec<D> x;
-    long rest = cell;
+    long rest = cell, block = 0, blockStride = 1;
     for (int k = 0; k < D; ++k) {
-      x[k] = s.periodic[k] ? lo[k] + (double(rest % dims[k]) + 0.5) * a : (first[k] + double(rest % dims[k]) + 0.5) * a;
+      const long i = rest % dims[k];
+      x[k] = coordinate(k, double(i));
+      block += (i / kSkipBlock) * blockStride;
+      blockStride *= (dims[k] + kSkipBlock - 1) / kSkipBlock;
       rest /= dims[k];
     }
+    if (!nearBlocks[std::size_t(block)]) continue;
     // One sample per lattice point, of the collider whose surface is nearest: where solids overlap
     // (two planes at a corner) each would put one there, and the volume cap below would not halve
     // the pair, so the corner would weigh twice and eject the fluid particle next to it.
