@@ -5,10 +5,16 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <string>
 #include <string_view>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "core/byte_stream.h"
+#include "scene/scene.h"
+#include "sim/simulation.h"
 
 #include "sph_fixtures.h"
 
@@ -94,6 +100,57 @@ TEST(SphWalls, CheckpointsKeepTheSampledRegion) {
   EXPECT_FALSE(older.boundary().regionGrows);
   EXPECT_EQ(older.boundary().x.size(), model.boundary().x.size());
   EXPECT_FALSE(older.loadState(std::string_view(w.out).substr(0, w.out.size() - 1), p.size(), p.layoutVersion()));
+}
+
+
+/// The volcano shot (a vent on a DEM, SPH + thermal + yield) at s = 0.03 for `frames` frames,
+/// with the scene's own walls region or, region = false, the walls following the lava. The x
+/// extent of the lava at its first frame with particles and at the end.
+struct Volcano {
+  std::vector<Vec3> x;
+  double firstLo = 0.0, firstHi = 0.0, lastLo = 0.0, lastHi = 0.0;
+};
+
+Volcano runVolcano(bool region, int frames) {
+  const std::string file = std::string(MOLTEN_SOURCE_DIR) + "/scenes/volcano_lava_sph.json";
+  std::ifstream in(file);
+  nlohmann::json root = nlohmann::json::parse(in);
+  root["particle_spacing"] = 0.03;
+  if (!region) {
+    root["model"].erase("boundary_min");
+    root["model"].erase("boundary_max");
+  }
+  const Result<Scene> scene = parseScene(root, file);
+  EXPECT_TRUE(scene.ok()) << scene.error().message;
+  Volcano r;
+  if (!scene.ok()) return r;
+  Simulation<3> sim(scene.value());
+  auto extent = [&](double& lo, double& hi) {
+    lo = 1e300, hi = -1e300;
+    for (const Vec3& p : sim.particles().positions()) lo = std::min(lo, p[0]), hi = std::max(hi, p[0]);
+  };
+  for (int f = 0; f < frames; ++f) {
+    EXPECT_TRUE(sim.advanceFrame().finite);
+    if (r.firstHi == 0.0 && sim.particles().size() > 0) extent(r.firstLo, r.firstHi);
+  }
+  extent(r.lastLo, r.lastHi);
+  r.x.assign(sim.particles().positions().begin(), sim.particles().positions().end());
+  return r;
+}
+
+// The same on the DEM: the walls start empty (the vent has not erupted) and grow with the flow, and
+// the shot is the one with the scene's own region bit for bit. The flow leaves the first sampling's
+// reach (the margin, 0.5 m, less the 0.18 m that boundaryCoversFluid checks), so the walls were
+// sampled again on the way.
+TEST(SphWalls, TheVolcanoShotWithWallsFollowingTheLavaIsTheShotWithItsRegion) {
+  const Volcano own = runVolcano(true, 60), ahead = runVolcano(false, 60);
+  std::printf("volcano at s = 0.03, 60 frames: %zu particles; lava x %.3f..%.3f at its first frame, %.3f..%.3f at the "
+              "end\n", ahead.x.size(), ahead.firstLo, ahead.firstHi, ahead.lastLo, ahead.lastHi);
+  EXPECT_GT(ahead.x.size(), std::size_t(100));
+  const double reach = 0.5 - 2.0 * (0.06 + 0.03);
+  EXPECT_TRUE(ahead.lastHi > ahead.firstHi + reach || ahead.lastLo < ahead.firstLo - reach);
+  ASSERT_EQ(own.x.size(), ahead.x.size());
+  EXPECT_EQ(std::memcmp(own.x.data(), ahead.x.data(), own.x.size() * sizeof(Vec3)), 0);
 }
 
 }  // namespace
