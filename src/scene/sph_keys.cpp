@@ -27,7 +27,7 @@ const std::vector<FieldSpec<SphSettings>>& sphKeys() {
       {"viscosity_tolerance", &S::viscosityTolerance, "1", Range{1e-12, 0.1}, "CG relative residual"},
       {"max_viscosity_iterations", &S::maxViscosityIterations, "", Range{1, 100000}, "CG iterations per sub-step"},
       {"calibrate_laplacian", &S::calibrateLaplacian, "", kAny, "scale Weiler's Laplacian to be exact on the rest lattice"},
-      {"boundary_margin", &S::boundaryMargin, "m", kNonNegative, "the walls are sampled this far ahead of the fluid, and again as it nears their edge (at least 4 (h + spacing))"},
+      {"boundary_margin", &S::boundaryMargin, "m", kNonNegative, "the walls are sampled this far ahead of the fluid, and again as it nears their edge (at least 4 (h + spacing))", "20 x particle_spacing"},
       {"yield_stress", &S::yieldStress, "Pa", kNonNegative, "Bingham yield stress tau0 (Papanastasiou); 0 = Newtonian; with a thermal section tau0(T) per particle instead (an error here)"},
       {"regularisation", &S::regularisation, "s", kPositive, "Papanastasiou exponent m"},
       {"max_viscosity", &S::maxViscosity, "Pa s", kPositive, "cap of the effective (yield) viscosity"},
@@ -46,6 +46,7 @@ void readSphModel(const ObjectReader& r, int dimension, double particleSpacing, 
   s.particleSpacing = particleSpacing;
   s.restDensity = density;
   s.radius = 2.0 * particleSpacing;
+  s.boundaryMargin = 20.0 * particleSpacing;  // scale-free: the samples' area follows the scene's size
   readFields<SphSettings>(r, s, sphKeys());
   if (s.radius < 1.5 * particleSpacing)
     r.fail("radius", fmt::format("must be at least 1.5 particle_spacing ({})", 1.5 * particleSpacing));

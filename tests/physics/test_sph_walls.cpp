@@ -140,14 +140,14 @@ Volcano runVolcano(bool region, int frames) {
 
 // The same on the DEM: the walls start empty (the vent has not erupted) and grow with the flow, and
 // the shot is the one with the scene's own region bit for bit. The flow leaves the first sampling's
-// reach (the margin, 0.5 m, less the 0.18 m that boundaryCoversFluid checks), so the walls were
-// sampled again on the way.
+// reach (the margin, 20 spacings = 0.6 m, less the 0.18 m that boundaryCoversFluid checks), so the
+// walls were sampled again on the way.
 TEST(SphWalls, TheVolcanoShotWithWallsFollowingTheLavaIsTheShotWithItsRegion) {
   const Volcano own = runVolcano(true, 60), ahead = runVolcano(false, 60);
   std::printf("volcano at s = 0.03, 60 frames: %zu particles; lava x %.3f..%.3f at its first frame, %.3f..%.3f at the "
               "end\n", ahead.x.size(), ahead.firstLo, ahead.firstHi, ahead.lastLo, ahead.lastHi);
   EXPECT_GT(ahead.x.size(), std::size_t(100));
-  const double reach = 0.5 - 2.0 * (0.06 + 0.03);
+  const double reach = 20.0 * 0.03 - 2.0 * (0.06 + 0.03);
   EXPECT_TRUE(ahead.lastHi > ahead.firstHi + reach || ahead.lastLo < ahead.firstLo - reach);
   ASSERT_EQ(own.x.size(), ahead.x.size());
   EXPECT_EQ(std::memcmp(own.x.data(), ahead.x.data(), own.x.size() * sizeof(Vec3)), 0);
