@@ -1,7 +1,9 @@
 #pragma once
 // Small fixed-size vector used for 2D and 3D from the same code (dimension template parameter).
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <span>
 
 namespace molten {
 
@@ -64,6 +66,14 @@ constexpr Vec<D> fromComponents(const Triple& a) {
 
 constexpr Vec3 cross(const Vec3& a, const Vec3& b) {
   return Vec3{{a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]}};
+}
+
+/// The bounding box of the points x (empty, lo > hi, without points; NaN coordinates are passed over).
+template <int D>
+void boundingBox(std::span<const Vec<D>> x, Vec<D>& lo, Vec<D>& hi) {
+  for (int k = 0; k < D; ++k) { lo[k] = 1e300; hi[k] = -1e300; }
+  for (const Vec<D>& p : x)
+    for (int k = 0; k < D; ++k) { lo[k] = std::min(lo[k], p[k]); hi[k] = std::max(hi[k], p[k]); }
 }
 
 }  // namespace molten

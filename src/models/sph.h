@@ -61,6 +61,16 @@ struct SphSettings {
 /// (sampleBoundary; seconds of sampling): beyond it the region does not grow.
 inline constexpr double kMaxWallRegionPoints = 2147483648.0;
 
+/// Lattice points of `spacing` in the box lo..hi on its first `dimension` axes, rounded up (an
+/// axis with lo > hi counts once): infinite or NaN for a box with an infinite side.
+template <class Point>
+double wallRegionPoints(int dimension, const Point& lo, const Point& hi, double spacing) {
+  double points = 1.0;
+  for (int k = 0; k < dimension; ++k)
+    if (lo[k] <= hi[k]) points *= (hi[k] - lo[k]) / spacing + 2.0;
+  return points;
+}
+
 /// SOR omega of the Gauss-Seidel pressure sweeps. Converges for any omega in (0, 2) (the system is
 /// symmetric positive semi-definite); near SOR's optimum 2 / (1 + sin(pi / N)) for columns N = 30-60
 /// particles deep (docs/sph.md: sweeps per sub-step against omega).

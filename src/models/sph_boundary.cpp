@@ -49,8 +49,7 @@ void growBox(Vec<D>& lo, Vec<D>& hi, const Vec<D>& a, const Vec<D>& b) {
 /// The fluid's bounding box grown by `by` (empty without fluid: lo > hi).
 template <int D>
 void fluidBox(std::span<const Vec<D>> fluid, double by, Vec<D>& lo, Vec<D>& hi) {
-  emptyBox(lo, hi);
-  for (const Vec<D>& x : fluid) growBox(lo, hi, x, x);
+  boundingBox(fluid, lo, hi);
   if (fluid.empty()) return;
   for (int k = 0; k < D; ++k) { lo[k] -= by; hi[k] += by; }
 }
@@ -262,10 +261,7 @@ void sampleBoundary(std::span<const Collider<D>> colliders, std::span<const Vec<
   samplingRegion(colliders, fluid, s, boundary, lo, hi);
   // A region of more lattice points than kMaxWallRegionPoints (a particle that diverged and flew
   // off, or one at an infinite position) is not sampled: the walls sampled so far stay.
-  double points = 1.0;
-  for (int k = 0; k < D; ++k)
-    if (lo[k] <= hi[k]) points *= (hi[k] - lo[k]) / s.particleSpacing + 2.0;
-  if (!(points <= kMaxWallRegionPoints)) {
+  if (!(wallRegionPoints(D, lo, hi, s.particleSpacing) <= kMaxWallRegionPoints)) {
     if (!boundary.sampled) {  // none yet: an empty region, which the next sub-step tries to grow
       boundary.sampled = true;
       boundary.regionGrows = !s.boundaryRegionSet;

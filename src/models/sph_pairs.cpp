@@ -91,9 +91,7 @@ void nearBoundary(std::span<const Vec<D>> fluid, std::span<const Vec<D>> boundar
                   std::vector<std::uint32_t>& near) {
   near.clear();
   Vec<D> lo, hi;
-  for (int k = 0; k < D; ++k) { lo[k] = 1e300; hi[k] = -1e300; }
-  for (const Vec<D>& x : fluid)
-    for (int k = 0; k < D; ++k) { lo[k] = std::min(lo[k], x[k]); hi[k] = std::max(hi[k], x[k]); }
+  boundingBox(fluid, lo, hi);
   for (std::uint32_t b = 0; b < boundary.size(); ++b) {
     bool inside = true;
     for (int k = 0; k < D && inside; ++k) inside = boundary[b][k] > lo[k] - h && boundary[b][k] < hi[k] + h;

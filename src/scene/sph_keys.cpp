@@ -1,7 +1,5 @@
 #include "scene/sph_keys.h"
 
-#include <cmath>
-
 #include <fmt/format.h>
 
 namespace molten {
@@ -56,11 +54,9 @@ void readSphModel(const ObjectReader& r, int dimension, double particleSpacing, 
     s.boundaryRegionSet = true;
     s.boundaryMin = r.vector("boundary_min", dimension);
     s.boundaryMax = r.vector("boundary_max", dimension);
-    double points = 1.0;
-    for (int k = 0; k < dimension; ++k) {
+    for (int k = 0; k < dimension; ++k)
       if (!(s.boundaryMax[k] > s.boundaryMin[k])) r.fail("boundary_max", fmt::format("must exceed boundary_min on axis {}", k));
-      points *= std::abs(s.boundaryMax[k] - s.boundaryMin[k]) / particleSpacing + 2.0;
-    }
+    const double points = wallRegionPoints(dimension, s.boundaryMin, s.boundaryMax, particleSpacing);
     if (!(points <= kMaxWallRegionPoints))
       r.fail("boundary_max", fmt::format("boundary_min..boundary_max holds {:.3g} lattice points of particle_spacing, more "
                                          "than the walls' limit of {:.3g}: give a smaller region (or leave both out: the "
