@@ -272,7 +272,6 @@ template <int D>
 StepReport SphModel<D>::step(ParticleSet<D>& particles, std::span<const Collider<D>> colliders,
                              const Vec<D>& gravity, double dt) {
   StepReport report;
-  sampleWallsAhead(particles, colliders);
   if (boundary_.depth.size() != boundary_.x.size()) {  // a checkpoint written before depths were kept
     boundary_.depth.resize(boundary_.x.size());
     for (std::size_t b = 0; b < boundary_.x.size(); ++b)
