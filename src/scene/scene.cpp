@@ -123,6 +123,10 @@ Status applyOverride(nlohmann::json& root, const std::string& assignment) {
 }
 
 Result<Scene> parseScene(const nlohmann::json& root, const std::string& file) {
+  if (root.is_object() && root.contains("scene") && root.contains("axes") && !root.contains("time"))
+    return Error{fmt::format("{}: a wedge file (it has \"scene\" and \"axes\"), not a scene: check it with "
+                             "`molten wedge validate {}` and run it with `molten wedge run {}`",
+                             file, file, file)};
   try {
     Scene scene;
     scene.file = file;

@@ -49,6 +49,11 @@ with tempfile.TemporaryDirectory() as tmp:
         text = json.dumps(edited(change)).replace("Infinity", "1e999")  # JSON has no inf literal
         open(path, "w").write(text)
         expect_error(what, ["run", path, "-o", out], [path] + needles, out)
+    # A wedge file given to `molten run` (or validate): named as one, with the command that takes it.
+    wedge = os.path.join(tmp, "wedge.json")
+    json.dump({"name": "w", "scene": "goo_dam_break.json", "axes": [{"key": "model.radius", "values": [0.1]}]},
+              open(wedge, "w"))
+    expect_error("wedge file", ["run", wedge, "-o", out], [wedge, "a wedge file", "molten wedge run " + wedge], out)
     # The OpenVDB plug-in (src/vdb/vdb_plugin.h) that cannot be found: the run stops before it starts.
     vdb_path = os.path.join(tmp, "vdb.json")
     json.dump(edited(lambda s: s.setdefault("output", {}).update(format="vdb")), open(vdb_path, "w"))
