@@ -36,6 +36,13 @@ class Emitter {
   double shortfallVolume() const;
   /// Particles per second this emitter asks for at a time (0 for fills; vents follow rate keys).
   double particleRate(double time = 0.0) const;
+  /// Particles per second a nozzle's opening passes: one layer each time the jet has moved one
+  /// spacing (0 for fills and vents; a vent's exit speed follows its rate).
+  double nozzleCapacity() const {
+    return desc_.kind == EmitterKind::Nozzle ? double(layer_.size()) * desc_.speed / desc_.spacing : 0.0;
+  }
+  /// Lattice points of a nozzle's or vent's opening (one layer).
+  std::size_t layerSize() const { return layer_.size(); }
 
   /// What a checkpoint must keep to continue emitting exactly.
   /// Written to checkpoints as raw bytes: the padding is spelled out and zeroed, so the same

@@ -81,6 +81,16 @@ std::vector<std::string> Simulation<D>::sceneWarnings() const {
       if (inside[c] > 0)
         out.push_back(fmt::format("{}: emitters[{}] ('{}'): {} fill points lie inside collider '{}' and are left out",
                                   scene_.file, e, emitters_[e].desc().name, inside[c], scene_.colliders[c].name));
+    // A nozzle asked for more than its opening passes falls behind all run (the shortfall the
+    // progress line names); said before the run, with the figures to change.
+    const Emitter<D>& em = emitters_[e];
+    const double capacity = em.nozzleCapacity(), cell = std::pow(em.desc().spacing, D);
+    if (em.desc().kind == EmitterKind::Nozzle && em.particleRate() > capacity * (1.0 + 1e-9))
+      out.push_back(fmt::format("{}: emitters[{}] ('{}'): asks {:.4g} m^{}/s, more than the nozzle passes at speed {:.4g} m/s "
+                                "({:.4g} m^{}/s: {} particles a layer, a layer each spacing / speed): its jet leaves packed "
+                                "denser than the fluid, or falls behind; raise speed or radius, or lower the rate",
+                                scene_.file, e, em.desc().name, em.particleRate() * cell, D, em.desc().speed,
+                                capacity * cell, D, em.layerSize()));
   }
   return out;
 }

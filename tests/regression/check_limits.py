@@ -119,6 +119,15 @@ with tempfile.TemporaryDirectory() as tmp:
            "a fill inside a solid collider is a warning with the count", err)
     expect_error("... and an error under --strict", [goo, "--strict"] + sphere,
                  ["160 fill points", "an error under --strict"], never)
+    # A nozzle asked for more than its opening passes: a warning with the figures; the main job none.
+    flow = os.path.join(scenes, "lava_flow.json")
+    run = molten_run(["validate", flow, "--set", "emitters.0.speed=1.0"])
+    err = run.stderr.decode()
+    report(run.returncode == 0 and "asks 0.1 m^3/s, more than the nozzle passes at speed 1 m/s (0.0784 m^3/s: 49 "
+           "particles a layer" in err, "a nozzle asked for more than it passes is a warning with its capacity", err)
+    run = molten_run(["validate", flow])
+    report(run.returncode == 0 and "warning" not in run.stderr.decode(), "the main job has no warning",
+           run.stderr.decode())
     cache = os.path.join(tmp, "rock")
     run = molten_run(["run", goo, "-o", cache, "--frames", "1"] + sphere)
     count = read_ply(os.path.join(cache, "frame_0001.ply"))[1] if run.returncode == 0 else 0
