@@ -367,28 +367,43 @@ StepReport ClavetModel<D>::step(ParticleSet<D>& particles, std::span<const Colli
   return report;
 }
 
-double latticeRestDensity(int dimension, double spacing, double radius) {
+namespace {
+
+/// Sum of (1 - q)^power over the neighbours of an ideal lattice's interior point (self excluded).
+double latticeKernelSum(int dimension, double spacing, double radius, int power) {
   const double ratio = radius / spacing;
   // The lattice sum costs (2 reach)^dimension terms, a hang when radius >> spacing; far before
-  // that it has converged to its continuum limit, the integral of (1 - r/h)^2 over the support
-  // per lattice cell, 2 pi/15 (h/s)^3 in 3D and pi/6 (h/s)^2 in 2D, less the particle's own
-  // weight 1 (docs/reliability.md gives the agreement at the switch).
+  // that it has converged to its continuum limit, the integral of (1 - r/h)^p over the support
+  // per lattice cell, 8 pi/((p+1)(p+2)(p+3)) (h/s)^3 in 3D and 2 pi/((p+1)(p+2)) (h/s)^2 in 2D
+  // (p = 2: 2 pi/15 and pi/6), less the particle's own weight 1 (docs/reliability.md gives the
+  // agreement at the switch).
   const double exactReach = dimension == 3 ? 64.0 : 1024.0;
   if (!(ratio <= exactReach)) {
-    const double integral = dimension == 3 ? 2.0 * std::numbers::pi / 15.0 * ratio * ratio * ratio
-                                           : std::numbers::pi / 6.0 * ratio * ratio;
+    const double p = power;
+    const double integral = dimension == 3 ? 8.0 * std::numbers::pi / ((p + 1) * (p + 2) * (p + 3)) * ratio * ratio * ratio
+                                           : 2.0 * std::numbers::pi / ((p + 1) * (p + 2)) * ratio * ratio;
     return integral - 1.0;
   }
-  double rho = 0.0;
+  double sum = 0.0;
   const auto add = [&](int a, int b, int c) {
     if (a == 0 && b == 0 && c == 0) return;
     const double q = spacing * std::sqrt(double(a) * a + double(b) * b + double(c) * c) / radius;
-    if (q < 1.0) rho += clavetDensityWeight(q);
+    if (q < 1.0) sum += power == 2 ? clavetDensityWeight(q) : clavetNearDensityWeight(q);
   };
   const int reach = int(std::ceil(ratio)) + 1;
   if (dimension == 3) forEachLatticeNode<3>(reach, add);
   else forEachLatticeNode<2>(reach, add);
-  return rho;
+  return sum;
+}
+
+}  // namespace
+
+double latticeRestDensity(int dimension, double spacing, double radius) {
+  return latticeKernelSum(dimension, spacing, radius, 2);
+}
+
+double latticeNearDensity(int dimension, double spacing, double radius) {
+  return latticeKernelSum(dimension, spacing, radius, 3);
 }
 
 #define MOLTEN_INSTANTIATE_CLAVET(D)                                                              \

@@ -117,6 +117,19 @@ inline double pairCoefficient(std::span<const float> c, double setting, std::uin
 /// Rest density of an ideal lattice (square in 2D, cubic in 3D) with the given spacing: what an
 /// interior particle of a freshly filled block sees (Alg. 2 density, self excluded).
 double latticeRestDensity(int dimension, double spacing, double radius);
+/// The same lattice's near density, the sum of (1-q)^3 (Alg. 2's rho_near at rest).
+double latticeNearDensity(int dimension, double spacing, double radius);
+
+/// The gain of Alg. 2's relaxation at rest: the displacement it gives a particle per unit of
+/// displacement toward its neighbours. Linearised, dq = -dr/h, so rho moves by sum 2(1-q) dr/h and
+/// rho_near by sum 3(1-q)^2 dr/h, and the displacement dt^2 (P (1-q) + P_near (1-q)^2) by
+/// dt^2 (2 k rho0 + 3 k_near rho_near0) / h dr. Near 1 the correction overshoots where a flow
+/// compresses (docs/reliability.md has the runs that diverged).
+inline double relaxationGain(const ClavetSettings& s, double nearRestDensity, double dt) {
+  return dt * dt * (2.0 * s.stiffness * s.restDensity + 3.0 * s.nearStiffness * nearRestDensity) / s.radius;
+}
+/// The gain above which a scene is warned of (time.substeps to raise).
+inline constexpr double kClavetGainLimit = 0.5;
 
 extern template class ClavetModel<2>;
 extern template class ClavetModel<3>;

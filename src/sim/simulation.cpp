@@ -1,6 +1,7 @@
 #include "sim/simulation.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <type_traits>
 
@@ -91,6 +92,19 @@ std::vector<std::string> Simulation<D>::sceneWarnings() const {
                                 "denser than the fluid, or falls behind; raise speed or radius, or lower the rate",
                                 scene_.file, e, em.desc().name, em.particleRate() * cell, D, em.desc().speed,
                                 capacity * cell, D, em.layerSize()));
+  }
+  // Clavet's steps are fixed: a relaxation that overshoots is said before the run, with the
+  // sub-steps that bring its gain down (it goes as dt^2).
+  if (const auto* clavet = std::get_if<ClavetSettings>(&scene_.model)) {
+    const double dt = 1.0 / (scene_.time.fps * scene_.time.substeps);
+    const double gain = relaxationGain(*clavet, latticeNearDensity(D, scene_.particleSpacing, clavet->radius), dt);
+    if (gain > kClavetGainLimit)
+      out.push_back(fmt::format("{}: model.stiffness, model.near_stiffness: the density relaxation's gain dt^2 (2 k rho0 + "
+                                "3 k_near rho_near0) / h is {:.3g} at dt = {:.4g} s (time.fps x time.substeps), above "
+                                "{}: it overshoots and the run is likely to diverge; use time.substeps >= {} or lower "
+                                "the stiffness",
+                                scene_.file, gain, dt, kClavetGainLimit,
+                                int(std::ceil(scene_.time.substeps * std::sqrt(gain / kClavetGainLimit)))));
   }
   return out;
 }

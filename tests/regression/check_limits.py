@@ -3,7 +3,7 @@
 run alike), within a time limit, with no output directory; a run never mixes its frames with an
 earlier cache; a kill at any instant leaves a manifest and checkpoint a resume can continue.
 Usage: check_limits.py MOLTEN_BINARY SCENES_DIR"""
-import json, os, shutil, struct, subprocess, sys, tempfile, time
+import json, os, re, shutil, struct, subprocess, sys, tempfile, time
 
 sys.path.insert(0, os.path.dirname(__file__))
 from plyread import read_ply
@@ -128,6 +128,20 @@ with tempfile.TemporaryDirectory() as tmp:
     run = molten_run(["validate", flow])
     report(run.returncode == 0 and "warning" not in run.stderr.decode(), "the main job has no warning",
            run.stderr.decode())
+    # A Clavet relaxation that overshoots: a warning naming the sub-steps that bring its gain down,
+    # and the run with them goes through the 48 frames that diverged at frame 16 at the scene's 10.
+    stiff = ["--set", "model.stiffness=2000"]
+    run = molten_run(["validate", goo] + stiff)
+    err = run.stderr.decode()
+    advised = re.search(r"use time.substeps >= (\d+)", err)
+    report(run.returncode == 0 and "relaxation's gain" in err and "is 1.91 at dt = 0.004167 s" in err and advised,
+           "a Clavet stiffness above its step's limit is a warning with the sub-steps to use", err)
+    if advised:
+        cache = os.path.join(tmp, "stiff")
+        run = molten_run(["run", goo, "-o", cache, "--set", f"time.substeps={advised.group(1)}"] + stiff, timeout=300)
+        frames = json.load(open(os.path.join(cache, "manifest.json")))["frames_written"] if run and run.returncode == 0 else 0
+        report(frames == 48, f"... and the run with time.substeps={advised.group(1)} writes all 48 frames ({frames})",
+               run.stderr.decode() if run else "timeout")
     cache = os.path.join(tmp, "rock")
     run = molten_run(["run", goo, "-o", cache, "--frames", "1"] + sphere)
     count = read_ply(os.path.join(cache, "frame_0001.ply"))[1] if run.returncode == 0 else 0

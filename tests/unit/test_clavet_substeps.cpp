@@ -133,6 +133,32 @@ TEST(ClavetRestDensity, LatticeSumAndItsContinuumLimit) {
   EXPECT_NEAR(above2 / below2, 1.0, 1e-8) << below2 << " " << above2;
 }
 
+TEST(ClavetRestDensity, NearDensityLatticeSumAndItsContinuumLimit) {
+  // Sum over lattice points 0 < |x| < h of (1 - |x|/h)^3 at h = 2 s, and the switch to pi/15 (h/s)^3
+  // (3D) and pi/10 (h/s)^2 (2D) less 1.
+  EXPECT_NEAR(latticeNearDensity(3, 0.05, 0.1), 1.0707530766318443, 1e-12);
+  EXPECT_NEAR(latticeNearDensity(2, 0.05, 0.1), 0.6005050633883346, 1e-12);
+  const double below3 = latticeNearDensity(3, 1.0, 64.0), above3 = latticeNearDensity(3, 1.0, 64.0 + 1e-9);
+  EXPECT_NEAR(above3 / below3, 1.0, 1e-6) << below3 << " " << above3;
+  const double below2 = latticeNearDensity(2, 1.0, 1024.0), above2 = latticeNearDensity(2, 1.0, 1024.0 + 1e-9);
+  EXPECT_NEAR(above2 / below2, 1.0, 1e-8) << below2 << " " << above2;
+  EXPECT_NEAR(above3, std::numbers::pi / 15.0 * 64.0 * 64.0 * 64.0 - 1.0, 1e-9 * above3);
+}
+
+TEST(ClavetRestDensity, RelaxationGainIsTheLinearisedDisplacementPerDisplacement) {
+  // goo_dam_break (k 40, k_near 100, h = 2 s = 0.1 m) at dt = 1/240 s: 1/240^2 (2 40 2.67303 +
+  // 3 100 1.07075) / 0.1 = 0.09292; it goes as dt^2.
+  ClavetSettings s;
+  s.radius = 0.1;
+  s.stiffness = 40.0;
+  s.nearStiffness = 100.0;
+  s.restDensity = latticeRestDensity(3, 0.05, 0.1);
+  const double nearRest = latticeNearDensity(3, 0.05, 0.1);
+  EXPECT_NEAR(relaxationGain(s, nearRest, 1.0 / 240.0), (80.0 * 2.673030790971841 + 300.0 * 1.0707530766318443) / 5760.0,
+              1e-15);
+  EXPECT_NEAR(relaxationGain(s, nearRest, 1.0 / 480.0) / relaxationGain(s, nearRest, 1.0 / 240.0), 0.25, 1e-15);
+}
+
 TEST(ClavetRestDensity, RadiusFarAboveTheSpacingIsBoundedAndDefined) {
   // A scene with model.radius 1e5 at particle_spacing 0.02 (a fuzzer's find): the lattice sum
   // overflowed int (a * a, UB) and would have run (5e6)^3 terms. Now the continuum limit.
