@@ -14,7 +14,10 @@ HeightGrid::HeightGrid(int nx, int ny, double x0, double y0, double cell, std::v
 
 HeightGrid::Cell HeightGrid::locate(double x, double y) const {
   const double u = (x - x0_) / cell_, v = (y - y0_) / cell_;
-  const double uc = std::clamp(u, 0.0, double(nx_ - 1)), vc = std::clamp(v, 0.0, double(ny_ - 1));
+  // A NaN coordinate (a diverged particle) takes the first cell, not an index from NaN; its
+  // distance stays NaN through the caller's arithmetic, and the step reports the divergence.
+  const double uc = std::isnan(u) ? 0.0 : std::clamp(u, 0.0, double(nx_ - 1));
+  const double vc = std::isnan(v) ? 0.0 : std::clamp(v, 0.0, double(ny_ - 1));
   Cell c;
   c.i = std::min(int(std::floor(uc)), nx_ - 2);
   c.j = std::min(int(std::floor(vc)), ny_ - 2);

@@ -120,7 +120,8 @@ Vec3 SdfGrid::upper() const {
 Vec3 SdfGrid::clampToGrid(const Vec3& x) const {
   const Vec3 hi = upper();
   Vec3 c;
-  for (int k = 0; k < 3; ++k) c[k] = std::clamp(x[k], origin_[k], hi[k]);
+  // NaN (a diverged particle) to a node, as HeightGrid::locate does: the distance stays NaN.
+  for (int k = 0; k < 3; ++k) c[k] = std::isnan(x[k]) ? origin_[k] : std::clamp(x[k], origin_[k], hi[k]);
   return c;
 }
 
@@ -138,7 +139,7 @@ double SdfGrid::distance(const Vec3& x) const {
 
 Vec3 SdfGrid::gradient(const Vec3& x) const {
   const Vec3 c = clampToGrid(x);
-  if (squaredNorm(x - c) > 0.0) return x - c;  // outside the box: away from it
+  if (!(squaredNorm(x - c) <= 0.0)) return x - c;  // outside the box: away from it (NaN: NaN)
   const Trilinear t = locate(c, origin_, voxel_, n_);
   Vec3 g{};
   for (int corner = 0; corner < 8; ++corner) {

@@ -72,6 +72,35 @@ Status writePly(const std::string& path, const ParticleFrame& frame) {
   });
 }
 
+namespace {
+
+/// Bytes of a PLY scalar type (the names of the PLY spec and their sized aliases), 0 if unknown.
+std::size_t plyTypeBytes(const std::string& t) {
+  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+  if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32") return 4;
+  if (t == "double" || t == "float64") return 8;
+  return 0;
+}
+
+struct PlyProperty {
+  std::string type;
+  std::size_t bytes = 0, offset = 0;  ///< within a row
+};
+
+/// One value of a row into its column: floats as float, integers as uint32 (signed ones by value).
+void decode(const PlyProperty& p, const char* at, PlyColumn& c, std::size_t i) {
+  if (p.type == "float" || p.type == "float32") std::memcpy(&c.values[i], at, 4);
+  else if (p.bytes == 8) { double d; std::memcpy(&d, at, 8); c.values[i] = float(d); }
+  else if (p.type == "char" || p.type == "int8") c.ids[i] = std::uint32_t(std::int32_t(std::int8_t(at[0])));
+  else if (p.bytes == 1) c.ids[i] = std::uint8_t(at[0]);
+  else if (p.type == "short" || p.type == "int16") { std::int16_t v; std::memcpy(&v, at, 2); c.ids[i] = std::uint32_t(std::int32_t(v)); }
+  else if (p.bytes == 2) { std::uint16_t v; std::memcpy(&v, at, 2); c.ids[i] = v; }
+  else std::memcpy(&c.ids[i], at, 4);
+}
+
+}  // namespace
+
 Result<ParticleFrame> readPly(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return Error{fmt::format("{}: cannot open PLY file", path)};
@@ -79,14 +108,17 @@ Result<ParticleFrame> readPly(const std::string& path) {
   std::getline(in, line);
   if (line != "ply") return Error{fmt::format("{}: not a PLY file", path)};
   ParticleFrame f;
-  struct Prop { std::string type; std::size_t column; };
-  std::vector<Prop> props;
-  bool binaryLE = false, inVertex = false;
+  std::vector<PlyProperty> props;
+  std::size_t stride = 0;
+  bool binaryLE = false, inVertex = false, vertexSeen = false, ended = false;
   while (std::getline(in, line)) {
     std::istringstream ls(line);
     std::string word;
     ls >> word;
-    if (word == "end_header") break;
+    if (word == "end_header") {
+      ended = true;
+      break;
+    }
     if (word == "format") {
       std::string fmtName;
       ls >> fmtName;
@@ -99,31 +131,49 @@ Result<ParticleFrame> readPly(const std::string& path) {
     } else if (word == "element") {
       std::string name;
       std::size_t n = 0;
-      ls >> name >> n;
+      if (!(ls >> name >> n)) return Error{fmt::format("{}: bad element line \"{}\"", path, line)};
       inVertex = name == "vertex";
+      // Rows of the elements before it would come first in the data, with sizes this reader skips.
+      if (!vertexSeen && !inVertex) return Error{fmt::format("{}: the vertex element must come first", path)};
+      if (inVertex && vertexSeen) return Error{fmt::format("{}: two vertex elements", path)};
       if (inVertex) f.count = n;
+      vertexSeen = vertexSeen || inVertex;
     } else if (word == "property" && inVertex) {
       std::string type, name;
       ls >> type >> name;
       if (type == "list") return Error{fmt::format("{}: list properties are not supported", path)};
-      const bool integer = type == "uint" || type == "int" || type == "uchar" || type == "uint32" || type == "int32";
-      props.push_back({type, f.columns.size()});
+      const std::size_t bytes = plyTypeBytes(type);
+      if (bytes == 0) return Error{fmt::format("{}: property \"{}\" has an unknown type \"{}\"", path, name, type)};
+      const bool integer = type != "float" && type != "float32" && type != "double" && type != "float64";
+      props.push_back({type, bytes, stride});
+      stride += bytes;
       f.columns.push_back({name, integer, {}, {}});
     }
   }
+  if (!ended) return Error{fmt::format("{}: the header has no end_header", path)};
   if (!binaryLE) return Error{fmt::format("{}: only binary_little_endian PLY is supported", path)};
+  // The rows the header declares must be in the file before anything is allocated for them.
+  const std::streamoff dataStart = in.tellg();
+  in.seekg(0, std::ios::end);
+  const std::streamoff fileEnd = in.tellg();
+  in.seekg(dataStart);
+  const std::size_t available = fileEnd > dataStart ? std::size_t(fileEnd - dataStart) : 0;
+  if (stride > 0 && f.count > available / stride)
+    return Error{fmt::format("{}: truncated data: the header declares {} vertices of {} bytes, the file holds {} bytes "
+                             "after its header", path, f.count, stride, available)};
+  if (stride == 0 && f.count > 0) return Error{fmt::format("{}: vertices without properties", path)};
   for (PlyColumn& c : f.columns) (c.integer ? c.ids.resize(f.count) : c.values.resize(f.count));
-  for (std::size_t i = 0; i < f.count; ++i)
-    for (const Prop& p : props) {
-      PlyColumn& c = f.columns[p.column];
-      char buf[8];
-      const std::size_t bytes = (p.type == "double" || p.type == "float64") ? 8 : (p.type == "uchar" ? 1 : 4);
-      if (!in.read(buf, long(bytes))) return Error{fmt::format("{}: truncated data at vertex {}", path, i)};
-      if (p.type == "float" || p.type == "float32") std::memcpy(&c.values[i], buf, 4);
-      else if (bytes == 8) { double d; std::memcpy(&d, buf, 8); c.values[i] = float(d); }
-      else if (p.type == "uchar") c.ids[i] = std::uint8_t(buf[0]);
-      else std::memcpy(&c.ids[i], buf, 4);
-    }
+  constexpr std::size_t kRows = 16384;
+  std::vector<char> block;
+  for (std::size_t from = 0; from < f.count; from += kRows) {
+    const std::size_t rows = std::min(kRows, f.count - from);
+    block.resize(rows * stride);
+    if (!in.read(block.data(), std::streamsize(block.size())))
+      return Error{fmt::format("{}: truncated data at vertex {}", path, from)};
+    for (std::size_t r = 0; r < rows; ++r)
+      for (std::size_t k = 0; k < props.size(); ++k)
+        decode(props[k], block.data() + r * stride + props[k].offset, f.columns[k], from + r);
+  }
   return f;
 }
 

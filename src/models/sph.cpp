@@ -1,8 +1,10 @@
 #include "models/sph.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 #include <utility>
 
 #include "core/lattice.h"
@@ -369,7 +371,8 @@ void SphModel<D>::saveState(ByteWriter& w) const {
 }
 
 template <int D>
-bool SphModel<D>::loadState(std::string_view bytes, std::size_t particles, std::uint64_t layoutVersion) {
+bool SphModel<D>::loadState(std::string_view bytes, std::size_t particles, std::uint64_t layoutVersion,
+                            std::size_t colliders) {
   if (bytes.empty()) return true;  // a checkpoint written before any step
   ByteReader r(bytes);
   std::uint8_t sampled = 0;
@@ -390,6 +393,20 @@ bool SphModel<D>::loadState(std::string_view bytes, std::size_t particles, std::
   const std::size_t nw = warm.pressure.size();
   if (nw != 0 && nw != particles) return false;
   if (warm.divergence.size() != nw || warm.viscousChange.size() != nw) return false;
+  // What a sub-step indexes (the sample's collider) or divides by (its volume) is checked too.
+  const auto finite = [](const auto& values) {
+    return std::all_of(values.begin(), values.end(), [](const auto& a) {
+      if constexpr (std::is_floating_point_v<std::decay_t<decltype(a)>>) return std::isfinite(a);
+      else return std::all_of(std::begin(a.c), std::end(a.c), [](double c) { return std::isfinite(c); });
+    });
+  };
+  if (!std::all_of(boundary.collider.begin(), boundary.collider.end(), [&](std::uint32_t c) { return c < colliders; }) ||
+      !std::all_of(boundary.volume.begin(), boundary.volume.end(), [](double V) { return std::isfinite(V) && V > 0.0; }) ||
+      !finite(boundary.x) || !finite(boundary.depth) || !finite(warm.pressure) || !finite(warm.divergence) ||
+      !finite(warm.viscousChange) || !finite(std::array{boundary.regionLo, boundary.regionHi}))
+    return false;
+  for (int k = 0; k < D && boundary.regionGrows; ++k)
+    if (!(boundary.regionLo[k] <= boundary.regionHi[k])) return false;
   boundary.sampled = sampled != 0;
   warm.layout = nw ? layoutVersion : ~std::uint64_t(0);
   boundary_ = std::move(boundary);

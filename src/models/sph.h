@@ -245,7 +245,7 @@ class SphModel {
   /// resumed run continues bit for bit. loadState changes nothing and returns false on a mismatch.
   /// saveState writes into w (a checkpoint streamed to its file: no copy of the state).
   void saveState(ByteWriter& w) const;
-  bool loadState(std::string_view bytes, std::size_t particles, std::uint64_t layoutVersion);
+  bool loadState(std::string_view bytes, std::size_t particles, std::uint64_t layoutVersion, std::size_t colliders);
   /// 1 / (response of Weiler's Laplacian to a unit quadratic shear on the rest lattice, averaged
   /// over an axis-aligned and a diagonal shear direction); see docs/sph.md.
   double laplacianCalibration() const { return laplacianCalibration_; }

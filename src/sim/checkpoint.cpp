@@ -2,6 +2,7 @@
 // written after frames (output.checkpoint_every) so that an interrupted or diverged run can
 // continue (`--resume`).
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <type_traits>
 
@@ -32,6 +33,32 @@ std::uint32_t crc32Of(std::uint32_t crc, std::string_view bytes) {
 }
 
 std::uint32_t checksum(std::string_view bytes) { return crc32Of(std::uint32_t(crc32(0L, Z_NULL, 0)), bytes); }
+
+/// A checkpoint's CRC guards against damage, not against a file written to pass it: what the
+/// run would index or divide by is checked as well.
+template <class T>
+bool allFinite(std::span<const T> values) {
+  return std::all_of(values.begin(), values.end(), [](const T& v) {
+    if constexpr (std::is_floating_point_v<T>) return std::isfinite(v);
+    else return std::all_of(std::begin(v.c), std::end(v.c), [](double c) { return std::isfinite(c); });
+  });
+}
+
+/// Ids distinct and below the next id to hand out.
+bool idsValid(std::vector<std::uint32_t> ids, std::uint32_t nextId) {
+  std::sort(ids.begin(), ids.end());
+  return std::adjacent_find(ids.begin(), ids.end()) == ids.end() && (ids.empty() || ids.back() < nextId);
+}
+
+/// Springs sorted by (i, j), i < j < n, rest lengths finite and >= 0.
+bool springsValid(const SpringStore& s, std::size_t n) {
+  for (std::size_t k = 0; k < s.key.size(); ++k) {
+    const std::uint64_t i = s.key[k] >> 32, j = s.key[k] & 0xffffffffu;
+    if (!(i < j && j < n) || (k > 0 && !(s.key[k - 1] < s.key[k])) || !(std::isfinite(s.restLength[k]) && s.restLength[k] >= 0.0))
+      return false;
+  }
+  return true;
+}
 
 }  // namespace
 
@@ -134,6 +161,11 @@ Status Simulation<D>::loadCheckpoint(std::string_view bytes, const std::string& 
   // Previous positions are absent where the model keeps none (ParticleSet::keepPreviousPositions).
   if (v.size() != n || (prev.size() != n && !prev.empty()) || mass.size() != n || age.size() != n || id.size() != n)
     return bad("inconsistent particle arrays");
+  if (!std::isfinite(time) || time < 0.0 || frame < 0 || steps < 0) return bad("bad time or frame");
+  if (!allFinite<Vec<D>>(x) || !allFinite<Vec<D>>(v) || !allFinite<Vec<D>>(prev) || !allFinite<float>(age) ||
+      !std::all_of(mass.begin(), mass.end(), [](double m) { return std::isfinite(m) && m > 0.0; }))
+    return bad("non-finite particle data");
+  if (!idsValid(id, nextId)) return bad("repeated particle ids");
   ParticleSet<D> p;
   p.keepPreviousPositions(!prev.empty());
   p.reserve(n);
@@ -147,11 +179,12 @@ Status Simulation<D>::loadCheckpoint(std::string_view bytes, const std::string& 
     float def = 0.0f;
     std::vector<float> values;
     if (!r.array(name) || !r.pod(def) || !r.array(values) || values.size() != n) return bad("bad attribute");
+    if (!std::isfinite(def) || !allFinite<float>(values)) return bad("non-finite attribute values");
     auto dst = p.addAttribute(std::string(name.begin(), name.end()), def);
     std::copy(values.begin(), values.end(), dst.begin());
   }
   if (!r.array(p.springs().key) || !r.array(p.springs().restLength) ||
-      p.springs().key.size() != p.springs().restLength.size())
+      p.springs().key.size() != p.springs().restLength.size() || !springsValid(p.springs(), n))
     return bad("bad springs");
   std::uint64_t emitters = 0, colliders = 0;
   if (!r.pod(emitters) || emitters != emitters_.size()) return bad("emitters differ from the scene");
@@ -175,17 +208,24 @@ Status Simulation<D>::loadCheckpoint(std::string_view bytes, const std::string& 
     s.layerCounter = old.layerCounter;
     s.requested = double(old.emitted);
   }
+  for (const auto& s : states)
+    if (!std::isfinite(s.owed) || s.owed < -1.0 || !std::isfinite(s.requested) || s.requested < 0.0)
+      return bad("bad emitter state");
   if (!r.pod(colliders) || colliders != colliders_.size()) return bad("colliders differ from the scene");
   std::vector<std::pair<Vec<D>, Vec<D>>> placed(colliders);
-  for (auto& c : placed)
+  for (auto& c : placed) {
     if (!r.pod(c.first) || !r.pod(c.second)) return bad("truncated colliders");
+    if (!allFinite<Vec<D>>(std::span<const Vec<D>>(&c.first, 1)) || !allFinite<Vec<D>>(std::span<const Vec<D>>(&c.second, 1)))
+      return bad("non-finite collider placement");
+  }
   std::vector<char> model;
   if (version >= 2 && !r.array(model)) return bad("truncated model state");
   if (!r.done()) return bad("trailing bytes");
   bool modelOk = true;
   std::visit([&](auto& m) {
-    if constexpr (requires { m.loadState(std::string_view{}, std::size_t{}, std::uint64_t{}); })
-      if (modelState) modelOk = m.loadState(std::string_view(model.data(), model.size()), p.size(), p.layoutVersion());
+    if constexpr (requires { m.loadState(std::string_view{}, std::size_t{}, std::uint64_t{}, std::size_t{}); })
+      if (modelState)
+        modelOk = m.loadState(std::string_view(model.data(), model.size()), p.size(), p.layoutVersion(), colliders_.size());
   }, model_);
   if (!modelOk) return bad("model state does not match the particles");
   // Everything parsed: commit.

@@ -89,17 +89,17 @@ TEST(SphWalls, CheckpointsKeepTheSampledRegion) {
   ByteWriter w;
   model.saveState(w);
   SphModel<2> resumed(st);
-  ASSERT_TRUE(resumed.loadState(w.out, p.size(), p.layoutVersion()));
+  ASSERT_TRUE(resumed.loadState(w.out, p.size(), p.layoutVersion(), walls.size()));
   EXPECT_TRUE(resumed.boundary().regionGrows);
   EXPECT_EQ(resumed.boundary().regionLo, model.boundary().regionLo);
   EXPECT_EQ(resumed.boundary().regionHi, model.boundary().regionHi);
   EXPECT_EQ(resumed.boundary().x.size(), model.boundary().x.size());
   const std::size_t region = 1 + 2 * sizeof(Vec2);  // the flag and the two corners
   SphModel<2> older(st);
-  ASSERT_TRUE(older.loadState(std::string_view(w.out).substr(0, w.out.size() - region), p.size(), p.layoutVersion()));
+  ASSERT_TRUE(older.loadState(std::string_view(w.out).substr(0, w.out.size() - region), p.size(), p.layoutVersion(), walls.size()));
   EXPECT_FALSE(older.boundary().regionGrows);
   EXPECT_EQ(older.boundary().x.size(), model.boundary().x.size());
-  EXPECT_FALSE(older.loadState(std::string_view(w.out).substr(0, w.out.size() - 1), p.size(), p.layoutVersion()));
+  EXPECT_FALSE(older.loadState(std::string_view(w.out).substr(0, w.out.size() - 1), p.size(), p.layoutVersion(), walls.size()));
 }
 
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -10,6 +11,7 @@
 #include <png.h>
 
 #include "core/collider.h"
+#include "core/height_grid.h"
 #include "scene/heightmap.h"
 
 namespace molten {
@@ -108,6 +110,17 @@ void writeGrayPng(const std::string& path, int w, int h, int depth, int colour, 
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
   std::fclose(fp);
+}
+
+TEST(Heightmap, ANanCoordinateReadsANodeNotAnIndexFromNan) {
+  // A diverged particle (NaN) meets the terrain once before the step reports it (ASan checks the
+  // reads): the lookup takes the first cell, and is exact again for the next finite point.
+  const HeightGrid g(3, 2, 0.0, 0.0, 1.0, {0.0, 1.0, 2.0, 3.0, 4.0, 5.0});
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(g.height(nan, 0.0), 0.0);
+  EXPECT_EQ(g.height(1.0, nan), 1.0);
+  EXPECT_EQ(g.slope(nan, nan)[0], 0.0);  // "outside" along both axes
+  EXPECT_DOUBLE_EQ(g.height(1.5, 0.5), 0.5 * (1.0 + 2.0) * 0.5 + 0.5 * (4.0 + 5.0) * 0.5);
 }
 
 TEST(Heightmap, SixteenBitPngIsScaledAndFlippedToNorthUp) {

@@ -2,6 +2,8 @@
 // the analytic box distance, and the OBJ / PLY readers with their errors.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -93,6 +95,16 @@ TEST(MeshSdf, CubeMatchesAnalyticBoxDistanceWithinHalfAVoxel) {
   // The normal of the sampled field points out of the nearest face.
   const Vec3 n = g.gradient(c + Vec3{{0.0, 0.0, 0.45}});
   EXPECT_GT(n[2] / norm(n), 0.99);
+}
+
+TEST(MeshSdf, ANanPointGivesANanDistanceNotAnIndexFromNan) {
+  // A diverged particle (NaN) meets the colliders once before the step reports it: the lookup
+  // reads a node of the grid (ASan checks), and NaN goes on to the caller.
+  const SdfGrid g = SdfGrid::fromMesh(boxMesh(Vec3{}, Vec3{{0.5, 0.5, 0.5}}), 0.05, 0.2);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(std::isnan(g.distance(Vec3{{nan, 0.0, 0.0}})));
+  EXPECT_TRUE(std::isnan(g.distance(Vec3{{0.0, 0.0, nan}})));
+  EXPECT_TRUE(std::isnan(g.gradient(Vec3{{0.0, nan, 0.0}})[1]));
 }
 
 TEST(MeshSdf, MeshColliderUsesTheGridAndFollowsItsPose) {
