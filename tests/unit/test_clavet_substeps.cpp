@@ -122,27 +122,25 @@ TEST(ClavetCollision, ParticlesEndOutsideWithFriction) {
   EXPECT_NEAR(p.positions()[0][0], 0.0, 1e-15);  // slip keeps the tangential motion
 }
 
-TEST(ClavetRestDensity, LatticeSumAndItsContinuumLimit) {
-  // Exact lattice sums (sum over lattice points 0 < |x| < h of (1 - |x|/h)^2) at h = 2 s.
-  EXPECT_NEAR(latticeRestDensity(3, 0.05, 0.1), 2.673030790971841, 1e-12);
-  EXPECT_NEAR(latticeRestDensity(2, 0.05, 0.1), 1.3431457505076196, 1e-12);
-  // Either side of the switch to the continuum limit the two agree to 1e-7 (3D) and 1e-8 (2D).
-  const double below3 = latticeRestDensity(3, 1.0, 64.0), above3 = latticeRestDensity(3, 1.0, 64.0 + 1e-9);
-  EXPECT_NEAR(above3 / below3, 1.0, 1e-7) << below3 << " " << above3;
-  const double below2 = latticeRestDensity(2, 1.0, 1024.0), above2 = latticeRestDensity(2, 1.0, 1024.0 + 1e-9);
-  EXPECT_NEAR(above2 / below2, 1.0, 1e-8) << below2 << " " << above2;
-}
-
-TEST(ClavetRestDensity, NearDensityLatticeSumAndItsContinuumLimit) {
-  // Sum over lattice points 0 < |x| < h of (1 - |x|/h)^3 at h = 2 s, and the switch to pi/15 (h/s)^3
-  // (3D) and pi/10 (h/s)^2 (2D) less 1.
-  EXPECT_NEAR(latticeNearDensity(3, 0.05, 0.1), 1.0707530766318443, 1e-12);
-  EXPECT_NEAR(latticeNearDensity(2, 0.05, 0.1), 0.6005050633883346, 1e-12);
-  const double below3 = latticeNearDensity(3, 1.0, 64.0), above3 = latticeNearDensity(3, 1.0, 64.0 + 1e-9);
-  EXPECT_NEAR(above3 / below3, 1.0, 1e-6) << below3 << " " << above3;
-  const double below2 = latticeNearDensity(2, 1.0, 1024.0), above2 = latticeNearDensity(2, 1.0, 1024.0 + 1e-9);
-  EXPECT_NEAR(above2 / below2, 1.0, 1e-8) << below2 << " " << above2;
-  EXPECT_NEAR(above3, std::numbers::pi / 15.0 * 64.0 * 64.0 * 64.0 - 1.0, 1e-9 * above3);
+TEST(ClavetRestDensity, LatticeSumsAndTheirContinuumLimits) {
+  // Exact lattice sums over the lattice points 0 < |x| < h at h = 2 s: rho0 of (1 - |x|/h)^2,
+  // rho_near0 of (1 - |x|/h)^3; beyond the switch, 2 pi/15 and pi/15 (h/s)^3 less 1 (3D).
+  struct Sum {
+    double (*of)(int, double, double);
+    double exact3, exact2, continuum3, agreement3;
+  };
+  const Sum sums[] = {{latticeRestDensity, 2.673030790971841, 1.3431457505076196, 2.0 * std::numbers::pi / 15.0, 1e-7},
+                      {latticeNearDensity, 1.0707530766318443, 0.6005050633883346, std::numbers::pi / 15.0, 1e-6}};
+  for (const Sum& s : sums) {
+    EXPECT_NEAR(s.of(3, 0.05, 0.1), s.exact3, 1e-12);
+    EXPECT_NEAR(s.of(2, 0.05, 0.1), s.exact2, 1e-12);
+    // Either side of the switch to the continuum limit the two agree to 1e-7 or 1e-6 (3D), 1e-8 (2D).
+    const double below3 = s.of(3, 1.0, 64.0), above3 = s.of(3, 1.0, 64.0 + 1e-9);
+    EXPECT_NEAR(above3 / below3, 1.0, s.agreement3) << below3 << " " << above3;
+    const double below2 = s.of(2, 1.0, 1024.0), above2 = s.of(2, 1.0, 1024.0 + 1e-9);
+    EXPECT_NEAR(above2 / below2, 1.0, 1e-8) << below2 << " " << above2;
+    EXPECT_NEAR(above3, s.continuum3 * 64.0 * 64.0 * 64.0 - 1.0, 1e-9 * above3);
+  }
 }
 
 TEST(ClavetRestDensity, RelaxationGainIsTheLinearisedDisplacementPerDisplacement) {
