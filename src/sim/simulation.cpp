@@ -101,8 +101,8 @@ std::vector<std::string> Simulation<D>::sceneWarnings() const {
     if (gain > kClavetGainLimit)
       out.push_back(fmt::format("{}: model.stiffness, model.near_stiffness: the density relaxation's gain dt^2 (2 k rho0 + "
                                 "3 k_near rho_near0) / h is {:.3g} at dt = {:.4g} s (time.fps x time.substeps), above "
-                                "{}: it overshoots and the run is likely to diverge; use time.substeps >= {} or lower "
-                                "the stiffness",
+                                "{}: it overshoots where the flow compresses, and the run may diverge; use time.substeps >= {} "
+                                "or lower the stiffness",
                                 scene_.file, gain, dt, kClavetGainLimit,
                                 int(std::ceil(scene_.time.substeps * std::sqrt(gain / kClavetGainLimit)))));
   }
