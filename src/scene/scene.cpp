@@ -1,5 +1,6 @@
 #include "scene/scene.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -82,6 +83,11 @@ Status applyOverride(nlohmann::json& root, const std::string& assignment) {
     return Error{fmt::format("--set {}: expected key.path=value", assignment)};
   if (!isUtf8(assignment)) return Error{"--set: the assignment is not valid UTF-8"};
   const std::string path = assignment.substr(0, eq), text = assignment.substr(eq + 1);
+  // Each key of the path is a level of the scene: a path deeper than the nesting files may have
+  // would build a document whose recursive checks overflow the stack.
+  if (std::size_t(std::count(path.begin(), path.end(), '.')) >= std::size_t(kMaxJsonDepth))
+    return Error{fmt::format("--set {}...: the key path is nested deeper than {} levels", path.substr(0, 60),
+                             kMaxJsonDepth)};
   nlohmann::json value;
   try {
     value = parseJsonText(text, "--set " + path);

@@ -35,5 +35,22 @@ TEST(SceneOverrides, BadListPathsNameTheIndexAndTheList) {
       << scalar.error().message;
 }
 
+TEST(SceneOverrides, AKeyPathDeeperThanAFileMayBeIsRefused) {
+  // 60,000 levels (a 120 kB argument) overflowed the stack in the scene checks.
+  std::string deep;
+  for (int k = 0; k < 60000; ++k) deep += "a.";
+  const Result<Scene> s = loadScene(kDam, {deep + "b=1"});
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.error().message.find("the key path is nested deeper than 64 levels"), std::string::npos)
+      << s.error().message.substr(0, 300);
+  EXPECT_LT(s.error().message.size(), 300u);
+  // At the limit's edge the path is read and its first key judged by the scene's tables.
+  std::string edge;
+  for (int k = 0; k < 63; ++k) edge += "a.";
+  const Result<Scene> e = loadScene(kDam, {edge + "b=1"});
+  ASSERT_FALSE(e.ok());
+  EXPECT_NE(e.error().message.find("a: unknown key"), std::string::npos) << e.error().message;
+}
+
 }  // namespace
 }  // namespace molten
