@@ -16,6 +16,11 @@ namespace fs = std::filesystem;
 std::string meshFileName(int frame) { return fmt::format("surface_{:04d}.ply", frame); }
 std::string levelSetFileName(int frame) { return fmt::format("surface_{:04d}.vdb", frame); }
 
+namespace {
+constexpr double kMaxVoxelsPerSpacing = 16.0;  ///< the default is 1.5
+constexpr double kMaxRadiusVoxels = 64.0;      ///< the default is 2.25
+}  // namespace
+
 Result<LevelSetParams> resolveSurface(const SurfaceSettings& s) {
   if (!(s.spacing > 0.0)) return Error{fmt::format("particle spacing must be > 0 m, got {}", s.spacing)};
   if (s.radius < 0.0 || s.voxel < 0.0) return Error{"--radius and --voxel must be > 0 m"};
@@ -27,6 +32,14 @@ Result<LevelSetParams> resolveSurface(const SurfaceSettings& s) {
   p.smoothing = s.smoothing;
   if (p.radius < 1.5 * p.voxel)
     return Error{fmt::format("--radius {} m is under 1.5 voxels of {} m: raise it or lower --voxel", p.radius, p.voxel)};
+  // Each sphere rasterises (radius / voxel + band)^3 voxels: past these the surface is no finer,
+  // only slower, and far past them the level set's memory is out of reach.
+  if (p.voxel < s.spacing / kMaxVoxelsPerSpacing)
+    return Error{fmt::format("--voxel {} m is finer than 1/{} of the particle spacing ({} m): a surface needs no finer "
+                             "voxels", p.voxel, kMaxVoxelsPerSpacing, s.spacing)};
+  if (p.radius > kMaxRadiusVoxels * p.voxel)
+    return Error{fmt::format("--radius {} m is over {} voxels of {} m: raise --voxel or lower --radius", p.radius,
+                             kMaxRadiusVoxels, p.voxel)};
   return p;
 }
 

@@ -65,13 +65,20 @@ Result<SurfaceTriangles> meshParticleSurface(std::span<const std::array<float, 3
   openvdb::initialize();
   SurfaceTriangles mesh;
   if (centres.empty()) return mesh;
-  openvdb::FloatGrid::Ptr grid = particleLevelSet(centres, p);
-  if (!levelSetPath.empty())
-    if (Status s = writeLevelSet(grid, levelSetPath); !s) return s.error();
   std::vector<openvdb::Vec3s> points;
   std::vector<openvdb::Vec3I> triangles;
   std::vector<openvdb::Vec4I> quads;
-  openvdb::tools::volumeToMesh(*grid, points, triangles, quads, 0.0, 0.0);
+  // OpenVDB reports what it cannot do by exceptions (a transform's scale, memory); none leaves
+  // the plug-in.
+  try {
+    openvdb::FloatGrid::Ptr grid = particleLevelSet(centres, p);
+    if (!levelSetPath.empty())
+      if (Status s = writeLevelSet(grid, levelSetPath); !s) return s.error();
+    openvdb::tools::volumeToMesh(*grid, points, triangles, quads, 0.0, 0.0);
+  } catch (const std::exception& e) {
+    return Error{fmt::format("OpenVDB could not build the surface (voxel {} m, radius {} m): {}", p.voxel, p.radius,
+                             e.what())};
+  }
   mesh.vertices.resize(points.size());
   std::transform(points.begin(), points.end(), mesh.vertices.begin(),
                  [](const openvdb::Vec3s& v) { return std::array<float, 3>{v[0], v[1], v[2]}; });

@@ -104,6 +104,18 @@ TEST(Mesh, RadiusBelowOneAndAHalfVoxelsIsAnError) {
   EXPECT_FALSE(resolveSurface({.spacing = 0.0}).ok());
 }
 
+TEST(Mesh, VoxelsFarFinerThanTheSpacingOrSpheresOfManyVoxelsAreErrors) {
+  // --voxel 1e-9 reached OpenVDB, whose transform threw out of molten mesh (abort).
+  auto fine = resolveSurface({.spacing = 0.05, .voxel = 1e-9});
+  ASSERT_FALSE(fine.ok());
+  EXPECT_NE(fine.error().message.find("finer than 1/16 of the particle spacing (0.05 m)"), std::string::npos)
+      << fine.error().message;
+  EXPECT_TRUE(resolveSurface({.spacing = 0.05, .voxel = 0.05 / 16.0}).ok());
+  auto wide = resolveSurface({.spacing = 0.05, .radius = 10.0});
+  ASSERT_FALSE(wide.ok());
+  EXPECT_NE(wide.error().message.find("is over 64 voxels"), std::string::npos) << wide.error().message;
+}
+
 TEST(Mesh, NoParticlesGiveAnEmptyMesh) {
   auto m = meshFrame(ParticleFrame{}, SurfaceSettings{.spacing = kSpacing});
   ASSERT_TRUE(m.ok());
