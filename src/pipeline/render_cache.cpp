@@ -1,5 +1,7 @@
 #include "pipeline/render_cache.h"
 
+#include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <filesystem>
 #include <system_error>
@@ -79,6 +81,13 @@ Result<PreviewSettings> settingsFor(const CacheInfo& info, const RenderOptions& 
   auto s = applyOverrides(base.value(), options.overrides);
   if (!s) return s.error();
   s->film = options.film.has_value();
+  // The film replaces whatever its path names: only an .mp4 name, so that a slip never puts the
+  // film over a frame, the manifest or the checkpoint of a cache.
+  if (s->film) {
+    std::string ext = fs::path(*options.film).extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    if (ext != ".mp4") return Error{fmt::format("--film {}: the film's file name must end in .mp4", *options.film)};
+  }
   if (s->film && (s->width % 2 != 0 || s->height % 2 != 0))
     return Error{fmt::format("--film needs an even width and height (H.264 yuv420p), got {}x{}", s->width, s->height)};
   if (s->film && !programOnPath("ffmpeg")) return encoderMissing("ffmpeg");

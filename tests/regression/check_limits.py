@@ -156,6 +156,13 @@ with tempfile.TemporaryDirectory() as tmp:
     report(run.returncode == 1 and "holds another cache (5 frames of" in err and "--overwrite" in err
            and sorted(os.listdir(cache)) == before, "a run into another cache's directory refuses, naming --overwrite",
            err)
+    # A film path that names one of the cache's files is refused, and the file is left as it was.
+    frame = os.path.join(cache, "frame_0001.ply")
+    before_bytes = open(frame, "rb").read()
+    run = molten_run(["render", cache, "--film", frame, "--width", "64", "--height", "36"])
+    err = run.stderr.decode()
+    report(run.returncode == 1 and "the film's file name must end in .mp4" in err and open(frame, "rb").read() == before_bytes,
+           "a --film path naming a frame is refused and the frame kept", err)
     dead = subprocess.Popen(["true"])
     dead.wait()
     stale = os.path.join(cache, f"frame_0003.ply.tmp{dead.pid}")
