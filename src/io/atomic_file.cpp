@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <cstring>
 #include <fcntl.h>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <unistd.h>
@@ -69,6 +70,8 @@ Status writeFileAtomic(const std::string& path, const std::function<void(FileWri
 }
 
 Result<std::string> readFileBytes(const std::string& path, std::size_t maxBytes) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return Error{fmt::format("{}: a directory, not a file", path)};
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) return Error{fmt::format("{}: cannot open file for reading", path)};
   const std::streamoff end = in.tellg();

@@ -140,6 +140,10 @@ void readSlurm(const ObjectReader& r, SlurmSettings& s) {
 
 Wedge readWedge(const nlohmann::json& root, const std::string& file) {
   if (!root.is_object()) throw SettingsError(fmt::format("{}: expected a JSON object", file));
+  if (!root.contains("scene") && root.contains("time") && root.contains("model"))
+    throw SettingsError(fmt::format("{}: a scene file (it has \"time\" and \"model\"), not a wedge: run it with "
+                                    "`molten run {}`; a wedge names its scene under \"scene\" (docs/wedges.md)",
+                                    file, file));
   ObjectReader r(root, file, "");
   Wedge w;
   w.file = file;

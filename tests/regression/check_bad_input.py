@@ -86,7 +86,9 @@ with tempfile.TemporaryDirectory() as tmp:
     # --- end thermal ---
     expect_error("unreadable file", ["run", os.path.join(tmp, "missing.json"), "-o", out],
                  ["missing.json", "cannot open"], out)
-    expect_error("directory as scene", ["run", tmp, "-o", out], [tmp], out)
+    expect_error("directory as scene", ["run", tmp, "-o", out], [tmp, "a directory, not a file"], out)
+    expect_error("a scene given to molten wedge", ["wedge", "plan", os.path.join(scenes, "goo_dam_break.json")],
+                 ["a scene file", "not a wedge", "molten run"], out)
     blocker = os.path.join(tmp, "a_file")
     open(blocker, "w").write("x")
     expect_error("unwritable output", ["run", os.path.join(scenes, "goo_dam_break.json"), "-o",
