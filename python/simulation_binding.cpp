@@ -2,7 +2,9 @@
 // views of the ParticleSet's own memory (no copy); a view is valid until the next call that may
 // add, remove or reorder particles (step, advance_frame) — copy it (np.array(view)) to keep it.
 // Each view holds a reference to the Simulation, so the Simulation outlives its views.
+#include <cmath>
 #include <memory>
+#include <type_traits>
 #include <variant>
 
 #include <fmt/format.h>
@@ -50,15 +52,29 @@ template <class T>
 void checkShape(const InArray<T>& a, std::size_t n, std::size_t cols, const char* what) {
   const bool ok = cols > 1 ? (a.ndim() == 2 && std::size_t(a.shape(0)) == n && std::size_t(a.shape(1)) == cols)
                            : (a.ndim() == 1 && std::size_t(a.shape(0)) == n);
-  if (!ok)
-    throw MoltenError(fmt::format("Simulation.{}: expected shape ({}{}), got {} dimensions", what, n,
-                                  cols > 1 ? fmt::format(", {}", cols) : std::string(","), a.ndim()));
+  if (!ok) {
+    std::string got;
+    for (py::ssize_t k = 0; k < a.ndim(); ++k) got += fmt::format("{}{}", k ? ", " : "", a.shape(k));
+    throw MoltenError(fmt::format("Simulation.{}: expected shape ({}{}), got ({}{})", what, n,
+                                  cols > 1 ? fmt::format(", {}", cols) : std::string(","), got,
+                                  a.ndim() == 1 ? "," : ""));
+  }
+}
+
+/// The engine never holds a non-finite value: a setter refuses one, naming the first.
+template <class T>
+void checkFinite(const T* p, std::size_t count, std::size_t cols, const char* what) {
+  if constexpr (std::is_floating_point_v<T>)
+    for (std::size_t k = 0; k < count; ++k)
+      if (!std::isfinite(p[k]))
+        throw MoltenError(fmt::format("Simulation.{}: row {} is not finite ({})", what, k / cols, double(p[k])));
 }
 
 template <int D>
 void setVectors(std::span<Vec<D>> dst, const InArray<double>& a, const char* what) {
   checkShape(a, dst.size(), D, what);
   const double* p = a.data();
+  checkFinite(p, dst.size() * D, D, what);
   for (std::size_t i = 0; i < dst.size(); ++i)
     for (int k = 0; k < D; ++k) dst[i][k] = p[D * i + k];
 }
@@ -66,6 +82,7 @@ void setVectors(std::span<Vec<D>> dst, const InArray<double>& a, const char* wha
 template <class T>
 void setScalars(std::span<T> dst, const InArray<T>& a, const char* what) {
   checkShape(a, dst.size(), 1, what);
+  checkFinite(a.data(), dst.size(), 1, what);
   std::copy(a.data(), a.data() + dst.size(), dst.begin());
 }
 
@@ -170,6 +187,8 @@ void bindArrays(PyClass& c) {
   }, "(N,) uint32 read-only view of the stable particle ids");
   c.def("attribute", &attributeView, py::arg("name"), "View of a named float32 attribute (KeyError if absent).")
       .def("add_attribute", [](py::object self, const std::string& name, float value) {
+             if (!std::isfinite(value))
+               throw MoltenError(fmt::format("Simulation.add_attribute: the default of '{}' is not finite ({})", name, value));
              self.cast<PySimulation&>().visit([&](auto& s) { s.particles().addAttribute(name, value); });
              return attributeView(self, name);
            }, py::arg("name"), py::arg("default") = 0.0f, "Adds (or returns) a float32 attribute; returns its view.")

@@ -221,8 +221,9 @@ void NeighborGrid<D>::binParticles(const PointSpans<D>& x) {
         hi[k] = std::max(hi[k], p[k]);
       }
   }
-  if (n == 0 || lo[0] > hi[0])
-    for (int k = 0; k < D; ++k) lo[k] = hi[k] = 0.0;
+  // An axis with no finite coordinate (no particles, or every one diverged along it) spans 0.
+  for (int k = 0; k < D; ++k)
+    if (lo[k] > hi[k]) lo[k] = hi[k] = 0.0;
   // Dense cells over the bounding box; a sparse, far-flung set gets larger cells (still >= radius,
   // so the +-1 cell search stays exact) rather than an unbounded cell array.
   const double maxCells = std::max<double>(8.0 * double(n), 4096.0);

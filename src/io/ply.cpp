@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -102,6 +103,8 @@ void decode(const PlyProperty& p, const char* at, PlyColumn& c, std::size_t i) {
 }  // namespace
 
 Result<ParticleFrame> readPly(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) return Error{fmt::format("{}: a directory, not a PLY file", path)};
   std::ifstream in(path, std::ios::binary);
   if (!in) return Error{fmt::format("{}: cannot open PLY file", path)};
   std::string line;

@@ -48,6 +48,28 @@ def test_wrong_shapes_are_errors_with_a_message(sim):
         sim.ages = np.zeros((len(sim), 2), dtype=np.float32)
 
 
+def test_the_shape_an_array_has_is_named(sim):
+    with pytest.raises(molten.Error, match=r"expected shape \(\d+, 3\), got \(3, 3\)"):
+        sim.positions = np.zeros((3, 3))
+    with pytest.raises(molten.Error, match=r"expected shape \(\d+,\), got \(\d+, 2\)"):
+        sim.ages = np.zeros((len(sim), 2), dtype=np.float32)
+
+
+def test_non_finite_values_are_refused_and_the_state_kept(sim):
+    before = sim.positions.copy()
+    x = before.copy()
+    x[2, 1] = np.nan
+    with pytest.raises(molten.Error, match=r"Simulation.positions: row 2 is not finite \(nan\)"):
+        sim.positions = x
+    np.testing.assert_array_equal(sim.positions, before)
+    ages = np.full(len(sim), np.inf, dtype=np.float32)
+    with pytest.raises(molten.Error, match=r"Simulation.ages: row 0 is not finite \(inf\)"):
+        sim.ages = ages
+    with pytest.raises(molten.Error, match=r"the default of 'heat' is not finite"):
+        sim.add_attribute("heat", float("nan"))
+    assert "heat" not in sim.attribute_names
+
+
 def test_ids_are_read_only_and_unique(sim):
     ids = sim.ids
     assert ids.dtype == np.uint32 and len(np.unique(ids)) == len(sim)

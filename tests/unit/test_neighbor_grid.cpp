@@ -1,6 +1,8 @@
 // Grid neighbours equal brute force, in 2D and 3D, including points exactly on cell borders.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <algorithm>
 #include <random>
 
@@ -139,6 +141,18 @@ TEST(NeighborGrid, FarFlungPointsStayExact) {
   auto x = randomPoints<3>(1000, 0.5, 6, 0.0);
   for (std::size_t i = 0; i < 500; ++i) x[i][0] += 1e6;
   expectBruteForce<3>(x, 0.1);
+}
+
+TEST(NeighborGrid, AnAxisWithNoFiniteCoordinateSpansOneCell) {
+  // Every z NaN (a state that diverged along one axis): the grid once sized that axis from an
+  // empty range (-inf cells) and threw length_error out of the step. The NaN points have no
+  // neighbours; the grid is built and the finite axes' cells hold them.
+  auto x = randomPoints<3>(200, 0.5, 9, 0.0);
+  for (auto& p : x) p[2] = std::numeric_limits<double>::quiet_NaN();
+  NeighborGrid<3> grid;
+  ASSERT_NO_THROW(grid.build(x, 0.1));
+  for (std::uint32_t i = 0; i < x.size(); ++i) EXPECT_TRUE(grid.neighbors(i).empty()) << i;
+  EXPECT_EQ(grid.sortedOrder().size(), x.size());
 }
 
 }  // namespace
