@@ -78,7 +78,10 @@ def _parse_header(path, header):
     for line in lines:
         words = line.split()
         if words[:1] == ["element"]:
-            current = (words[1], int(words[2]), [])
+            try:
+                current = (words[1], int(words[2]), [])
+            except (IndexError, ValueError):
+                raise CacheError(f"molten: {path}: malformed PLY header line {line!r}") from None
             elements.append(current)
         elif words[:1] == ["property"] and current is not None:
             current[2].append(words[1:])
@@ -111,6 +114,8 @@ def read_surface_mesh(path):
     faces = np.frombuffer(data, ftype, nf, body + nv * vtype.itemsize)
     if nf and not np.all(faces["n"] == 3):
         raise CacheError(f"molten: {path}: faces must be triangles")
+    if nf and int(faces["i"].max()) >= nv:  # Blender would index past its vertices
+        raise CacheError(f"molten: {path}: a face names vertex {int(faces['i'].max())} of {nv}")
     xyz = np.stack([verts["x"], verts["y"], verts["z"]], axis=1).astype(np.float32)
     attributes = {name: verts[name].astype(np.float32) for _, name in vprops if name not in ("x", "y", "z")}
     return xyz, np.ascontiguousarray(faces["i"]), attributes
