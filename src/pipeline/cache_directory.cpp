@@ -1,12 +1,17 @@
 #include "pipeline/cache_directory.h"
 
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <filesystem>
 #include <regex>
 #include <system_error>
+
+#include <fmt/format.h>
 
 namespace molten {
 namespace fs = std::filesystem;
@@ -23,6 +28,31 @@ void matching(const fs::path& dir, const std::regex& pattern, std::vector<std::s
 }
 
 }  // namespace
+
+Result<CacheLock> CacheLock::acquire(const std::string& directory) {
+  const int fd = ::open(directory.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd < 0) return CacheLock(-1);  // prepareDirectory reports an unusable directory
+  if (::flock(fd, LOCK_EX | LOCK_NB) == 0) return CacheLock(fd);
+  const int err = errno;
+  ::close(fd);
+  if (err == EWOULDBLOCK)
+    return Error{fmt::format("{}: another molten run is writing this cache; wait for it to finish, or choose another "
+                             "directory", directory)};
+  return CacheLock(-1);
+}
+
+CacheLock& CacheLock::operator=(CacheLock&& other) noexcept {
+  if (this != &other) {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = other.fd_;
+    other.fd_ = -1;
+  }
+  return *this;
+}
+
+CacheLock::~CacheLock() {
+  if (fd_ >= 0) ::close(fd_);  // closing the descriptor lets go of the flock
+}
 
 std::vector<std::string> cacheFiles(const std::string& directory) {
   const fs::path dir(directory);

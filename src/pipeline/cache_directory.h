@@ -5,7 +5,27 @@
 #include <string>
 #include <vector>
 
+#include "core/result.h"
+
 namespace molten {
+
+/// A run's exclusive hold on its cache directory (flock on the directory itself: no file is
+/// added, and the hold ends with the process however it ends). Two runs writing one directory
+/// would interleave their frames into a cache of neither. Where the filesystem has no locks
+/// (some network mounts) the run goes on unlocked.
+class CacheLock {
+ public:
+  static Result<CacheLock> acquire(const std::string& directory);
+  CacheLock(CacheLock&& other) noexcept : fd_(other.fd_) { other.fd_ = -1; }
+  CacheLock& operator=(CacheLock&& other) noexcept;
+  CacheLock(const CacheLock&) = delete;
+  CacheLock& operator=(const CacheLock&) = delete;
+  ~CacheLock();
+
+ private:
+  explicit CacheLock(int fd) : fd_(fd) {}
+  int fd_ = -1;
+};
 
 /// The files of a cache in `directory`: manifest.json, checkpoint.bin, frame_NNNN.ply|vdb,
 /// preview.mp4, preview/frame_NNNN.png, framing.json and render_job.json, mesh/surface_NNNN.ply|vdb

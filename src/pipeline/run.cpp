@@ -3,6 +3,7 @@
 #include <chrono>
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <system_error>
 
 #include <fmt/format.h>
@@ -410,12 +411,25 @@ Result<RunSummary> runScene(const Scene& scene, const RunOptions& options, const
   if (!warnings) return warnings.error();
   if (options.warning)
     for (const std::string& w : warnings.value()) options.warning(w);
+  // A directory another run is writing is refused before anything in it is judged or touched.
+  std::optional<CacheLock> lock;
+  const auto hold = [&]() -> Status {
+    auto l = CacheLock::acquire(dir);
+    if (!l) return l.error();
+    lock.emplace(std::move(l.value()));
+    return okStatus();
+  };
+  std::error_code ec;
+  if (fs::is_directory(dir, ec))
+    if (Status s = hold(); !s) return s.error();
   const std::vector<std::string> earlier = options.resume ? std::vector<std::string>{} : cacheFiles(dir);
   if (!earlier.empty() && !options.overwrite)
     return Error{fmt::format("{}: the directory holds another cache{}; add --overwrite to replace it (its frames are "
                              "removed once the new manifest is written), --resume to continue it, or choose another "
                              "directory", dir, describeEarlierCache(dir))};
   if (Status s = prepareDirectory(dir); !s) return s.error();
+  if (!lock)
+    if (Status s = hold(); !s) return s.error();
   removeStaleTemporaries(dir);
   ThreadLimit limit(options.threads);
   auto summary = scene.dimension == 2 ? runDimension<2>(scene, options, progress, earlier)

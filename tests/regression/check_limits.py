@@ -147,6 +147,21 @@ with tempfile.TemporaryDirectory() as tmp:
     count = read_ply(os.path.join(cache, "frame_0001.ply"))[1] if run.returncode == 0 else 0
     report(count == 3072 - 160, f"the run leaves those points out ({count} of 3072 particles)", run.stderr.decode())
 
+    # Two runs into one directory at once: the second is refused and the first writes its cache.
+    busy = os.path.join(tmp, "busy")
+    first = subprocess.Popen([molten, "run", goo, "-o", busy, "--frames", "20", "--threads", "1", "--set",
+                              "time.substeps=100"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    deadline = time.time() + 60
+    while not os.path.exists(os.path.join(busy, "frame_0001.ply")) and first.poll() is None and time.time() < deadline:
+        time.sleep(0.02)
+    run = molten_run(["run", goo, "-o", busy, "--frames", "2", "--overwrite"])
+    err = run.stderr.decode()
+    first_err = first.communicate(timeout=300)[1].decode()
+    written = json.load(open(os.path.join(busy, "manifest.json")))["frames_written"] if first.returncode == 0 else 0
+    report(run.returncode == 1 and "another molten run is writing this cache" in err and written == 20,
+           f"a second run into a directory being written is refused; the first writes its 20 frames ({written})",
+           err + first_err)
+
     # One cache per directory.
     cache = os.path.join(tmp, "cache")
     subprocess.run([molten, "run", goo, "-o", cache, "--frames", "5"], capture_output=True, check=True)
