@@ -134,6 +134,8 @@ def load_points(mesh, path, settings):
     """Replaces the mesh's vertices with the particles of a cache frame (None: nothing).
     Returns the particle count."""
     columns = molten.read_cache_frame(path) if path else {}
+    if columns and not all(axis in columns for axis in ("x", "y", "z")):
+        raise cache.CacheError(f"molten: {path}: the frame has no x, y and z columns")
     n = len(columns.get("x", ()))
     _clear(mesh)
     if n:
