@@ -79,10 +79,13 @@ void setVectors(std::span<Vec<D>> dst, const InArray<double>& a, const char* wha
     for (int k = 0; k < D; ++k) dst[i][k] = p[D * i + k];
 }
 
+/// positive: every value must be > 0 (masses: the pair shares divide by m_i + m_j).
 template <class T>
-void setScalars(std::span<T> dst, const InArray<T>& a, const char* what) {
+void setScalars(std::span<T> dst, const InArray<T>& a, const char* what, bool positive) {
   checkShape(a, dst.size(), 1, what);
   checkFinite(a.data(), dst.size(), 1, what);
+  for (std::size_t k = 0; positive && k < dst.size(); ++k)
+    if (!(a.data()[k] > T(0))) throw MoltenError(fmt::format("Simulation.{}: row {} is not > 0 ({})", what, k, double(a.data()[k])));
   std::copy(a.data(), a.data() + dst.size(), dst.begin());
 }
 
@@ -139,7 +142,7 @@ void defVectors(PyClass& c, const char* name, Access access, const char* doc) {
 
 /// A read-write (N,) property of T over the span access(sim) returns.
 template <class T, class Access>
-void defScalars(PyClass& c, const char* name, Access access, const char* doc) {
+void defScalars(PyClass& c, const char* name, Access access, const char* doc, bool positive = false) {
   c.def_property(name,
       [access](py::object self) {
         return self.cast<PySimulation&>().visit([&](auto& s) {
@@ -147,7 +150,9 @@ void defScalars(PyClass& c, const char* name, Access access, const char* doc) {
           return view(a.data(), a.size(), 1, self);
         });
       },
-      [access, name](PySimulation& ps, const InArray<T>& a) { ps.visit([&](auto& s) { setScalars(access(s), a, name); }); },
+      [access, name, positive](PySimulation& ps, const InArray<T>& a) {
+        ps.visit([&](auto& s) { setScalars(access(s), a, name, positive); });
+      },
       doc);
 }
 
@@ -178,7 +183,7 @@ void bindArrays(PyClass& c) {
              "(N, D) float64 view, m; assigning copies an (N, D) array in");
   defVectors(c, "velocities", [](auto& s) { return s.particles().velocities(); }, "(N, D) float64 view, m/s");
   defScalars<float>(c, "ages", [](auto& s) { return s.particles().ages(); }, "(N,) float32 view, s since emission");
-  defScalars<double>(c, "masses", [](auto& s) { return s.particles().masses(); }, "(N,) float64 view, kg");
+  defScalars<double>(c, "masses", [](auto& s) { return s.particles().masses(); }, "(N,) float64 view, kg, > 0", true);
   c.def_property_readonly("ids", [](py::object self) {
     return self.cast<PySimulation&>().visit([&](auto& s) {
       auto a = s.particles().ids();

@@ -65,6 +65,10 @@ def test_non_finite_values_are_refused_and_the_state_kept(sim):
     ages = np.full(len(sim), np.inf, dtype=np.float32)
     with pytest.raises(molten.Error, match=r"Simulation.ages: row 0 is not finite \(inf\)"):
         sim.ages = ages
+    masses = sim.masses.copy()
+    masses[3] = 0.0
+    with pytest.raises(molten.Error, match=r"Simulation.masses: row 3 is not > 0 \(0\)"):
+        sim.masses = masses
     with pytest.raises(molten.Error, match=r"the default of 'heat' is not finite"):
         sim.add_attribute("heat", float("nan"))
     assert "heat" not in sim.attribute_names
