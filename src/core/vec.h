@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstddef>
 #include <span>
+#include <type_traits>
 
 namespace molten {
 
@@ -74,6 +75,15 @@ void boundingBox(std::span<const Vec<D>> x, Vec<D>& lo, Vec<D>& hi) {
   for (int k = 0; k < D; ++k) { lo[k] = 1e300; hi[k] = -1e300; }
   for (const Vec<D>& p : x)
     for (int k = 0; k < D; ++k) { lo[k] = std::min(lo[k], p[k]); hi[k] = std::max(hi[k], p[k]); }
+}
+
+/// Whether every value (a float, a double or a Vec, every component) is finite.
+template <class Range>
+bool allFinite(const Range& values) {
+  return std::all_of(std::begin(values), std::end(values), [](const auto& a) {
+    if constexpr (std::is_floating_point_v<std::decay_t<decltype(a)>>) return std::isfinite(a);
+    else return std::all_of(std::begin(a.c), std::end(a.c), [](double c) { return std::isfinite(c); });
+  });
 }
 
 }  // namespace molten

@@ -4,7 +4,6 @@
 #include <array>
 #include <cmath>
 #include <limits>
-#include <type_traits>
 #include <utility>
 
 #include "core/lattice.h"
@@ -394,16 +393,10 @@ bool SphModel<D>::loadState(std::string_view bytes, std::size_t particles, std::
   if (nw != 0 && nw != particles) return false;
   if (warm.divergence.size() != nw || warm.viscousChange.size() != nw) return false;
   // What a sub-step indexes (the sample's collider) or divides by (its volume) is checked too.
-  const auto finite = [](const auto& values) {
-    return std::all_of(values.begin(), values.end(), [](const auto& a) {
-      if constexpr (std::is_floating_point_v<std::decay_t<decltype(a)>>) return std::isfinite(a);
-      else return std::all_of(std::begin(a.c), std::end(a.c), [](double c) { return std::isfinite(c); });
-    });
-  };
   if (!std::all_of(boundary.collider.begin(), boundary.collider.end(), [&](std::uint32_t c) { return c < colliders; }) ||
       !std::all_of(boundary.volume.begin(), boundary.volume.end(), [](double V) { return std::isfinite(V) && V > 0.0; }) ||
-      !finite(boundary.x) || !finite(boundary.depth) || !finite(warm.pressure) || !finite(warm.divergence) ||
-      !finite(warm.viscousChange) || !finite(std::array{boundary.regionLo, boundary.regionHi}))
+      !allFinite(boundary.x) || !allFinite(boundary.depth) || !allFinite(warm.pressure) || !allFinite(warm.divergence) ||
+      !allFinite(warm.viscousChange) || !allFinite(std::array{boundary.regionLo, boundary.regionHi}))
     return false;
   for (int k = 0; k < D && boundary.regionGrows; ++k)
     if (!(boundary.regionLo[k] <= boundary.regionHi[k])) return false;

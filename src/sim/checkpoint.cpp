@@ -2,6 +2,7 @@
 // written after frames (output.checkpoint_every) so that an interrupted or diverged run can
 // continue (`--resume`).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <type_traits>
@@ -34,15 +35,8 @@ std::uint32_t crc32Of(std::uint32_t crc, std::string_view bytes) {
 
 std::uint32_t checksum(std::string_view bytes) { return crc32Of(std::uint32_t(crc32(0L, Z_NULL, 0)), bytes); }
 
-/// A checkpoint's CRC guards against damage, not against a file written to pass it: what the
-/// run would index or divide by is checked as well.
-template <class T>
-bool allFinite(std::span<const T> values) {
-  return std::all_of(values.begin(), values.end(), [](const T& v) {
-    if constexpr (std::is_floating_point_v<T>) return std::isfinite(v);
-    else return std::all_of(std::begin(v.c), std::end(v.c), [](double c) { return std::isfinite(c); });
-  });
-}
+// A checkpoint's CRC guards against damage, not against a file written to pass it: what the
+// run would index or divide by is checked as well (allFinite, core/vec.h, and below).
 
 /// Ids distinct and below the next id to hand out.
 bool idsValid(std::vector<std::uint32_t> ids, std::uint32_t nextId) {
@@ -162,10 +156,10 @@ Status Simulation<D>::loadCheckpoint(std::string_view bytes, const std::string& 
   if (v.size() != n || (prev.size() != n && !prev.empty()) || mass.size() != n || age.size() != n || id.size() != n)
     return bad("inconsistent particle arrays");
   if (!std::isfinite(time) || time < 0.0 || frame < 0 || steps < 0) return bad("bad time or frame");
-  if (!allFinite<Vec<D>>(x) || !allFinite<Vec<D>>(v) || !allFinite<Vec<D>>(prev) || !allFinite<float>(age) ||
+  if (!allFinite(x) || !allFinite(v) || !allFinite(prev) || !allFinite(age) ||
       !std::all_of(mass.begin(), mass.end(), [](double m) { return std::isfinite(m) && m > 0.0; }))
-    return bad("non-finite particle data");
-  if (!idsValid(id, nextId)) return bad("repeated particle ids");
+    return bad("non-finite particle data or a mass <= 0");
+  if (!idsValid(id, nextId)) return bad("particle ids repeated or beyond the next id");
   ParticleSet<D> p;
   p.keepPreviousPositions(!prev.empty());
   p.reserve(n);
@@ -179,7 +173,7 @@ Status Simulation<D>::loadCheckpoint(std::string_view bytes, const std::string& 
     float def = 0.0f;
     std::vector<float> values;
     if (!r.array(name) || !r.pod(def) || !r.array(values) || values.size() != n) return bad("bad attribute");
-    if (!std::isfinite(def) || !allFinite<float>(values)) return bad("non-finite attribute values");
+    if (!std::isfinite(def) || !allFinite(values)) return bad("non-finite attribute values");
     auto dst = p.addAttribute(std::string(name.begin(), name.end()), def);
     std::copy(values.begin(), values.end(), dst.begin());
   }
@@ -215,8 +209,7 @@ Status Simulation<D>::loadCheckpoint(std::string_view bytes, const std::string& 
   std::vector<std::pair<Vec<D>, Vec<D>>> placed(colliders);
   for (auto& c : placed) {
     if (!r.pod(c.first) || !r.pod(c.second)) return bad("truncated colliders");
-    if (!allFinite<Vec<D>>(std::span<const Vec<D>>(&c.first, 1)) || !allFinite<Vec<D>>(std::span<const Vec<D>>(&c.second, 1)))
-      return bad("non-finite collider placement");
+    if (!allFinite(std::array{c.first, c.second})) return bad("non-finite collider placement");
   }
   std::vector<char> model;
   if (version >= 2 && !r.array(model)) return bad("truncated model state");
