@@ -9,6 +9,8 @@
 
 #include <fmt/format.h>
 
+#include "io/ply_types.h"
+
 namespace molten {
 namespace {
 
@@ -27,13 +29,7 @@ struct PlyHeader {
   std::vector<PlyElement> elements;
 };
 
-int typeSize(const std::string& t) {
-  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
-  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
-  if (t == "int" || t == "uint" || t == "int32" || t == "uint32" || t == "float" || t == "float32") return 4;
-  if (t == "double" || t == "float64") return 8;
-  return 0;
-}
+std::size_t typeSize(const std::string& t) { return plyTypeBytes(plyTypeOf(t)); }
 
 Result<PlyHeader> readHeader(std::istream& in, const std::string& file) {
   PlyHeader h;
@@ -75,19 +71,11 @@ Result<PlyHeader> readHeader(std::istream& in, const std::string& file) {
 /// Reads one scalar of type t (binary: little-endian bytes; ascii: a number token).
 bool readValue(std::istream& in, bool binary, const std::string& t, double& out) {
   if (!binary) return bool(in >> out);
-  unsigned char b[8];
-  const int n = typeSize(t);
-  if (!in.read(reinterpret_cast<char*>(b), n)) return false;
-  auto as = [&](auto v) { std::memcpy(&v, b, sizeof v); out = double(v); };
-  if (t == "char" || t == "int8") as(std::int8_t{});
-  else if (t == "uchar" || t == "uint8") as(std::uint8_t{});
-  else if (t == "short" || t == "int16") as(std::int16_t{});
-  else if (t == "ushort" || t == "uint16") as(std::uint16_t{});
-  else if (t == "int" || t == "int32") as(std::int32_t{});
-  else if (t == "uint" || t == "uint32") as(std::uint32_t{});
-  else if (t == "float" || t == "float32") as(float{});
-  else as(double{});
-  return std::isfinite(out) || t == "float" || t == "float32" || t == "double" || t == "float64";
+  char b[8];
+  const PlyType type = plyTypeOf(t);
+  if (!in.read(b, std::streamsize(plyTypeBytes(type)))) return false;
+  out = plyScalar(type, b);
+  return std::isfinite(out) || plyTypeIsFloat(type);
 }
 
 /// One element record: scalar values by property, and the last list (face indices).

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "io/atomic_file.h"
+#include "io/ply_types.h"
 
 namespace molten {
 
@@ -75,29 +76,17 @@ Status writePly(const std::string& path, const ParticleFrame& frame) {
 
 namespace {
 
-/// Bytes of a PLY scalar type (the names of the PLY spec and their sized aliases), 0 if unknown.
-std::size_t plyTypeBytes(const std::string& t) {
-  if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
-  if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
-  if (t == "int" || t == "uint" || t == "float" || t == "int32" || t == "uint32" || t == "float32") return 4;
-  if (t == "double" || t == "float64") return 8;
-  return 0;
-}
-
 struct PlyProperty {
-  std::string type;
-  std::size_t bytes = 0, offset = 0;  ///< within a row
+  PlyType type = PlyType::Unknown;
+  std::size_t offset = 0;  ///< within a row
 };
 
-/// One value of a row into its column: floats as float, integers as uint32 (signed ones by value).
+/// One value of a row into its column: floats as float, integers as uint32 (signed ones wrap, as
+/// a cast of the int32 would).
 void decode(const PlyProperty& p, const char* at, PlyColumn& c, std::size_t i) {
-  if (p.type == "float" || p.type == "float32") std::memcpy(&c.values[i], at, 4);
-  else if (p.bytes == 8) { double d; std::memcpy(&d, at, 8); c.values[i] = float(d); }
-  else if (p.type == "char" || p.type == "int8") c.ids[i] = std::uint32_t(std::int32_t(std::int8_t(at[0])));
-  else if (p.bytes == 1) c.ids[i] = std::uint8_t(at[0]);
-  else if (p.type == "short" || p.type == "int16") { std::int16_t v; std::memcpy(&v, at, 2); c.ids[i] = std::uint32_t(std::int32_t(v)); }
-  else if (p.bytes == 2) { std::uint16_t v; std::memcpy(&v, at, 2); c.ids[i] = v; }
-  else std::memcpy(&c.ids[i], at, 4);
+  const double v = plyScalar(p.type, at);
+  if (plyTypeIsFloat(p.type)) c.values[i] = float(v);
+  else c.ids[i] = std::uint32_t(std::int64_t(v));
 }
 
 }  // namespace
@@ -145,12 +134,12 @@ Result<ParticleFrame> readPly(const std::string& path) {
       std::string type, name;
       ls >> type >> name;
       if (type == "list") return Error{fmt::format("{}: list properties are not supported", path)};
-      const std::size_t bytes = plyTypeBytes(type);
-      if (bytes == 0) return Error{fmt::format("{}: property \"{}\" has an unknown type \"{}\"", path, name, type)};
-      const bool integer = type != "float" && type != "float32" && type != "double" && type != "float64";
-      props.push_back({type, bytes, stride});
-      stride += bytes;
-      f.columns.push_back({name, integer, {}, {}});
+      const PlyType t = plyTypeOf(type);
+      if (t == PlyType::Unknown)
+        return Error{fmt::format("{}: property \"{}\" has an unknown type \"{}\"", path, name, type)};
+      props.push_back({t, stride});
+      stride += plyTypeBytes(t);
+      f.columns.push_back({name, !plyTypeIsFloat(t), {}, {}});
     }
   }
   if (!ended) return Error{fmt::format("{}: the header has no end_header", path)};
