@@ -27,7 +27,7 @@ void projectOutOfColliders(std::span<Vec<D>> x, std::span<Vec<D>> v, std::span<c
     for (const Collider<D>& c : colliders) {
       const std::optional<Vec<D>> N = pushOut(c, x[i], 0.0, tolerance);
       if (!N) continue;
-      const double vn = dot(v[i] - c.velocity, *N);
+      const double vn = dot(v[i] - c.velocityAt(x[i]), *N);
       if (vn < 0.0) v[i] -= *N * vn;
     }
   }, 1024);
@@ -115,7 +115,7 @@ const SphBoundary<D>& SphModel<D>::gatherWalls(const ParticleSet<D>& p, std::siz
   // Walls all at rest (collider samples of still colliders, no prescribed particles): the solves
   // read the colliders' zero velocities, and no per-sample copy is kept (24 B a sample).
   const bool still = walls == &boundary_ && std::all_of(colliders.begin(), colliders.end(), [](const Collider<D>& c) {
-    return c.velocity == Vec<D>{};
+    return c.velocity == Vec<D>{} && (c.motion.keys.empty() || c.angularVelocity == Vec3{});
   });
   if (still) {
     std::vector<Vec<D>>().swap(scratch_.boundaryVelocity);
@@ -125,7 +125,7 @@ const SphBoundary<D>& SphModel<D>::gatherWalls(const ParticleSet<D>& p, std::siz
   const std::size_t samples = boundary_.x.size();
   const auto v = p.velocities();
   for (std::size_t b = 0; b < walls->x.size(); ++b)  // prescribed particles at their velocities
-    scratch_.boundaryVelocity[b] = walls->frozen(b) ? v[molten + (b - samples)] : colliders[walls->collider[b]].velocity;
+    scratch_.boundaryVelocity[b] = walls->frozen(b) ? v[molten + (b - samples)] : colliders[walls->collider[b]].velocityAt(walls->x[b]);
   return *walls;
 }
 
@@ -138,7 +138,7 @@ void SphModel<D>::subStep(ParticleSet<D>& p, std::size_t molten, std::span<const
   sampleWallsAhead(p, colliders);
   const SphBoundary<D>& walls = densitiesAndFactors(p, molten, colliders, report);
   chooseSolver();
-  warm_.prepare(p.layoutVersion(), p.size());
+  warm_.follow(p);
   if (settings_.divergenceSolve) divergenceFreeSolve(v, dt, report);
   const SolveResult viscous = nonPressureForces(p, walls, colliders, g, dt, v, report);
   const SolveResult density = densitySolve(v, dt, report);
@@ -241,7 +241,15 @@ void SphModel<D>::advect(ParticleSet<D>& p, std::size_t molten, std::span<const 
   }, 4096);
   projectOutOfColliders<D>(x.first(molten), v.first(molten), colliders, 0.5 * settings_.particleSpacing);
   for (std::size_t i = molten; i < p.size(); ++i) x[i] += v[i] * dt;  // inlets move; solids are at rest
-  for (std::size_t b = 0; b < boundary_.x.size(); ++b) boundary_.x[b] += colliders[boundary_.collider[b]].velocity * dt;
+  // A body that runs into frozen lava shoves it ahead (crust pushed by a paddle): a solid left
+  // inside would wall the fluid in a second time, over the body's own samples.
+  const auto state = std::as_const(p).attribute(kState);
+  if (!state.empty())
+    for (std::size_t i = molten; i < p.size(); ++i)
+      if (state[i] >= 0.5f)
+        for (const Collider<D>& c : colliders)
+          if (c.velocity != Vec<D>{} || !c.motion.keys.empty()) pushOut(c, x[i], 0.0, 0.5 * settings_.particleSpacing);
+  boundary_.follow(colliders, dt);
 }
 
 template <int D>
@@ -348,10 +356,72 @@ SphMemory SphModel<D>::memory() const {
   // listed (fluid) point its list's start, chunk and count.
   m.builder = bytesOf(builder_.points, builder_.source) + builder_.grid.totalNeighbors() * sizeof(std::uint32_t) +
               (builder_.grid.pointCount() * 2 + pairs_.fluidCount * 3) * sizeof(std::uint32_t);
-  m.boundary = bytesOf(boundary_.x, boundary_.volume, boundary_.collider, boundary_.depth, boundary_.areaScale) +
+  m.boundary = bytesOf(boundary_.x, boundary_.volume, boundary_.collider, boundary_.depth, boundary_.areaScale,
+                       boundary_.bodyIndex, boundary_.bodyFrame) +
                bytesOf(walls_.x, walls_.volume, walls_.collider, walls_.depth, walls_.areaScale);
   m.warm = bytesOf(warm_.pressure, warm_.divergence, warm_.viscousChange);
   return m;
+}
+
+template <int D>
+void SphWarmStart<D>::permute(std::span<const std::uint32_t> order, std::uint64_t layoutBefore,
+                              std::uint64_t layoutVersion) {
+  if (layout != layoutBefore || pressure.size() != order.size()) return;  // follow() maps it by id
+  auto gather = [&](auto& values) {
+    auto old = values;
+    for (std::size_t k = 0; k < order.size(); ++k) values[k] = old[order[k]];
+  };
+  gather(pressure);
+  gather(divergence);
+  gather(viscousChange);
+  if (id.size() == order.size()) gather(id);
+  layout = layoutVersion;
+}
+
+template <int D>
+void SphWarmStart<D>::follow(const ParticleSet<D>& particles) {
+  const std::size_t n = particles.size();
+  const std::span<const std::uint32_t> ids = particles.ids();
+  if (layout == particles.layoutVersion() && pressure.size() == n) {
+    if (id.size() != n) id.assign(ids.begin(), ids.end());  // laid out for this layout: its ids
+    return;
+  }
+  constexpr std::uint32_t kNew = ~std::uint32_t(0);
+  std::vector<std::uint32_t> from(n, kNew);
+  const std::size_t old = id.size() == pressure.size() ? id.size() : 0;
+  // Emission appends ids >= nextId and removal keeps the order: one walk finds every entry.
+  std::size_t k = 0;
+  bool walked = true;
+  for (std::size_t i = 0; i < n && old > 0; ++i) {
+    if (ids[i] >= nextId) continue;
+    while (k < old && id[k] != ids[i]) ++k;
+    if (k == old) {
+      walked = false;
+      break;
+    }
+    from[i] = std::uint32_t(k++);
+  }
+  if (!walked) {  // any other change (a reorder it did not follow): by sorted ids
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> byId(old);
+    for (std::size_t e = 0; e < old; ++e) byId[e] = {id[e], std::uint32_t(e)};
+    std::sort(byId.begin(), byId.end());
+    parallelFor(0, n, [&](std::size_t i) {
+      const auto it = std::lower_bound(byId.begin(), byId.end(), std::pair{ids[i], std::uint32_t(0)});
+      from[i] = it != byId.end() && it->first == ids[i] ? it->second : kNew;
+    }, 4096);
+  }
+  auto carry = [&](auto& values, auto zero) {
+    std::remove_reference_t<decltype(values)> out(n, zero);
+    for (std::size_t i = 0; i < n; ++i)
+      if (from[i] != kNew) out[i] = values[from[i]];
+    values.swap(out);
+  };
+  carry(pressure, 0.0);
+  carry(divergence, 0.0);
+  carry(viscousChange, Vec<D>{});
+  id.assign(ids.begin(), ids.end());
+  nextId = particles.nextId();
+  layout = particles.layoutVersion();
 }
 
 template <int D>
@@ -367,11 +437,14 @@ void SphModel<D>::saveState(ByteWriter& w) const {
   w.pod<std::uint8_t>(boundary_.regionGrows);
   w.pod(boundary_.regionLo);
   w.pod(boundary_.regionHi);
+  w.array(std::span<const std::uint32_t>(warm_.id));
+  w.pod(warm_.nextId);
+  w.array(std::span<const std::uint32_t>(boundary_.bodyIndex));
+  w.array(std::span<const Vec<D>>(boundary_.bodyFrame));
 }
 
 template <int D>
-bool SphModel<D>::loadState(std::string_view bytes, std::size_t particles, std::uint64_t layoutVersion,
-                            std::size_t colliders) {
+bool SphModel<D>::loadState(std::string_view bytes, const ParticleSet<D>& particles, std::size_t colliders) {
   if (bytes.empty()) return true;  // a checkpoint written before any step
   ByteReader r(bytes);
   std::uint8_t sampled = 0;
@@ -384,13 +457,21 @@ bool SphModel<D>::loadState(std::string_view bytes, std::size_t particles, std::
   std::uint8_t grows = 0;
   if (!r.done() && !r.array(boundary.depth)) return false;
   if (!r.done() && (!r.pod(grows) || !r.pod(boundary.regionLo) || !r.pod(boundary.regionHi))) return false;
+  // Older states have no ids: their warm starts are laid out for the particles saved with them.
+  const bool ids = !r.done();
+  if (ids && (!r.array(warm.id) || !r.pod(warm.nextId))) return false;
+  if (!r.done() && (!r.array(boundary.bodyIndex) || !r.array(boundary.bodyFrame))) return false;
   if (!r.done() || grows > 1) return false;
   boundary.regionGrows = grows != 0;
   if (!boundary.depth.empty() && boundary.depth.size() != boundary.x.size()) return false;
   const std::size_t nb = boundary.x.size();
   if (boundary.volume.size() != nb || boundary.collider.size() != nb) return false;
+  if (boundary.bodyFrame.size() != boundary.bodyIndex.size() ||
+      !std::all_of(boundary.bodyIndex.begin(), boundary.bodyIndex.end(), [&](std::uint32_t b) { return b < nb; }) ||
+      !allFinite(boundary.bodyFrame))
+    return false;
   const std::size_t nw = warm.pressure.size();
-  if (nw != 0 && nw != particles) return false;
+  if (ids ? warm.id.size() != nw : nw != 0 && nw != particles.size()) return false;
   if (warm.divergence.size() != nw || warm.viscousChange.size() != nw) return false;
   // What a sub-step indexes (the sample's collider) or divides by (its volume) is checked too.
   if (!std::all_of(boundary.collider.begin(), boundary.collider.end(), [&](std::uint32_t c) { return c < colliders; }) ||
@@ -401,7 +482,14 @@ bool SphModel<D>::loadState(std::string_view bytes, std::size_t particles, std::
   for (int k = 0; k < D && boundary.regionGrows; ++k)
     if (!(boundary.regionLo[k] <= boundary.regionHi[k])) return false;
   boundary.sampled = sampled != 0;
-  warm.layout = nw ? layoutVersion : ~std::uint64_t(0);
+  const auto saved = particles.ids();
+  if (!ids) {
+    warm.id.assign(saved.begin(), saved.end());
+    warm.nextId = particles.nextId();
+  }
+  // Laid out for exactly these particles, or mapped by id on the first sub-step.
+  const bool aligned = nw == saved.size() && std::equal(saved.begin(), saved.end(), warm.id.begin(), warm.id.end());
+  warm.layout = nw && aligned ? particles.layoutVersion() : ~std::uint64_t(0);
   boundary_ = std::move(boundary);
   warm_ = std::move(warm);
   return true;
@@ -409,6 +497,8 @@ bool SphModel<D>::loadState(std::string_view bytes, std::size_t particles, std::
 
 template double laplacianLatticeResponse<2>(const CubicSplineKernel<2>&, double, const Vec<2>&, const Vec<2>&);
 template double laplacianLatticeResponse<3>(const CubicSplineKernel<3>&, double, const Vec<3>&, const Vec<3>&);
+template struct SphWarmStart<2>;
+template struct SphWarmStart<3>;
 template class SphModel<2>;
 template class SphModel<3>;
 

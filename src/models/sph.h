@@ -109,7 +109,13 @@ struct SphBoundary {
   Vec<D> regionLo{}, regionHi{};     ///< the lattice region sampled (sampleBoundary)
   bool regionGrows = false;          ///< the region follows the fluid (boundaryCoversFluid); false: the scene's
                                      ///< boundary_min/max, or a checkpoint of before the region was kept
+  /// Samples of keyframed bodies by index, and where each lies in its body's frame: they are put at
+  /// the body's pose every sub-step, so they never drift off it (empty: none, or an older checkpoint).
+  std::vector<std::uint32_t> bodyIndex;
+  std::vector<Vec<D>> bodyFrame;
   bool frozen(std::size_t b) const { return collider[b] == kFrozenParticle; }
+  /// Moves the collider samples with their bodies over dt.
+  void follow(std::span<const Collider<D>> colliders, double dt);
 };
 
 /// Per-sub-step scratch, recomputed from the particle set every sub-step (never permuted).
@@ -158,34 +164,23 @@ struct SphMemory {
   std::size_t total() const { return pairs + scratch + builder + boundary + warm; }
 };
 
-/// Solver state carried from one sub-step to the next (warm starts), valid while the particle
-/// layout (ParticleSet::layoutVersion) is unchanged; saved in checkpoints so a resume is exact.
+/// Solver state carried from one sub-step to the next (warm starts), one entry per particle of the
+/// layout (ParticleSet::layoutVersion) it was built for; saved in checkpoints so a resume is exact.
+/// The entries carry their particles' ids, so they follow emission and removal: a particle keeps
+/// its pressure when others are added or taken away, and a new one starts from zero.
 template <int D>
 struct SphWarmStart {
   std::uint64_t layout = ~std::uint64_t(0);
   std::vector<double> pressure;      ///< summed density-solve kappa
   std::vector<double> divergence;    ///< summed divergence-solve kappa times dt
   std::vector<Vec<D>> viscousChange; ///< v^{n+1} - v* of the last viscosity solve
+  std::vector<std::uint32_t> id;     ///< the particle of each entry (empty: not known, e.g. an old checkpoint)
+  std::uint32_t nextId = 0;          ///< the particle set's next id when the entries were laid out
   /// Follows a reorder of the particle set (new k = old order[k]) that gave it layoutVersion.
-  void permute(std::span<const std::uint32_t> order, std::uint64_t layoutBefore, std::uint64_t layoutVersion) {
-    if (layout != layoutBefore || pressure.size() != order.size()) return;
-    auto gather = [&](auto& values) {
-      auto old = values;
-      for (std::size_t k = 0; k < order.size(); ++k) values[k] = old[order[k]];
-    };
-    gather(pressure);
-    gather(divergence);
-    gather(viscousChange);
-    layout = layoutVersion;
-  }
-  /// Resets to zeros unless it was built for this layout and size.
-  void prepare(std::uint64_t layoutVersion, std::size_t n) {
-    if (layout == layoutVersion && pressure.size() == n) return;
-    layout = layoutVersion;
-    pressure.assign(n, 0.0);
-    divergence.assign(n, 0.0);
-    viscousChange.assign(n, Vec<D>{});
-  }
+  void permute(std::span<const std::uint32_t> order, std::uint64_t layoutBefore, std::uint64_t layoutVersion);
+  /// Lays the entries out for the particle set's current layout: kept by id where it changed,
+  /// zero for particles they do not hold.
+  void follow(const ParticleSet<D>& particles);
 };
 
 /// One DFSPH pressure solve: BK17 Alg. 2 (divergence-free: dt Drho/Dt) or Alg. 3 (constant density).
@@ -245,7 +240,7 @@ class SphModel {
   /// resumed run continues bit for bit. loadState changes nothing and returns false on a mismatch.
   /// saveState writes into w (a checkpoint streamed to its file: no copy of the state).
   void saveState(ByteWriter& w) const;
-  bool loadState(std::string_view bytes, std::size_t particles, std::uint64_t layoutVersion, std::size_t colliders);
+  bool loadState(std::string_view bytes, const ParticleSet<D>& particles, std::size_t colliders);
   /// 1 / (response of Weiler's Laplacian to a unit quadratic shear on the rest lattice, averaged
   /// over an axis-aligned and a diagonal shear direction); see docs/sph.md.
   double laplacianCalibration() const { return laplacianCalibration_; }

@@ -19,6 +19,16 @@ bool movesDuringRun(const Collider<D>& c) {
   return c.velocity != Vec<D>{} || !c.motion.keys.empty();
 }
 
+template <int D>
+void emptyBox(Vec<D>& lo, Vec<D>& hi) {
+  for (int k = 0; k < D; ++k) { lo[k] = 1e300; hi[k] = -1e300; }
+}
+
+template <int D>
+void growBox(Vec<D>& lo, Vec<D>& hi, const Vec<D>& a, const Vec<D>& b) {
+  for (int k = 0; k < D; ++k) { lo[k] = std::min(lo[k], a[k]); hi[k] = std::max(hi[k], b[k]); }
+}
+
 /// Where a collider can have samples: its bounding box grown by the kernel's reach; false where
 /// that is not known from its parameters (anywhere for a plane; a mesh's or heightfield's extent
 /// lies in its grid).
@@ -33,17 +43,32 @@ bool colliderReach(const Collider<D>& c, const SphSettings& s, Vec<D>& lo, Vec<D
     lo[k] = a - c.halfExtents[k] - reach;
     hi[k] = b + c.halfExtents[k] + reach;
   }
+  if (!c.motion.moved) return true;
+  // A keyframed body's parameters are its rest pose: the box of its posed corners.
+  const Vec<D> restLo = lo, restHi = hi;
+  emptyBox(lo, hi);
+  for (int corner = 0; corner < (1 << D); ++corner) {
+    Vec<D> x;
+    for (int k = 0; k < D; ++k) x[k] = (corner >> k) & 1 ? restHi[k] : restLo[k];
+    const Vec<D> posed = fromComponents<D>(c.motion.worldFromLocal(toVec3(x)));
+    growBox(lo, hi, posed, posed);
+  }
   return true;
 }
 
+/// Where x lies in a keyframed body's frame (its rest pose).
 template <int D>
-void emptyBox(Vec<D>& lo, Vec<D>& hi) {
-  for (int k = 0; k < D; ++k) { lo[k] = 1e300; hi[k] = -1e300; }
+Vec<D> bodyFrameOf(const Collider<D>& c, const Vec<D>& x) {
+  return fromComponents<D>(c.motion.localFromWorld(toVec3(x)));
 }
 
+/// A moving body sampled whole keeps its first samples, which move with it: sampled again at
+/// another pose, the lattice would cut it differently, and the fluid beside it would see its wall
+/// jump (a burst of pressure where the body runs through lava).
 template <int D>
-void growBox(Vec<D>& lo, Vec<D>& hi, const Vec<D>& a, const Vec<D>& b) {
-  for (int k = 0; k < D; ++k) { lo[k] = std::min(lo[k], a[k]); hi[k] = std::max(hi[k], b[k]); }
+bool keepsItsSamples(const Collider<D>& c, const SphSettings& s) {
+  Vec<D> lo, hi;
+  return movesDuringRun(c) && colliderReach(c, s, lo, hi);
 }
 
 /// The fluid's bounding box grown by `by` (empty without fluid: lo > hi).
@@ -269,6 +294,24 @@ void sampleBoundary(std::span<const Collider<D>> colliders, std::span<const Vec<
     }
     return;
   }
+  SphBoundary<D> kept;  // of the moving bodies that keep their samples (keepsItsSamples)
+  std::vector<std::uint8_t> keeps(colliders.size(), 0);
+  std::vector<Vec<D>> frames(boundary.x.size());  // the old samples' body frames, where known
+  std::vector<std::uint8_t> framed(boundary.x.size(), 0);
+  for (std::size_t k = 0; k < boundary.bodyIndex.size() && k < boundary.bodyFrame.size(); ++k)
+    if (boundary.bodyIndex[k] < frames.size()) {
+      frames[boundary.bodyIndex[k]] = boundary.bodyFrame[k];
+      framed[boundary.bodyIndex[k]] = 1;
+    }
+  for (std::size_t b = 0; boundary.sampled && b < boundary.x.size(); ++b) {
+    const std::uint32_t c = boundary.collider[b];
+    if (c >= colliders.size() || !keepsItsSamples(colliders[c], s)) continue;
+    keeps[c] = 1;
+    kept.x.push_back(boundary.x[b]);
+    kept.collider.push_back(c);
+    kept.depth.push_back(boundary.depth[b]);
+    kept.bodyFrame.push_back(framed[b] ? frames[b] : bodyFrameOf(colliders[c], boundary.x[b]));
+  }
   boundary = SphBoundary<D>{};
   boundary.sampled = true;
   boundary.regionGrows = !s.boundaryRegionSet;
@@ -321,7 +364,7 @@ void sampleBoundary(std::span<const Collider<D>> colliders, std::span<const Vec<
     double nearest = std::numeric_limits<double>::infinity(), depth = 0.0;
     Vec<D> sample{};
     for (std::uint32_t c = 0; c < colliders.size(); ++c) {
-      if (surfaceSampled(colliders[c])) continue;
+      if (surfaceSampled(colliders[c]) || keeps[c]) continue;
       Vec<D> y;
       const double d = colliders[c].distance(x);
       double behind = 0.0;
@@ -343,9 +386,23 @@ void sampleBoundary(std::span<const Collider<D>> colliders, std::span<const Vec<
       }
     }
     if (owner == ~std::uint32_t(0)) continue;
+    if (!colliders[owner].motion.keys.empty()) {
+      boundary.bodyIndex.push_back(std::uint32_t(boundary.x.size()));
+      boundary.bodyFrame.push_back(bodyFrameOf(colliders[owner], sample));
+    }
     boundary.x.push_back(sample);
     boundary.collider.push_back(owner);
     boundary.depth.push_back(depth);
+    boundary.areaScale.push_back(1.0);
+  }
+  for (std::size_t b = 0; b < kept.x.size(); ++b) {
+    if (!colliders[kept.collider[b]].motion.keys.empty()) {
+      boundary.bodyIndex.push_back(std::uint32_t(boundary.x.size()));
+      boundary.bodyFrame.push_back(kept.bodyFrame[b]);
+    }
+    boundary.x.push_back(kept.x[b]);
+    boundary.collider.push_back(kept.collider[b]);
+    boundary.depth.push_back(kept.depth[b]);
     boundary.areaScale.push_back(1.0);
   }
   // Surface-sampled colliders; a sample inside another collider's sampled wall is left to that one.
@@ -372,6 +429,8 @@ void sampleBoundary(std::span<const Collider<D>> colliders, std::span<const Vec<
     boundary.depth.resize(keep);
     boundary.areaScale.resize(keep);
   }
+  boundary.bodyIndex.shrink_to_fit();
+  boundary.bodyFrame.shrink_to_fit();
   // The samples last the whole run: drop push_back's slack (up to half of each array).
   boundary.x.shrink_to_fit();
   boundary.collider.shrink_to_fit();
@@ -401,6 +460,22 @@ bool boundaryCoversFluid(std::span<const Collider<D>> colliders, std::span<const
 }
 
 // Akinci 2012 eq. 4, capped (see below).
+// A keyframed body's samples are put at its pose (the step's end pose, which the collisions use
+// too); a body at a constant velocity translates its samples.
+template <int D>
+void SphBoundary<D>::follow(std::span<const Collider<D>> colliders, double dt) {
+  const bool framed = bodyIndex.size() == bodyFrame.size() && !bodyIndex.empty();
+  for (std::size_t b = 0; b < x.size(); ++b) {
+    const Collider<D>& c = colliders[collider[b]];
+    if (c.motion.keys.empty()) x[b] += c.velocity * dt;
+    else if (!framed) x[b] += c.velocityAt(x[b]) * dt;  // a checkpoint without the frames
+  }
+  for (std::size_t k = 0; framed && k < bodyIndex.size(); ++k) {
+    const std::uint32_t b = bodyIndex[k];
+    x[b] = fromComponents<D>(colliders[collider[b]].motion.worldFromLocal(toVec3(bodyFrame[k])));
+  }
+}
+
 template <int D>
 void computeBoundaryVolumes(SphBoundary<D>& boundary, const SphSettings& s, const CubicSplineKernel<D>& W) {
   PairBuilder<D> builder;
@@ -428,6 +503,8 @@ void computeBoundaryVolumes(SphBoundary<D>& boundary, const SphSettings& s, cons
                                        const SphBoundary<D>&);                                                    \
   template void computeBoundaryVolumes<D>(SphBoundary<D>&, const SphSettings&, const CubicSplineKernel<D>&);
 
+template struct SphBoundary<2>;
+template struct SphBoundary<3>;
 MOLTEN_INSTANTIATE_SPH_BOUNDARY(2)
 MOLTEN_INSTANTIATE_SPH_BOUNDARY(3)
 

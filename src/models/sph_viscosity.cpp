@@ -104,9 +104,9 @@ struct OuterSum<3> {
 /// v_b of wall particle b: SphScratch::boundaryVelocity, or where that is empty (every wall a
 /// collider at rest) its collider's velocity.
 template <int D>
-const Vec<D>& wallVelocity(const SphScratch<D>& s, const SphBoundary<D>& boundary,
+Vec<D> wallVelocity(const SphScratch<D>& s, const SphBoundary<D>& boundary,
                            std::span<const Collider<D>> colliders, std::uint32_t b) {
-  return s.boundaryVelocity.size() == boundary.x.size() ? s.boundaryVelocity[b] : colliders[boundary.collider[b]].velocity;
+  return s.boundaryVelocity.size() == boundary.x.size() ? s.boundaryVelocity[b] : colliders[boundary.collider[b]].velocityAt(boundary.x[b]);
 }
 
 /// No-slip wall velocity of Morris, Fox & Zhu 1997 (JCP 136, eq. 28-29): a wall particle at depth

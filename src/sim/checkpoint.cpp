@@ -216,9 +216,9 @@ Status Simulation<D>::loadCheckpoint(std::string_view bytes, const std::string& 
   if (!r.done()) return bad("trailing bytes");
   bool modelOk = true;
   std::visit([&](auto& m) {
-    if constexpr (requires { m.loadState(std::string_view{}, std::size_t{}, std::uint64_t{}, std::size_t{}); })
+    if constexpr (requires { m.loadState(std::string_view{}, p, std::size_t{}); })
       if (modelState)
-        modelOk = m.loadState(std::string_view(model.data(), model.size()), p.size(), p.layoutVersion(), colliders_.size());
+        modelOk = m.loadState(std::string_view(model.data(), model.size()), p, colliders_.size());
   }, model_);
   if (!modelOk) return bad("model state does not match the particles");
   // Everything parsed: commit.

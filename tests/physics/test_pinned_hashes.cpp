@@ -41,7 +41,7 @@ TEST(PinnedResults, EveryShippedModelReproducesItsStateHash) {
       {"lava_dam_break_sph.json", {"particle_spacing=0.06"}, 4, 0xfa8f00d8fca99ab2ull},  // SPH, 3D
       {"lava_release_2d.json", {}, 4, 0x0d7cd01ee9a6af1dull},  // SPH, 2D
       {"bingham_slump_2d.json", {}, 6, 0x2f5ef995c9c6061eull},  // SPH with a yield stress
-      {"volcano_lava_sph.json", {"particle_spacing=0.03"}, 30, 0xd7495caf7c186fe6ull},  // SPH + thermal + vent + DEM
+      {"volcano_lava_sph.json", {"particle_spacing=0.03"}, 30, 0xf5183f519623b739ull},  // SPH + thermal + vent + DEM
   };
   for (const Pin& pin : pins) {
     auto scene = loadScene(std::string(MOLTEN_SOURCE_DIR) + "/scenes/" + pin.scene, pin.sets);

@@ -106,6 +106,40 @@ TEST(SphSolids, FrozenParticlesAreStaticWallsWithoutACompressionStep) {
   EXPECT_LT(contact, bulk + 0.005); // and not above the hydrostatic bulk by more than half a per cent
 }
 
+// A body that runs into the crust shoves it ahead: a frozen row that a moving box sweeps into ends
+// on the box's face, never inside it (left there, it would wall the fluid in over the box's own
+// samples), while a frozen row out of its path stays where it froze.
+TEST(SphSolids, AMovingBodyShovesTheCrustAhead) {
+  const double s = 0.01;
+  Layered a(s, 30, 2, 6, 3000.0);
+  Collider<2> box;
+  box.shape = ColliderShape::Box;
+  box.point = Vec<2>{-0.05, 0.05};
+  box.halfExtents = Vec<2>{0.04, 0.1};  // from y = -0.05 (below the floor) to 0.15: through the crust
+  box.velocity = Vec<2>{0.5, 0.0};
+  a.walls.push_back(box);
+  a.walls.erase(a.walls.begin() + 1);  // no wall at x = 0: the box comes in from the left
+  const std::size_t frozenBefore = std::count_if(a.p.attribute(kState).begin(), a.p.attribute(kState).end(),
+                                                 [](float v) { return v >= 0.5f; });
+  for (int k = 0; k < 20; ++k) {  // 0.2 s: the box's front from x = -0.01 to 0.09
+    for (Collider<2>& c : a.walls) c.advance(0.01);
+    ASSERT_TRUE(a.model.step(a.p, a.walls, Vec<2>{0.0, -kGravity}, 0.01).finite);
+  }
+  const Collider<2>& moved = a.walls.back();
+  double deepest = 0.0, farthest = 0.0;
+  std::size_t frozen = 0;
+  for (std::size_t i = 0; i < a.p.size(); ++i) {
+    if (!a.frozen(i)) continue;
+    ++frozen;
+    deepest = std::min(deepest, moved.distance(a.p.positions()[i]));
+    farthest = std::max(farthest, a.p.positions()[i][0]);
+  }
+  std::printf("frozen particles after the box's sweep: deepest %.4f m inside it, farthest at x = %.3f m\n", -deepest, farthest);
+  EXPECT_EQ(frozen, frozenBefore);
+  EXPECT_GE(deepest, -0.5 * s - 1e-12);  // at most the projection's tolerance inside (left in place: 0.035 m)
+  EXPECT_NEAR(farthest, 0.295, 1e-9);    // the row's far end did not move
+}
+
 // A block slumping on a floor: frozen it stops dead, thawed it flows on.
 TEST(SphSolids, FreezingStopsAFlowAndThawingReleasesIt) {
   const double s = 0.01;

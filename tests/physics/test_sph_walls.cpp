@@ -89,19 +89,71 @@ TEST(SphWalls, CheckpointsKeepTheSampledRegion) {
   ByteWriter w;
   model.saveState(w);
   SphModel<2> resumed(st);
-  ASSERT_TRUE(resumed.loadState(w.out, p.size(), p.layoutVersion(), walls.size()));
+  ASSERT_TRUE(resumed.loadState(w.out, p, walls.size()));
   EXPECT_TRUE(resumed.boundary().regionGrows);
   EXPECT_EQ(resumed.boundary().regionLo, model.boundary().regionLo);
   EXPECT_EQ(resumed.boundary().regionHi, model.boundary().regionHi);
   EXPECT_EQ(resumed.boundary().x.size(), model.boundary().x.size());
+  // After the region: the warm starts' ids (count, ids, next id), then the keyframed bodies'
+  // sample frames (two empty arrays here).
+  const std::size_t ids = sizeof(std::uint64_t) + p.size() * sizeof(std::uint32_t) + sizeof(std::uint32_t) +
+                          2 * sizeof(std::uint64_t);
   const std::size_t region = 1 + 2 * sizeof(Vec2);  // the flag and the two corners
+  SphModel<2> withoutIds(st);
+  ASSERT_TRUE(withoutIds.loadState(std::string_view(w.out).substr(0, w.out.size() - ids), p, walls.size()));
+  EXPECT_TRUE(withoutIds.boundary().regionGrows);
   SphModel<2> older(st);
-  ASSERT_TRUE(older.loadState(std::string_view(w.out).substr(0, w.out.size() - region), p.size(), p.layoutVersion(), walls.size()));
+  ASSERT_TRUE(older.loadState(std::string_view(w.out).substr(0, w.out.size() - ids - region), p, walls.size()));
   EXPECT_FALSE(older.boundary().regionGrows);
   EXPECT_EQ(older.boundary().x.size(), model.boundary().x.size());
-  EXPECT_FALSE(older.loadState(std::string_view(w.out).substr(0, w.out.size() - 1), p.size(), p.layoutVersion(), walls.size()));
+  EXPECT_FALSE(older.loadState(std::string_view(w.out).substr(0, w.out.size() - 1), p, walls.size()));
 }
 
+
+// A moving body is sampled once, whole, and its samples move with it (rotation included): when the
+// walls are sampled again for the fluid, the body keeps the samples it had, so the fluid beside it
+// sees no jump in its wall (sampled afresh at a turned pose, the lattice cuts a box differently;
+// in the Blender playback shot that burst lava out from under a paddle at 10 m/s).
+TEST(SphWalls, AMovingBodyKeepsItsSamplesWhenTheWallsAreSampledAgain) {
+  const double s = 0.04, rho = 1000.0, dt = 0.01;
+  SphSettings st = test::sphSettings(s, rho, 1.0, 2.0);
+  SphModel<3> model(st);
+  ParticleSet<3> p;
+  test::fillBox<3>(p, Vec3{{0.0, 0.0, 0.0}}, Vec3{{0.2, 0.2, 0.12}}, s, rho);
+  std::vector<Collider<3>> colliders = {test::plane<3>(Vec3{}, Vec3{{0.0, 0.0, 1.0}}, 1.0)};
+  Collider<3> paddle;
+  paddle.shape = ColliderShape::Box;
+  paddle.point = Vec3{{0.1, 0.1, 0.3}};
+  paddle.halfExtents = Vec3{{0.13, 0.11, 0.09}};  // off the lattice
+  paddle.motion.pivot = paddle.point;
+  paddle.motion.keys = {ColliderKey{0.0, Vec3{}, Vec3{}}, ColliderKey{1.0, Vec3{{0.3, 0.0, 0.0}}, Vec3{{0.0, 0.0, 60.0}}}};
+  paddle.advance(0.0);
+  colliders.push_back(paddle);
+  const Vec3 g{{0.0, 0.0, -9.81}};
+  auto paddleSamples = [&] {
+    std::vector<Vec3> local;
+    const SphBoundary<3>& b = model.boundary();
+    for (std::size_t k = 0; k < b.x.size(); ++k)
+      if (b.collider[k] == 1) local.push_back(colliders[1].motion.localFromWorld(b.x[k]));
+    return local;
+  };
+  colliders[1].advance(dt);
+  ASSERT_TRUE(model.step(p, colliders, g, dt).finite);
+  const std::vector<Vec3> first = paddleSamples();
+  const std::size_t floorSamples = model.boundary().x.size() - first.size();
+  ASSERT_GT(first.size(), 100u);
+  for (int k = 0; k < 30; ++k) {
+    for (Vec3& x : p.positions()) x[0] += 0.02;  // the fluid walks off the sampled floor
+    colliders[1].advance(dt);
+    ASSERT_TRUE(model.step(p, colliders, g, dt).finite);
+  }
+  EXPECT_GT(model.boundary().x.size() - first.size(), floorSamples) << "the floor was not sampled again";
+  const std::vector<Vec3> last = paddleSamples();  // after 0.31 s: turned 18.6 degrees, moved 0.09 m
+  ASSERT_EQ(last.size(), first.size());
+  double drift = 0.0;
+  for (std::size_t k = 0; k < first.size(); ++k) drift = std::max(drift, norm(last[k] - first[k]));
+  EXPECT_LT(drift, 1e-9);  // put at the body's pose: no drift (moved by velocityAt: 1.1 mm here)
+}
 
 /// The volcano shot (a vent on a DEM, SPH + thermal + yield) at s = 0.03 for `frames` frames,
 /// with the scene's own walls region or, region = false, the walls following the lava. The x

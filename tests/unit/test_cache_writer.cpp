@@ -176,6 +176,26 @@ TEST(CheckpointEvery, AnInterruptCheckpointsTheLastFrameAndResumesBitExact) {
     EXPECT_EQ(bytes(stopped / frameFileName(f)), bytes(straight / frameFileName(f))) << "frame " << f;
 }
 
+// An SPH run whose domain removes particles in the last step of a frame: its warm starts are laid
+// out for the particles before the removal, and carry their ids, so its checkpoint loads and the
+// resumed frames are the straight run's bytes (the checkpoint was refused before: "model state
+// does not match the particles").
+TEST(CheckpointEvery, AnSphRunThatRemovesParticlesResumesBitExact) {
+  TempDir tmp;
+  auto scene = loadScene(std::string(MOLTEN_SOURCE_DIR) + "/scenes/lava_release_2d.json",
+                         {"domain.min=[-1,-1]", "domain.max=[0.26,1]", "time.substeps=3"});
+  ASSERT_TRUE(scene.ok()) << scene.error().message;
+  const fs::path straight = tmp.path / "straight", resumed = tmp.path / "resumed";
+  ASSERT_TRUE(run(scene.value(), {straight, 12, 1}).ok());
+  const nlohmann::json manifest = readJsonFile((straight / "manifest.json").string());
+  ASSERT_GT(manifest["frames"][7]["removed"].get<int>(), 0);  // frame 8 removes particles
+  ASSERT_TRUE(run(scene.value(), {resumed, 8, 1}).ok());
+  auto s = run(scene.value(), {resumed, 12, 1, true});
+  ASSERT_TRUE(s.ok()) << s.error().message;
+  for (int f = 9; f <= 12; ++f)
+    EXPECT_EQ(bytes(resumed / frameFileName(f)), bytes(straight / frameFileName(f))) << "frame " << f;
+}
+
 TEST(CheckpointEvery, AFailedFrameWriteStopsTheRunKeepingEveryFrameWritten) {
   TempDir tmp;
   const Scene scene = goo();

@@ -88,6 +88,94 @@ TEST(SphPressure, GaussSeidelForgetsAnExcessiveWarmStart) {
   EXPECT_EQ(lastSweeps, 2);
 }
 
+// The warm starts follow the particles by id: an emission keeps every particle's entries and gives
+// the new ones zeros, a removal drops the removed ones' entries, and a reorder the warm start was
+// not told about is mapped by id too.
+TEST(SphWarmStart, FollowsEmissionRemovalAndReordersById) {
+  ParticleSet<3> p;
+  for (int k = 0; k < 6; ++k) p.add(Vec3{{0.1 * k, 0.0, 0.0}}, Vec3{}, 1.0);
+  SphWarmStart<3> warm;
+  warm.follow(p);
+  ASSERT_EQ(warm.pressure.size(), 6u);
+  const auto set = [&] {
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const double id = p.ids()[i];
+      warm.pressure[i] = 10.0 + id;
+      warm.divergence[i] = 20.0 + id;
+      warm.viscousChange[i] = Vec3{{id, 0.0, 0.0}};
+    }
+  };
+  const auto expectById = [&](std::uint32_t fresh, const char* what) {
+    ASSERT_EQ(warm.pressure.size(), p.size()) << what;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      const std::uint32_t id = p.ids()[i];
+      const bool kept = id < fresh;
+      EXPECT_EQ(warm.pressure[i], kept ? 10.0 + id : 0.0) << what << ", id " << id;
+      EXPECT_EQ(warm.divergence[i], kept ? 20.0 + id : 0.0) << what << ", id " << id;
+      EXPECT_EQ(warm.viscousChange[i][0], kept ? double(id) : 0.0) << what << ", id " << id;
+    }
+  };
+  set();
+  p.add(Vec3{{1.0, 0.0, 0.0}}, Vec3{}, 1.0);  // ids 6 and 7: emitted
+  p.add(Vec3{{1.1, 0.0, 0.0}}, Vec3{}, 1.0);
+  warm.follow(p);
+  expectById(6, "after an emission");
+  set();
+  std::vector<std::uint8_t> out(p.size(), 0);
+  out[1] = out[4] = 1;
+  p.removeIf(out);
+  warm.follow(p);
+  expectById(8, "after a removal");
+  std::vector<std::uint32_t> reversed(p.size());
+  std::iota(reversed.rbegin(), reversed.rend(), 0u);
+  p.permute(reversed);  // not passed to warm.permute
+  p.add(Vec3{{2.0, 0.0, 0.0}}, Vec3{}, 1.0);
+  warm.follow(p);
+  expectById(8, "after a reorder and an emission");
+  std::vector<std::uint32_t> swapped(p.size());
+  std::iota(swapped.begin(), swapped.end(), 0u);
+  std::swap(swapped[0], swapped[1]);
+  const std::uint64_t before = p.layoutVersion();
+  p.permute(swapped);
+  warm.permute(swapped, before, p.layoutVersion());  // the spatial sort's path
+  EXPECT_EQ(warm.layout, p.layoutVersion());
+  expectById(8, "after a followed reorder");
+}
+
+// A resting block keeps its pressure while particles are emitted far from it: each sub-step after an
+// emission needs the sweeps of one without it, and the block stays as incompressible. With the warm
+// starts dropped on every emission (as they were), the pressure restarts from zero each time.
+TEST(SphWarmStart, EmissionKeepsTheRestingPressure) {
+  const double s = 0.05;
+  SphSettings st = test::sphSettings(s, 1000.0, 10.0, 2.0);
+  st.densityTolerance = 1e-5;
+  ParticleSet<3> p;
+  test::fillBox<3>(p, Vec3{}, Vec3{{0.4, 0.4, 0.8}}, s, 1000.0);
+  const std::vector<Collider<3>> floor = {test::plane<3>(Vec3{}, Vec3{{0.0, 0.0, 1.0}}, 1.0)};
+  const Vec3 g{{0.0, 0.0, -9.81}};
+  const double dt = 0.005;
+  SphModel<3> model(st);
+  for (int k = 0; k < 60; ++k) ASSERT_TRUE(model.step(p, floor, g, dt).finite);
+  struct Chain { SphModel<3> model; ParticleSet<3> p; int sweeps = 0; double worst = 0.0; };
+  Chain still{model, p}, emitting{model, p}, dropped{model, p};
+  for (int k = 0; k < 10; ++k) {
+    for (Chain* c : {&emitting, &dropped}) c->p.add(Vec3{{3.0 + k, 3.0, 3.0}}, Vec3{}, p.masses()[0]);  // far off
+    dropped.model = SphModel<3>(st);  // the model's state as the old reset left it (its walls sampled again)
+    for (Chain* c : {&still, &emitting, &dropped}) {
+      const StepReport r = c->model.step(c->p, floor, g, dt);
+      ASSERT_TRUE(r.finite);
+      c->sweeps += r.pressureIterations;
+      c->worst = std::max(c->worst, r.maxDensityError);
+    }
+  }
+  std::printf("density sweeps over 10 steps: %d at rest, %d emitting, %d with the warm starts dropped; "
+              "worst compression %.3g %%, %.3g %%, %.3g %%\n",
+              still.sweeps, emitting.sweeps, dropped.sweeps, 100 * still.worst, 100 * emitting.worst, 100 * dropped.worst);
+  EXPECT_LE(emitting.sweeps, still.sweeps + 2);
+  EXPECT_LE(emitting.worst, 1.05 * still.worst);
+  EXPECT_GE(dropped.sweeps, emitting.sweeps + 3);
+}
+
 // The AVX pair build (four candidates a vector, no FMA) gives the scalar build's bits: every
 // gradW_ij and the summed densities, on a jittered block (off the lattice) over a wall.
 TEST(SphPairs, AvxBuildHasTheBaselineBits) {
