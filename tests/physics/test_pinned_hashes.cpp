@@ -35,13 +35,13 @@ TEST(PinnedResults, EveryShippedModelReproducesItsStateHash) {
   const std::vector<Pin> pins = {
       {"goo_dam_break.json", {}, 10, 0x0966c9e7e54f3f85ull},  // Clavet
       {"lava_blob_incline.json", {}, 10, 0x29d2d0918349b865ull},  // Clavet with springs
-      {"seed_lava.json", {}, 10, 0xdc292f8541b1965cull},  // the seed field
+      {"seed_lava.json", {}, 10, 0x6524fc5b00dd1e46ull},  // the seed field
       {"lava_cooling.json", {}, 10, 0xc72b863c46e1972full},  // Clavet + thermal, 2D
-      {"lava_flow.json", {}, 20, 0x77235ea5ee9a53c2ull},  // the main job
+      {"lava_flow.json", {}, 20, 0x9706568547d1c6bdull},  // the main job
       {"lava_dam_break_sph.json", {"particle_spacing=0.06"}, 4, 0xfa8f00d8fca99ab2ull},  // SPH, 3D
       {"lava_release_2d.json", {}, 4, 0x0d7cd01ee9a6af1dull},  // SPH, 2D
       {"bingham_slump_2d.json", {}, 6, 0x2f5ef995c9c6061eull},  // SPH with a yield stress
-      {"volcano_lava_sph.json", {"particle_spacing=0.03"}, 30, 0xf5183f519623b739ull},  // SPH + thermal + vent + DEM
+      {"volcano_lava_sph.json", {"particle_spacing=0.03"}, 30, 0x3f32cb3b83f3c345ull},  // SPH + thermal + vent + DEM
   };
   for (const Pin& pin : pins) {
     auto scene = loadScene(std::string(MOLTEN_SOURCE_DIR) + "/scenes/" + pin.scene, pin.sets);

@@ -262,5 +262,39 @@ TEST(Nozzle, SeveralLayersPerStepKeepTheRateAndTheSpacing) {
   EXPECT_LT(worst, 0.2 * e.spacing);
 }
 
+// A layer due every 2.5 steps (1 m/s through 1 cm layers, 4 ms steps) goes out behind the
+// opening by as much as it fell due late in its step, so consecutive layers stay one spacing apart.
+// Put at the opening, they left whole steps apart: 0.8 and 1.2 spacings.
+TEST(Nozzle, LayersDueBetweenStepsStayOneSpacingApart) {
+  EmitterDesc e;
+  e.kind = EmitterKind::Nozzle;
+  e.center = {0.0, 0.0, 1.0};
+  e.direction = {0.0, 0.0, -1.0};
+  e.radius = 0.05;
+  e.spacing = 0.01;
+  e.speed = 1.0;
+  const std::size_t layer = Emitter<3>(e, 1000.0).layerSize();
+  e.flowRate = double(layer) * e.spacing * e.spacing * e.speed;  // one layer per spacing travelled
+  Emitter<3> nozzle(e, 1000.0);
+  ParticleSet<3> p;
+  const double dt = 0.004;
+  for (int k = 0; k < 100; ++k) {
+    nozzle.emit(p, k * dt, dt);
+    for (std::size_t i = 0; i < p.size(); ++i) p.positions()[i] += p.velocities()[i] * dt;
+  }
+  // Each layer's mean height (its particles are added together; the 5 % jitter averages out).
+  std::vector<double> mean;
+  for (std::size_t from = 0; from + layer <= p.size(); from += layer) {
+    double z = 0.0;
+    for (std::size_t i = from; i < from + layer; ++i) z += p.positions()[i][2];
+    mean.push_back(z / double(layer));
+  }
+  ASSERT_GE(mean.size(), 30u);
+  double worst = 0.0;
+  for (std::size_t k = 1; k < mean.size(); ++k) worst = std::max(worst, std::abs(mean[k] - mean[k - 1] - e.spacing));
+  std::printf("nozzle: %zu layers of %zu, largest deviation from one spacing %.5f m\n", mean.size(), layer, worst);
+  EXPECT_LT(worst, 0.02 * e.spacing);
+}
+
 }  // namespace
 }  // namespace molten
