@@ -230,7 +230,8 @@ namespace {
 
 // A nozzle asked for more than one layer per step (1 m/s through 1 cm layers, 1/24 s steps: 4.2
 // layers a step) must still emit its flow rate, the layers one spacing apart along the jet.
-TEST(Nozzle, SeveralLayersPerStepKeepTheRateAndTheSpacing) {
+/// A downward jet at 1 m/s through a 5 cm nozzle at z = 1 m, 1 cm spacing (no flow rate set).
+EmitterDesc jet() {
   EmitterDesc e;
   e.kind = EmitterKind::Nozzle;
   e.center = {0.0, 0.0, 1.0};
@@ -238,6 +239,11 @@ TEST(Nozzle, SeveralLayersPerStepKeepTheRateAndTheSpacing) {
   e.radius = 0.05;
   e.spacing = 0.01;
   e.speed = 1.0;
+  return e;
+}
+
+TEST(Nozzle, SeveralLayersPerStepKeepTheRateAndTheSpacing) {
+  EmitterDesc e = jet();
   e.flowRate = M_PI * 0.05 * 0.05 * 1.0;  // the disc at the exit speed: m^3/s
   Emitter<3> nozzle(e, 1000.0);
   ParticleSet<3> p;
@@ -266,13 +272,7 @@ TEST(Nozzle, SeveralLayersPerStepKeepTheRateAndTheSpacing) {
 // opening by as much as it fell due late in its step, so consecutive layers stay one spacing apart.
 // Put at the opening, they left whole steps apart: 0.8 and 1.2 spacings.
 TEST(Nozzle, LayersDueBetweenStepsStayOneSpacingApart) {
-  EmitterDesc e;
-  e.kind = EmitterKind::Nozzle;
-  e.center = {0.0, 0.0, 1.0};
-  e.direction = {0.0, 0.0, -1.0};
-  e.radius = 0.05;
-  e.spacing = 0.01;
-  e.speed = 1.0;
+  EmitterDesc e = jet();
   const std::size_t layer = Emitter<3>(e, 1000.0).layerSize();
   e.flowRate = double(layer) * e.spacing * e.spacing * e.speed;  // one layer per spacing travelled
   Emitter<3> nozzle(e, 1000.0);
