@@ -14,6 +14,20 @@
 namespace molten {
 namespace {
 
+/// pushOut against the body where it was `lag` seconds before its present pose (a sub-step ends
+/// that long before the step, whose end pose the body holds): the point is moved along with the
+/// body instead (exact for a translation, first order in a turn).
+template <int D>
+std::optional<Vec<D>> pushOutAt(const Collider<D>& c, Vec<D>& x, double tolerance, double lag) {
+  if (lag <= 0.0 || (c.velocity == Vec<D>{} && (c.motion.keys.empty() || c.angularVelocity == Vec3{})))
+    return pushOut(c, x, 0.0, tolerance);
+  const Vec<D> shift = c.velocityAt(x) * lag;
+  Vec<D> y = x + shift;
+  const std::optional<Vec<D>> N = pushOut(c, y, 0.0, tolerance);
+  if (N) x = y - shift;
+  return N;
+}
+
 /// Keeps particles from leaking through a collider (a safety net behind the boundary particles,
 /// which do the physics): a particle more than `tolerance` behind a surface is put back onto it
 /// and its approaching normal velocity removed. Shallower crossings are left to the boundary
@@ -21,11 +35,11 @@ namespace {
 /// wall layer, where the boundary pressure then compresses them.
 template <int D>
 void projectOutOfColliders(std::span<Vec<D>> x, std::span<Vec<D>> v, std::span<const Collider<D>> colliders,
-                           double tolerance) {
+                           double tolerance, double lag) {
   if (colliders.empty()) return;
   parallelFor(0, x.size(), [&](std::size_t i) {
     for (const Collider<D>& c : colliders) {
-      const std::optional<Vec<D>> N = pushOut(c, x[i], 0.0, tolerance);
+      const std::optional<Vec<D>> N = pushOutAt(c, x[i], tolerance, lag);
       if (!N) continue;
       const double vn = dot(v[i] - c.velocityAt(x[i]), *N);
       if (vn < 0.0) v[i] -= *N * vn;
@@ -70,8 +84,16 @@ SphModel<D>::SphModel(const SphSettings& settings)
 // CFL condition (BK17 Sec. 6): dt <= cfl spacing / v_max, with v_max including what gravity adds
 // over the step; split the remaining frame time evenly. The viscosity never enters.
 template <int D>
-double SphModel<D>::cflTimeStep(const ParticleSet<D>& p, const Vec<D>& g, double remaining) const {
-  const double vmax = std::sqrt(maxSpeedSquared<D>(p.velocities(), p.positions()));
+double SphModel<D>::cflTimeStep(const ParticleSet<D>& p, std::span<const Collider<D>> colliders, const Vec<D>& g,
+                                double remaining) const {
+  double vmax = std::sqrt(maxSpeedSquared<D>(p.velocities(), p.positions()));
+  // A moving body may not sweep more of a spacing into the fluid in a sub-step than the fluid moves:
+  // its translation, and each of its samples' speeds (turning bodies) once it has them.
+  for (const Collider<D>& c : colliders) vmax = std::max(vmax, norm(c.velocity));
+  for (std::size_t b = 0; b < boundary_.x.size(); ++b) {
+    const Collider<D>& c = colliders[boundary_.collider[b]];
+    if (c.velocity != Vec<D>{} || !c.motion.keys.empty()) vmax = std::max(vmax, norm(c.velocityAt(boundary_.x[b])));
+  }
   const double cap = std::min(remaining, settings_.maxTimeStep);
   const double speed = vmax + norm(g) * cap;
   double dt = speed > 0.0 ? std::min(cap, settings_.cflNumber * settings_.particleSpacing / speed) : cap;
@@ -136,6 +158,7 @@ void SphModel<D>::subStep(ParticleSet<D>& p, std::size_t molten, std::span<const
                           const Vec<D>& g, double dt, StepReport& report) {
   const auto v = p.velocities().first(molten);
   sampleWallsAhead(p, colliders);
+  boundary_.follow(colliders, bodyLag_);  // moving bodies' samples where the bodies are at this sub-step's end
   const SphBoundary<D>& walls = densitiesAndFactors(p, molten, colliders, report);
   chooseSolver();
   warm_.follow(p);
@@ -239,7 +262,7 @@ void SphModel<D>::advect(ParticleSet<D>& p, std::size_t molten, std::span<const 
     x[i] += v[i] * dt;
     box.wrap(x[i]);
   }, 4096);
-  projectOutOfColliders<D>(x.first(molten), v.first(molten), colliders, 0.5 * settings_.particleSpacing);
+  projectOutOfColliders<D>(x.first(molten), v.first(molten), colliders, 0.5 * settings_.particleSpacing, bodyLag_);
   for (std::size_t i = molten; i < p.size(); ++i) x[i] += v[i] * dt;  // inlets move; solids are at rest
   // A body that runs into frozen lava shoves it ahead (crust pushed by a paddle): a solid left
   // inside would wall the fluid in a second time, over the body's own samples.
@@ -248,8 +271,8 @@ void SphModel<D>::advect(ParticleSet<D>& p, std::size_t molten, std::span<const 
     for (std::size_t i = molten; i < p.size(); ++i)
       if (state[i] >= 0.5f)
         for (const Collider<D>& c : colliders)
-          if (c.velocity != Vec<D>{} || !c.motion.keys.empty()) pushOut(c, x[i], 0.0, 0.5 * settings_.particleSpacing);
-  boundary_.follow(colliders, dt);
+          if (c.velocity != Vec<D>{} || !c.motion.keys.empty()) pushOutAt(c, x[i], 0.5 * settings_.particleSpacing, bodyLag_);
+  boundary_.moveWithoutFrames(colliders, dt);
 }
 
 template <int D>
@@ -309,7 +332,8 @@ StepReport SphModel<D>::step(ParticleSet<D>& particles, std::span<const Collider
   double done = 0.0;
   report.dt = std::numeric_limits<double>::infinity();
   while (done < dt * (1.0 - 1e-12) && molten > 0) {
-    const double subDt = cflTimeStep(particles, gravity, dt - done);
+    const double subDt = cflTimeStep(particles, colliders, gravity, dt - done);
+    bodyLag_ = std::max(0.0, dt - done - subDt);
     subStep(particles, molten, colliders, gravity, subDt, report);
     done += subDt;
     report.dt = std::min(report.dt, subDt);

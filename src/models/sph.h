@@ -109,13 +109,16 @@ struct SphBoundary {
   Vec<D> regionLo{}, regionHi{};     ///< the lattice region sampled (sampleBoundary)
   bool regionGrows = false;          ///< the region follows the fluid (boundaryCoversFluid); false: the scene's
                                      ///< boundary_min/max, or a checkpoint of before the region was kept
-  /// Samples of keyframed bodies by index, and where each lies in its body's frame: they are put at
+  /// Samples of moving bodies by index, and where each lies in its body's frame: they are put at
   /// the body's pose every sub-step, so they never drift off it (empty: none, or an older checkpoint).
   std::vector<std::uint32_t> bodyIndex;
   std::vector<Vec<D>> bodyFrame;
   bool frozen(std::size_t b) const { return collider[b] == kFrozenParticle; }
-  /// Moves the collider samples with their bodies over dt.
-  void follow(std::span<const Collider<D>> colliders, double dt);
+  /// Puts the moving bodies' samples where their bodies were `lag` seconds before their present
+  /// poses; false without body frames.
+  bool follow(std::span<const Collider<D>> colliders, double lag);
+  /// A checkpoint's samples without body frames: moved by their bodies' velocities over dt.
+  void moveWithoutFrames(std::span<const Collider<D>> colliders, double dt);
 };
 
 /// Per-sub-step scratch, recomputed from the particle set every sub-step (never permuted).
@@ -247,7 +250,8 @@ class SphModel {
   SphMemory memory() const;
 
  private:
-  double cflTimeStep(const ParticleSet<D>& particles, const Vec<D>& gravity, double remaining) const;
+  double cflTimeStep(const ParticleSet<D>& particles, std::span<const Collider<D>> colliders, const Vec<D>& gravity,
+                     double remaining) const;
   void recordDensityError(StepReport& report) const;
   /// The divergence or density solve with this sub-step's pressure solver.
   SolveResult pressureSolve(const PressureSolve& solve, std::span<Vec<D>> v);
@@ -282,6 +286,7 @@ class SphModel {
   PairBuilder<D> builder_;
   SphScratch<D> scratch_;
   SphWarmStart<D> warm_;
+  double bodyLag_ = 0.0;  ///< s from the present sub-step's end to the step's end (the bodies' poses)
 };
 
 // Sub-steps (free functions, exposed for tests and other compositions).

@@ -56,10 +56,19 @@ bool colliderReach(const Collider<D>& c, const SphSettings& s, Vec<D>& lo, Vec<D
   return true;
 }
 
-/// Where x lies in a keyframed body's frame (its rest pose).
+/// Where x lies in a moving body's frame: its rest pose (keyframed), or its offset from the
+/// body's point (a constant velocity).
 template <int D>
 Vec<D> bodyFrameOf(const Collider<D>& c, const Vec<D>& x) {
+  if (c.motion.keys.empty()) return x - c.point;
   return fromComponents<D>(c.motion.localFromWorld(toVec3(x)));
+}
+
+/// The inverse of bodyFrameOf at the body's present pose.
+template <int D>
+Vec<D> worldOf(const Collider<D>& c, const Vec<D>& frame) {
+  if (c.motion.keys.empty()) return c.point + frame;
+  return fromComponents<D>(c.motion.worldFromLocal(toVec3(frame)));
 }
 
 /// A moving body sampled whole keeps its first samples, which move with it: sampled again at
@@ -386,7 +395,7 @@ void sampleBoundary(std::span<const Collider<D>> colliders, std::span<const Vec<
       }
     }
     if (owner == ~std::uint32_t(0)) continue;
-    if (!colliders[owner].motion.keys.empty()) {
+    if (movesDuringRun(colliders[owner])) {
       boundary.bodyIndex.push_back(std::uint32_t(boundary.x.size()));
       boundary.bodyFrame.push_back(bodyFrameOf(colliders[owner], sample));
     }
@@ -396,10 +405,8 @@ void sampleBoundary(std::span<const Collider<D>> colliders, std::span<const Vec<
     boundary.areaScale.push_back(1.0);
   }
   for (std::size_t b = 0; b < kept.x.size(); ++b) {
-    if (!colliders[kept.collider[b]].motion.keys.empty()) {
-      boundary.bodyIndex.push_back(std::uint32_t(boundary.x.size()));
-      boundary.bodyFrame.push_back(kept.bodyFrame[b]);
-    }
+    boundary.bodyIndex.push_back(std::uint32_t(boundary.x.size()));  // kept samples are of moving bodies
+    boundary.bodyFrame.push_back(kept.bodyFrame[b]);
     boundary.x.push_back(kept.x[b]);
     boundary.collider.push_back(kept.collider[b]);
     boundary.depth.push_back(kept.depth[b]);
@@ -460,20 +467,27 @@ bool boundaryCoversFluid(std::span<const Collider<D>> colliders, std::span<const
 }
 
 // Akinci 2012 eq. 4, capped (see below).
-// A keyframed body's samples are put at its pose (the step's end pose, which the collisions use
-// too); a body at a constant velocity translates its samples.
+// A moving body's samples are put, at the start of every sub-step, where the body is at that
+// sub-step's end: its pose (the step's end) less its motion over the rest of the step, so they
+// move on smoothly within a step and never drift off the body. Moved by v dt after each sub-step
+// instead, they ran up to a step ahead of the body (a box pushing lava at 0.5 m/s in 0.04 s steps
+// threw particles out at 1.4 km/s); put at the step's end pose, they jumped at every step.
 template <int D>
-void SphBoundary<D>::follow(std::span<const Collider<D>> colliders, double dt) {
-  const bool framed = bodyIndex.size() == bodyFrame.size() && !bodyIndex.empty();
-  for (std::size_t b = 0; b < x.size(); ++b) {
-    const Collider<D>& c = colliders[collider[b]];
-    if (c.motion.keys.empty()) x[b] += c.velocity * dt;
-    else if (!framed) x[b] += c.velocityAt(x[b]) * dt;  // a checkpoint without the frames
+bool SphBoundary<D>::follow(std::span<const Collider<D>> colliders, double lag) {
+  if (bodyIndex.size() != bodyFrame.size() || bodyIndex.empty()) return false;
+  for (std::size_t k = 0; k < bodyIndex.size(); ++k) {
+    const Collider<D>& c = colliders[collider[bodyIndex[k]]];
+    const Vec<D> at = worldOf(c, bodyFrame[k]);
+    x[bodyIndex[k]] = at - c.velocityAt(at) * lag;
   }
-  for (std::size_t k = 0; framed && k < bodyIndex.size(); ++k) {
-    const std::uint32_t b = bodyIndex[k];
-    x[b] = fromComponents<D>(colliders[collider[b]].motion.worldFromLocal(toVec3(bodyFrame[k])));
-  }
+  return true;
+}
+
+template <int D>
+void SphBoundary<D>::moveWithoutFrames(std::span<const Collider<D>> colliders, double dt) {
+  if (!bodyIndex.empty()) return;
+  for (std::size_t b = 0; b < x.size(); ++b)
+    if (movesDuringRun(colliders[collider[b]])) x[b] += colliders[collider[b]].velocityAt(x[b]) * dt;
 }
 
 template <int D>

@@ -155,6 +155,40 @@ TEST(SphWalls, AMovingBodyKeepsItsSamplesWhenTheWallsAreSampledAgain) {
   EXPECT_LT(drift, 1e-9);  // put at the body's pose: no drift (moved by velocityAt: 1.1 mm here)
 }
 
+// A box driven into lava at 2 m/s (0.04 s steps, so each step holds several sub-steps): the lava
+// ahead moves at about the box's speed and is not squeezed. The box's walls sit where the box is
+// at each sub-step's end and the step size follows the box's speed; with the walls moved by v dt
+// per sub-step (up to a step ahead of the box) and a step size from the fluid alone, the same
+// push at 0.5 m/s threw particles out at 1.4 km/s, and at 1 m/s the viscosity solve diverged.
+TEST(SphWalls, ABoxDrivenIntoLavaPushesItWithoutABurst) {
+  const nlohmann::json scene = nlohmann::json::parse(R"({
+    "name": "push", "dimension": 2, "time": {"fps": 25, "frames": 5, "substeps": 1},
+    "gravity": [0, -9.81], "particle_spacing": 0.01, "density": 2700,
+    "model": {"type": "sph", "viscosity": 1000, "max_time_step": 0.01},
+    "emitters": [{"name": "block", "type": "box", "min": [0.0, 0.0], "max": [0.4, 0.1]}],
+    "colliders": [
+      {"name": "floor", "type": "plane", "point": [0, 0], "normal": [0, 1], "friction": 1},
+      {"name": "paddle", "type": "box", "center": [-0.06, 0.1], "size": [0.1, 0.3], "velocity": [2.0, 0.0], "friction": 0.5}],
+    "output": {"directory": "unused"}})");
+  const Result<Scene> parsed = parseScene(scene, "push.json");
+  ASSERT_TRUE(parsed.ok()) << parsed.error().message;
+  Simulation<2> sim(parsed.value());
+  double fastest = 0.0, squeezed = 0.0;
+  for (int f = 0; f < 5; ++f) {
+    const FrameReport r = sim.advanceFrame();
+    ASSERT_TRUE(r.finite) << (r.failure ? r.failure : "");
+    fastest = std::max(fastest, r.maxSpeed);
+    squeezed = std::max(squeezed, r.maxDensityError);
+  }
+  double ahead = 0.0;  // the box's front is at 0.39 m after 0.2 s
+  for (const Vec<2>& x : sim.particles().positions()) ahead = std::max(ahead, x[0]);
+  std::printf("box at 2 m/s into lava: max speed %.2f m/s, worst compression %.1f %%, lava front %.3f m\n", fastest,
+              100.0 * squeezed, ahead);
+  EXPECT_LT(fastest, 1.5 * 2.0);
+  EXPECT_LT(squeezed, 0.10);
+  EXPECT_GT(ahead, 0.40);  // pushed on
+}
+
 /// The volcano shot (a vent on a DEM, SPH + thermal + yield) at s = 0.03 for `frames` frames,
 /// with the scene's own walls region or, region = false, the walls following the lava. The x
 /// extent of the lava at its first frame with particles and at the end.
