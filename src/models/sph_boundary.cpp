@@ -466,12 +466,9 @@ bool boundaryCoversFluid(std::span<const Collider<D>> colliders, std::span<const
   return true;
 }
 
-// Akinci 2012 eq. 4, capped (see below).
 // A moving body's samples are put, at the start of every sub-step, where the body is at that
 // sub-step's end: its pose (the step's end) less its motion over the rest of the step, so they
-// move on smoothly within a step and never drift off the body. Moved by v dt after each sub-step
-// instead, they ran up to a step ahead of the body (a box pushing lava at 0.5 m/s in 0.04 s steps
-// threw particles out at 1.4 km/s); put at the step's end pose, they jumped at every step.
+// move on smoothly within a step and never drift off the body (docs/sph.md, walls).
 template <int D>
 bool SphBoundary<D>::follow(std::span<const Collider<D>> colliders, double lag) {
   if (bodyIndex.size() != bodyFrame.size() || bodyIndex.empty()) return false;
@@ -490,6 +487,7 @@ void SphBoundary<D>::moveWithoutFrames(std::span<const Collider<D>> colliders, d
     if (movesDuringRun(colliders[collider[b]])) x[b] += colliders[collider[b]].velocityAt(x[b]) * dt;
 }
 
+// Akinci 2012 eq. 4, capped (see below).
 template <int D>
 void computeBoundaryVolumes(SphBoundary<D>& boundary, const SphSettings& s, const CubicSplineKernel<D>& W) {
   PairBuilder<D> builder;

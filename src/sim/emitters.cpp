@@ -256,9 +256,8 @@ std::size_t Emitter<D>::emit(ParticleSet<D>& particles, double time, double dt, 
   const int layers = int(std::floor(owed_ / layer + 1e-9));
   // The newest layer fell due part-way through the step, when the owed count reached layers *
   // layer: it goes out that far behind the opening (at most a spacing), so that the step's motion
-  // brings it where it would be had it left then. Put at the opening, a layer left the one before
-  // at whole steps apart, as close as the occupancy's 0.6 spacings: 20-27 % compression at the
-  // volcano's vent.
+  // brings it where it would be had it left then, and layers leave one spacing apart (put at the
+  // opening, they left whole steps apart, as close as the occupancy's 0.6 spacings).
   const double speed = vent ? ventSpeed(desc_, D, mid) : desc_.speed;
   const double late = due > 0.0 ? std::clamp((double(layers) * layer - owedBefore) / due, 0.0, 1.0) * active : 0.0;
   const double behind = std::min(speed * late, desc_.spacing);
