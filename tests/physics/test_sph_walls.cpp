@@ -94,7 +94,7 @@ TEST(SphWalls, CheckpointsKeepTheSampledRegion) {
   EXPECT_EQ(resumed.boundary().regionLo, model.boundary().regionLo);
   EXPECT_EQ(resumed.boundary().regionHi, model.boundary().regionHi);
   EXPECT_EQ(resumed.boundary().x.size(), model.boundary().x.size());
-  // After the region: the warm starts' ids (count, ids, next id), then the keyframed bodies'
+  // After the region: the warm starts' ids (count, ids, next id), then the moving bodies'
   // sample frames (two empty arrays here).
   const std::size_t ids = sizeof(std::uint64_t) + p.size() * sizeof(std::uint32_t) + sizeof(std::uint32_t) +
                           2 * sizeof(std::uint64_t);

@@ -142,10 +142,11 @@ TEST(SphWarmStart, FollowsEmissionRemovalAndReordersById) {
   expectById(8, "after a followed reorder");
 }
 
-// A resting block keeps its pressure while particles are emitted far from it: each sub-step after an
-// emission needs the sweeps of one without it, and the block stays as incompressible. With the warm
-// starts dropped on every emission (as they were), the pressure restarts from zero each time.
-TEST(SphWarmStart, EmissionKeepsTheRestingPressure) {
+// A block on a floor (settled for 0.3 s, slumping slowly) keeps its pressure while particles are
+// emitted far from it: its sub-steps need the sweeps of those without the emission, and it stays as
+// incompressible. With the warm starts dropped on every emission (as they were), the pressure
+// restarts from zero each time.
+TEST(SphWarmStart, EmissionKeepsTheBlocksPressure) {
   const double s = 0.05;
   SphSettings st = test::sphSettings(s, 1000.0, 10.0, 2.0);
   st.densityTolerance = 1e-5;
