@@ -52,6 +52,10 @@ struct Collider {
   Vec<D> outwardNormal(const Vec<D>& x) const;
   /// Velocity of the body's material point at x (translation plus rotation about the pivot), m/s.
   Vec<D> velocityAt(const Vec<D>& x) const;
+  /// The body moves during the run: a constant velocity or keyframes.
+  bool movesDuringRun() const { return velocity != Vec<D>{} || !motion.keys.empty(); }
+  /// The body neither moves nor turns over the present step.
+  bool stillNow() const { return velocity == Vec<D>{} && (motion.keys.empty() || angularVelocity == Vec3{}); }
   /// Moves the shape by dt: to its keyframed pose at the new time (setting velocity and
   /// angularVelocity from the change over dt), else rigidly at its constant velocity.
   void advance(double dt);

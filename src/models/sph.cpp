@@ -19,7 +19,7 @@ namespace {
 /// body instead (exact for a translation, first order in a turn).
 template <int D>
 std::optional<Vec<D>> pushOutAt(const Collider<D>& c, Vec<D>& x, double tolerance, double lag) {
-  if (lag <= 0.0 || (c.velocity == Vec<D>{} && (c.motion.keys.empty() || c.angularVelocity == Vec3{})))
+  if (lag <= 0.0 || c.stillNow())
     return pushOut(c, x, 0.0, tolerance);
   const Vec<D> shift = c.velocityAt(x) * lag;
   Vec<D> y = x + shift;
@@ -90,10 +90,8 @@ double SphModel<D>::cflTimeStep(const ParticleSet<D>& p, std::span<const Collide
   // A moving body may not sweep more of a spacing into the fluid in a sub-step than the fluid moves:
   // its translation, and each of its samples' speeds (turning bodies) once it has them.
   for (const Collider<D>& c : colliders) vmax = std::max(vmax, norm(c.velocity));
-  for (std::size_t b = 0; b < boundary_.x.size(); ++b) {
-    const Collider<D>& c = colliders[boundary_.collider[b]];
-    if (c.velocity != Vec<D>{} || !c.motion.keys.empty()) vmax = std::max(vmax, norm(c.velocityAt(boundary_.x[b])));
-  }
+  for (const std::uint32_t b : boundary_.bodyIndex)
+    vmax = std::max(vmax, norm(colliders[boundary_.collider[b]].velocityAt(boundary_.x[b])));
   const double cap = std::min(remaining, settings_.maxTimeStep);
   const double speed = vmax + norm(g) * cap;
   double dt = speed > 0.0 ? std::min(cap, settings_.cflNumber * settings_.particleSpacing / speed) : cap;
@@ -137,7 +135,7 @@ const SphBoundary<D>& SphModel<D>::gatherWalls(const ParticleSet<D>& p, std::siz
   // Walls all at rest (collider samples of still colliders, no prescribed particles): the solves
   // read the colliders' zero velocities, and no per-sample copy is kept (24 B a sample).
   const bool still = walls == &boundary_ && std::all_of(colliders.begin(), colliders.end(), [](const Collider<D>& c) {
-    return c.velocity == Vec<D>{} && (c.motion.keys.empty() || c.angularVelocity == Vec3{});
+    return c.stillNow();
   });
   if (still) {
     std::vector<Vec<D>>().swap(scratch_.boundaryVelocity);
@@ -271,7 +269,7 @@ void SphModel<D>::advect(ParticleSet<D>& p, std::size_t molten, std::span<const 
     for (std::size_t i = molten; i < p.size(); ++i)
       if (state[i] >= 0.5f)
         for (const Collider<D>& c : colliders)
-          if (c.velocity != Vec<D>{} || !c.motion.keys.empty()) pushOutAt(c, x[i], 0.5 * settings_.particleSpacing, bodyLag_);
+          if (c.movesDuringRun()) pushOutAt(c, x[i], 0.5 * settings_.particleSpacing, bodyLag_);
   boundary_.moveWithoutFrames(colliders, dt);
 }
 

@@ -12,12 +12,6 @@
 namespace molten {
 namespace {
 
-/// A collider that moves during the run: it can meet the fluid anywhere on its path, so it is
-/// sampled whole (its samples move with it).
-template <int D>
-bool movesDuringRun(const Collider<D>& c) {
-  return c.velocity != Vec<D>{} || !c.motion.keys.empty();
-}
 
 template <int D>
 void emptyBox(Vec<D>& lo, Vec<D>& hi) {
@@ -77,7 +71,7 @@ Vec<D> worldOf(const Collider<D>& c, const Vec<D>& frame) {
 template <int D>
 bool keepsItsSamples(const Collider<D>& c, const SphSettings& s) {
   Vec<D> lo, hi;
-  return movesDuringRun(c) && colliderReach(c, s, lo, hi);
+  return c.movesDuringRun() && colliderReach(c, s, lo, hi);
 }
 
 /// The fluid's bounding box grown by `by` (empty without fluid: lo > hi).
@@ -94,7 +88,7 @@ template <int D>
 void restingReach(std::span<const Collider<D>> colliders, const SphSettings& s, Vec<D>& lo, Vec<D>& hi) {
   emptyBox(lo, hi);
   for (const Collider<D>& c : colliders) {
-    if (movesDuringRun(c)) continue;
+    if (c.movesDuringRun()) continue;
     Vec<D> a, b;
     if (c.motion.moved || !colliderReach(c, s, a, b)) {  // a posed shape's box is not in world coordinates
       for (int k = 0; k < D; ++k) { lo[k] = -1e300; hi[k] = 1e300; }
@@ -127,7 +121,7 @@ void samplingRegion(std::span<const Collider<D>> colliders, std::span<const Vec<
   }
   for (const Collider<D>& c : colliders) {
     Vec<D> a, b;
-    if (movesDuringRun(c) && colliderReach(c, s, a, b)) growBox(lo, hi, a, b);
+    if (c.movesDuringRun() && colliderReach(c, s, a, b)) growBox(lo, hi, a, b);
   }
   for (int k = 0; k < D; ++k) {
     if (s.boundaryRegionSet) { lo[k] = s.boundaryMin[k]; hi[k] = s.boundaryMax[k]; }
@@ -395,7 +389,7 @@ void sampleBoundary(std::span<const Collider<D>> colliders, std::span<const Vec<
       }
     }
     if (owner == ~std::uint32_t(0)) continue;
-    if (movesDuringRun(colliders[owner])) {
+    if (colliders[owner].movesDuringRun()) {
       boundary.bodyIndex.push_back(std::uint32_t(boundary.x.size()));
       boundary.bodyFrame.push_back(bodyFrameOf(colliders[owner], sample));
     }
@@ -484,7 +478,7 @@ template <int D>
 void SphBoundary<D>::moveWithoutFrames(std::span<const Collider<D>> colliders, double dt) {
   if (!bodyIndex.empty()) return;
   for (std::size_t b = 0; b < x.size(); ++b)
-    if (movesDuringRun(colliders[collider[b]])) x[b] += colliders[collider[b]].velocityAt(x[b]) * dt;
+    if (colliders[collider[b]].movesDuringRun()) x[b] += colliders[collider[b]].velocityAt(x[b]) * dt;
 }
 
 // Akinci 2012 eq. 4, capped (see below).
